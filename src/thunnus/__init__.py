@@ -1,0 +1,1 @@
+"""thunnus: compliant-body robotic fish, modelled, simulated and measured."""

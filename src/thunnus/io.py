@@ -1,0 +1,186 @@
+"""File input and output: TOML, CSV and JSON, written atomically.
+
+This is an edge module: the core never imports it. Every writer goes through a temporary sibling that
+is renamed into place only when complete, so a failure never leaves a partial output behind.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import shutil
+import tempfile
+import tomllib
+from collections.abc import Iterator, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from thunnus.errors import InputFileError
+
+__all__ = [
+    "atomic_output_dir",
+    "atomic_write_text",
+    "json_ready",
+    "read_csv_columns",
+    "read_toml",
+    "write_csv_columns",
+    "write_json",
+]
+
+
+def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """Read a TOML file, turning every failure into a one-line :class:`InputFileError`."""
+    path = Path(path)
+    if not path.is_file():
+        raise InputFileError(f"{path}: file not found")
+    try:
+        with path.open("rb") as handle:
+            return tomllib.load(handle)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputFileError(f"{path}: malformed TOML: {exc}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(f"{path}: cannot read: {exc}") from None
+
+
+@contextlib.contextmanager
+def atomic_output_dir(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary directory that replaces ``path`` only if the block succeeds.
+
+    The temporary directory is a sibling of ``path`` (same file system, so the final rename is
+    atomic). On any exception it is removed and ``path`` is left as it was.
+    """
+    final = Path(path).resolve()
+    final.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent))
+    try:
+        yield staging
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    if final.exists():
+        backup = final.with_name(f".{final.name}.old-{os.getpid()}")
+        final.rename(backup)
+        staging.rename(final)
+        shutil.rmtree(backup, ignore_errors=True)
+    else:
+        staging.rename(final)
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary sibling and a rename."""
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+        os.replace(tmp, final)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return final
+
+
+def json_ready(value: Any) -> Any:
+    """Convert NumPy scalars and arrays to plain Python, and non-finite floats to ``None``."""
+    if isinstance(value, Mapping):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return [json_ready(v) for v in value.tolist()]
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, (np.bool_, bool)):
+        return bool(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        return value if math.isfinite(value) else None
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def write_json(path: str | os.PathLike[str], payload: Any) -> Path:
+    """Write ``payload`` as indented JSON (strict: non-finite numbers become ``null``)."""
+    text = json.dumps(json_ready(payload), indent=2, allow_nan=False) + "\n"
+    return atomic_write_text(path, text)
+
+
+def write_csv_columns(
+    path: str | os.PathLike[str],
+    columns: Mapping[str, Sequence[float] | np.ndarray],
+    *,
+    comments: Sequence[str] = (),
+    float_format: str = "%.9g",
+) -> Path:
+    """Write equal-length columns to a CSV file with a header row.
+
+    ``comments`` become leading ``# `` lines (units, frame conventions). Boolean columns are written
+    as 0/1, NaN as an empty field.
+    """
+    names = list(columns)
+    arrays = [np.asarray(columns[name]) for name in names]
+    lengths = {len(a) for a in arrays}
+    if len(lengths) > 1:
+        raise ValueError(f"columns of unequal length: {dict(zip(names, map(len, arrays)))}")
+    lines = [f"# {c}" for c in comments]
+    lines.append(",".join(names))
+    formatted = []
+    for a in arrays:
+        if a.dtype == bool:
+            formatted.append(a.astype(int).astype(str))
+        elif np.issubdtype(a.dtype, np.integer):
+            formatted.append(a.astype(str))
+        else:
+            af = a.astype(float)
+            col = np.array([float_format % v if np.isfinite(v) else "" for v in af], dtype=object)
+            formatted.append(col)
+    for row in zip(*formatted):
+        lines.append(",".join(row))
+    return atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+def read_csv_columns(path: str | os.PathLike[str], required: Sequence[str] = ()) -> dict[str, np.ndarray]:
+    """Read a numeric CSV with a header row (``#`` lines are comments) into float columns.
+
+    Empty fields become NaN. Raises :class:`InputFileError` naming the file and the column when the
+    file is missing, a required column is absent or a field is not a number.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise InputFileError(f"{path}: file not found")
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputFileError(f"{path}: cannot read: {exc}") from None
+    rows = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
+    if not rows:
+        raise InputFileError(f"{path}: no header row")
+    header = [h.strip() for h in rows[0].split(",")]
+    missing = [c for c in required if c not in header]
+    if missing:
+        raise InputFileError(f"{path}: missing column {missing[0]!r} (has {', '.join(header)})")
+    values: list[list[float]] = [[] for _ in header]
+    for lineno, row in enumerate(rows[1:], start=2):
+        fields = row.split(",")
+        if len(fields) != len(header):
+            raise InputFileError(
+                f"{path}: data row {lineno} has {len(fields)} fields, expected {len(header)}"
+            )
+        for i, field in enumerate(fields):
+            field = field.strip()
+            try:
+                values[i].append(float(field) if field else math.nan)
+            except ValueError:
+                raise InputFileError(
+                    f"{path}: column {header[i]!r}, data row {lineno}: {field!r} is not a number"
+                ) from None
+    if len(values[0]) == 0:
+        raise InputFileError(f"{path}: no data rows")
+    return {name: np.asarray(col, dtype=float) for name, col in zip(header, values)}
