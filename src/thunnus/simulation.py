@@ -6,12 +6,13 @@ measure, save and compare the run. See ``docs/architecture.md`` for the frame an
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-__all__ = ["SimulationResult"]
+__all__ = ["SimulationResult", "SolverOptions", "simulate", "simulate_tail_angle_sweep"]
 
 
 @dataclass(frozen=True)
@@ -81,3 +82,190 @@ class SimulationResult:
             "tail_amplitude": self.tail_amplitude,
             "phase": self.phase,
         }
+
+
+# ----------------------------------------------------------------------------------------------
+# The simulator
+# ----------------------------------------------------------------------------------------------
+
+#: Speeds or yaw rates beyond these mean the integration has diverged [m/s, rad/s].
+DIVERGENCE_LIMIT = 50.0
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Settings of the adaptive integrator (SciPy ``solve_ivp``, explicit Runge-Kutta).
+
+    Attributes
+    ----------
+    method : str
+        ``"DOP853"`` (8th order, default) or ``"RK45"``.
+    rtol, atol : float
+        Relative and absolute error tolerances per step (``atol`` in m, rad, m/s, rad/s).
+    max_step : float
+        Largest step [s].
+    """
+
+    method: str = "DOP853"
+    rtol: float = 1e-9
+    atol: float = 1e-11
+    max_step: float = 0.5
+
+
+def _resolve_parameters(scenario, parameters):
+    from thunnus.parameters import default_parameters, with_overrides
+
+    base = default_parameters() if parameters is None else parameters
+    if scenario.parameter_overrides:
+        return with_overrides(base, scenario.parameter_overrides, origin=f"{scenario.name}: [parameters]")
+    return base
+
+
+def _output_grid(duration_s: float, rate_hz: float) -> np.ndarray:
+    n = int(math.floor(duration_s * rate_hz + 1e-9))
+    t = np.arange(n + 1) / rate_hz
+    if duration_s - t[-1] > 1e-9:
+        t = np.append(t, duration_s)
+    return t
+
+
+def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions):
+    """Integrate ``len(tail_angles)`` copies of ``scenario`` that differ only in tail angle."""
+    from scipy.integrate import solve_ivp
+
+    from thunnus.dynamics import TailCommand, state_derivative
+    from thunnus.errors import SimulationError
+
+    n = tail_angles.size
+    phases = scenario.phases(model.parameters)
+    t_out = _output_grid(scenario.duration_s, scenario.output_rate_hz)
+    states = np.full((n, t_out.size, 6), np.nan)
+    phase_index = np.zeros(t_out.size, dtype=int)
+    thetas = np.zeros((n, t_out.size))
+    amplitudes = np.zeros(t_out.size)
+    y0 = np.tile(np.asarray(scenario.initial.as_state(), dtype=float), (n, 1)).ravel()
+    nfev = 0
+
+    def diverged(t, y, *args):
+        return DIVERGENCE_LIMIT - np.max(np.abs(y.reshape(n, 6)[:, 3:]))
+
+    diverged.terminal = True
+
+    for k, phase in enumerate(phases):
+        last = k == len(phases) - 1
+        in_phase = (t_out >= phase.start_s - 1e-12) & (
+            (t_out <= phase.end_s + 1e-12) if last else (t_out < phase.end_s - 1e-12))
+        # the angle of this batch member in this phase: the phase's angle is the scenario's angle
+        # (or zero for straight swimming before a coast), scaled per member
+        sign = 0.0 if scenario.tail_angle_rad == 0 else phase.command.tail_angle / scenario.tail_angle_rad
+        angles = tail_angles * sign if scenario.tail_angle_rad != 0 else np.full(n, phase.command.tail_angle)
+        command = TailCommand(phase.command.mode, angles)
+
+        def rhs(t, y, command=command):
+            return state_derivative(model, y.reshape(n, 6), command).ravel()
+
+        samples = np.clip(t_out[in_phase], phase.start_s, phase.end_s)
+        # the phase's end carries the state on to the next phase
+        t_eval = samples if samples.size and samples[-1] >= phase.end_s else np.append(samples, phase.end_s)
+        sol = solve_ivp(rhs, (phase.start_s, phase.end_s), y0, method=options.method,
+                        t_eval=t_eval, rtol=options.rtol, atol=options.atol,
+                        max_step=options.max_step, events=diverged)
+        nfev += sol.nfev
+        if sol.status != 0 or sol.t.size != t_eval.size or not np.all(np.isfinite(sol.y)):
+            t_fail = sol.t[-1] if sol.t.size else phase.start_s
+            raise SimulationError(
+                f"{scenario.name}: the simulation diverged in phase {phase.name!r} near "
+                f"t = {t_fail:.3g} s (speed or yaw rate beyond {DIVERGENCE_LIMIT:g}, or "
+                f"{sol.message.strip().rstrip('.')}); check the parameters"
+            )
+        states[:, in_phase, :] = sol.y[:, : samples.size].reshape(n, 6, -1).transpose(0, 2, 1)
+        phase_index[in_phase] = k
+        thetas[:, in_phase] = angles[:, None]
+        if phase.command.mode.thrust:
+            amplitudes[in_phase] = model.tail.amplitude
+        y0 = sol.y[:, -1]
+    return t_out, states, phase_index, thetas, amplitudes, phases, nfev
+
+
+def _result(model, scenario, t, state, phase_index, theta, amplitude, phases, nfev) -> SimulationResult:
+    p = model.parameters
+    meta = {
+        "scenario": scenario.to_mapping(),
+        "parameters": p.as_dict(),
+        "phases": [{"name": ph.name, "start_s": ph.start_s, "end_s": ph.end_s,
+                    "mode": ph.command.mode.value} for ph in phases],
+        "metrics_window_s": list(scenario.metrics_window()),
+        "tail": {"amplitude_m": model.tail.amplitude, "slope_rad": model.tail.slope,
+                 "phase_rad": model.tail.phase, "wave_number_rad_per_m": model.tail.wave_number},
+        "solver": {"function_evaluations": int(nfev)},
+    }
+    return SimulationResult(
+        t=t, x=state[:, 0], y=state[:, 1], psi=state[:, 2], u=state[:, 3], v=state[:, 4], r=state[:, 5],
+        tail_angle=theta, tail_amplitude=amplitude, phase=phase_index,
+        tail_frequency_hz=p.tail_frequency, tail_wave_number=model.tail.wave_number,
+        body_length_m=p.body_length, cg_from_nose_m=p.cg_from_nose, metadata=meta,
+    )
+
+
+def simulate(scenario, parameters=None, *, options: SolverOptions | None = None) -> SimulationResult:
+    """Simulate a scenario with a parameter set.
+
+    Parameters
+    ----------
+    scenario : thunnus.scenarios.Scenario
+        What the tail does when, and the initial state.
+    parameters : thunnus.parameters.RobotParameters, optional
+        The robot; the shipped default set if omitted. The scenario's own ``[parameters]``
+        overrides are applied on top.
+    options : SolverOptions, optional
+        Integrator settings.
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    thunnus.errors.SimulationError
+        When the integration fails or diverges.
+    thunnus.errors.ParameterError, thunnus.errors.ScenarioError
+        For inconsistent inputs.
+
+    Examples
+    --------
+    >>> from thunnus.scenarios import steady_swimming
+    >>> run = simulate(steady_swimming(duration_s=10))
+    >>> round(run.u[-1] / run.body_length_m, 2)
+    0.43
+    """
+    from thunnus.dynamics import ManeuveringModel
+
+    options = options or SolverOptions()
+    params = _resolve_parameters(scenario, parameters)
+    model = ManeuveringModel.from_parameters(params)
+    t, states, ph, th, amp, phases, nfev = _integrate(model, scenario, np.array([scenario.tail_angle_rad]),
+                                                      options)
+    return _result(model, scenario, t, states[0], ph, th[0], amp, phases, nfev)
+
+
+def simulate_tail_angle_sweep(scenario, tail_angles_deg, parameters=None, *,
+                              options: SolverOptions | None = None) -> list[SimulationResult]:
+    """Simulate one scenario at several tail angles as a single vectorised system.
+
+    The right-hand side is evaluated for all angles at once (``state[n, 6]``), so a sweep costs
+    little more than one run. Each result is identical to ``simulate`` of the scenario with that
+    angle, up to the integrator's tolerance (a shared step-size sequence).
+    """
+    from thunnus.dynamics import ManeuveringModel
+
+    options = options or SolverOptions()
+    angles_deg = np.atleast_1d(np.asarray(tail_angles_deg, dtype=float))
+    params = _resolve_parameters(scenario, parameters)
+    model = ManeuveringModel.from_parameters(params)
+    members = [scenario.with_overrides(tail_angle_deg=float(a), name="") for a in angles_deg]
+    for member in members:
+        member.phases(params)  # validate every angle before integrating
+    template = scenario.with_overrides(tail_angle_deg=1.0, name=scenario.name)
+    t, states, ph, th, amp, phases, nfev = _integrate(model, template, np.radians(angles_deg), options)
+    return [_result(model, member, t, states[i], ph, th[i], amp, member.phases(params), nfev)
+            for i, member in enumerate(members)]

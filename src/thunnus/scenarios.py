@@ -1,0 +1,299 @@
+"""Scenarios: what the tail does when, as values you build and pass to the simulator.
+
+A :class:`Scenario` is the experiment's protocol (PyBaMM's *experiment*): its kind, duration, tail
+angle and turn time, the initial state, and optional parameter overrides. It compiles into
+:class:`Phase` values, each a time interval with one :class:`~thunnus.dynamics.TailCommand`.
+
+Kinds (paper sections III.E and IV.A):
+
+``steady``
+    symmetric swimming from rest (tail angle 0 unless given).
+``biased``
+    swimming from rest with an average tail angle (a biased swimming turn).
+``coasted``
+    swim straight until ``turn_at_s``, then the paper's coast: a short thrust input along the
+    deflected tail (``coast_impulse_duration``), then coasting with the tail held at
+    ``tail_angle_deg`` (no boundary-layer factor, tail drag, rudder lift) until ``duration_s``.
+``glide``
+    no tail motion at all, from the given initial state.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from enum import Enum
+from types import MappingProxyType
+from typing import Any
+
+from thunnus.dynamics import TailCommand, TailMode
+from thunnus.errors import ScenarioError
+from thunnus.parameters import RobotParameters
+
+__all__ = [
+    "InitialState",
+    "Phase",
+    "Scenario",
+    "ScenarioKind",
+    "biased_turn",
+    "coasted_turn",
+    "glide",
+    "scenario_from_mapping",
+    "steady_swimming",
+]
+
+#: Coast duration the paper measured for its coasted turn (94 degrees in 7.47 s), section IV.D.2.
+PAPER_COAST_DURATION_S = 7.47
+
+
+class ScenarioKind(str, Enum):
+    """The kinds of maneuver thunnus simulates."""
+
+    STEADY = "steady"
+    BIASED = "biased"
+    COASTED = "coasted"
+    GLIDE = "glide"
+
+
+@dataclass(frozen=True)
+class InitialState:
+    """Initial state in the tank frame and body velocities (SI units, radians).
+
+    The default places the robot at rest 0.3 m from the tank's end, on its centre line (the
+    paper's 2.5 m x 0.6 m tank), heading along the tank.
+    """
+
+    x: float = 0.3
+    y: float = 0.3
+    psi: float = 0.0
+    u: float = 0.0
+    v: float = 0.0
+    r: float = 0.0
+
+    def as_state(self) -> tuple[float, float, float, float, float, float]:
+        """``(x, y, psi, u, v, r)``."""
+        return (self.x, self.y, self.psi, self.u, self.v, self.r)
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One interval of a scenario with a constant tail command.
+
+    Attributes
+    ----------
+    name : str
+        ``swim``, ``coast_impulse``, ``coast`` or ``glide``.
+    start_s, end_s : float
+        Interval [s].
+    command : TailCommand
+        Tail mode and angle during the interval.
+    """
+
+    name: str
+    start_s: float
+    end_s: float
+    command: TailCommand
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A maneuver to simulate.
+
+    Attributes
+    ----------
+    kind : ScenarioKind
+        ``steady``, ``biased``, ``coasted`` or ``glide``.
+    duration_s : float
+        Total simulated time [s].
+    tail_angle_deg : float
+        Mean tail angle (``steady``/``biased``) or static coast deflection (``coasted``), positive
+        to starboard [deg].
+    turn_at_s : float or None
+        Time of the coast command (``coasted`` only) [s].
+    initial : InitialState
+        Initial state.
+    parameter_overrides : Mapping[str, float]
+        Values that replace the parameter set's for this scenario.
+    name : str
+        A label for reports and plots.
+    output_rate_hz : float
+        Sampling rate of the result [Hz].
+    """
+
+    kind: ScenarioKind
+    duration_s: float
+    tail_angle_deg: float = 0.0
+    turn_at_s: float | None = None
+    initial: InitialState = field(default_factory=InitialState)
+    parameter_overrides: Mapping[str, float] = field(default_factory=dict)
+    name: str = ""
+    output_rate_hz: float = 100.0
+
+    def __post_init__(self) -> None:
+        try:
+            kind = ScenarioKind(self.kind)
+        except ValueError:
+            kinds = ", ".join(k.value for k in ScenarioKind)
+            raise ScenarioError(f"scenario.kind: unknown kind {self.kind!r} (one of {kinds})") from None
+        object.__setattr__(self, "kind", kind)
+        object.__setattr__(self, "parameter_overrides", MappingProxyType(dict(self.parameter_overrides)))
+        _check_finite("scenario.duration_s", self.duration_s, positive=True)
+        _check_finite("scenario.tail_angle_deg", self.tail_angle_deg)
+        _check_finite("scenario.output_rate_hz", self.output_rate_hz, positive=True)
+        if abs(self.tail_angle_deg) >= 90:
+            raise ScenarioError(f"scenario.tail_angle_deg = {self.tail_angle_deg}: must lie within +-90")
+        for name in ("x", "y", "psi", "u", "v", "r"):
+            _check_finite(f"initial.{name}", getattr(self.initial, name))
+        if kind is ScenarioKind.COASTED:
+            if self.turn_at_s is None:
+                raise ScenarioError("scenario.turn_at_s: required for a coasted scenario")
+            _check_finite("scenario.turn_at_s", self.turn_at_s)
+            if not 0 <= self.turn_at_s < self.duration_s:
+                raise ScenarioError(
+                    f"scenario.turn_at_s = {self.turn_at_s}: must lie in [0, duration_s = {self.duration_s})"
+                )
+        elif self.turn_at_s is not None:
+            raise ScenarioError(f"scenario.turn_at_s: only a coasted scenario has a turn time ({kind.value})")
+        if not self.name:
+            object.__setattr__(self, "name", _default_name(self))
+
+    @property
+    def tail_angle_rad(self) -> float:
+        """Tail angle [rad]."""
+        return math.radians(self.tail_angle_deg)
+
+    def phases(self, parameters: RobotParameters) -> tuple[Phase, ...]:
+        """The scenario's phases for a parameter set (the coast's thrust input depends on it).
+
+        Raises
+        ------
+        ScenarioError
+            When the tail angle exceeds the robot's ``max_tail_deflection``.
+        """
+        if abs(self.tail_angle_deg) > parameters.max_tail_deflection + 1e-9:
+            raise ScenarioError(
+                f"scenario.tail_angle_deg = {self.tail_angle_deg}: exceeds the robot's "
+                f"max_tail_deflection of {parameters.max_tail_deflection} deg"
+            )
+        T, th = self.duration_s, self.tail_angle_rad
+        if self.kind in (ScenarioKind.STEADY, ScenarioKind.BIASED):
+            return (Phase("swim", 0.0, T, TailCommand(TailMode.SWIM, th)),)
+        if self.kind is ScenarioKind.GLIDE:
+            return (Phase("glide", 0.0, T, TailCommand(TailMode.GLIDE, 0.0)),)
+        t0 = float(self.turn_at_s)  # coasted
+        t1 = min(T, t0 + parameters.coast_impulse_duration)
+        phases = []
+        if t0 > 0:
+            phases.append(Phase("swim", 0.0, t0, TailCommand(TailMode.SWIM, 0.0)))
+        if t1 > t0:
+            phases.append(Phase("coast_impulse", t0, t1, TailCommand(TailMode.COAST_IMPULSE, th)))
+        if T > t1:
+            phases.append(Phase("coast", t1, T, TailCommand(TailMode.COAST, th)))
+        return tuple(phases)
+
+    def metrics_window(self) -> tuple[float, float]:
+        """Time window the maneuvering metrics measure [s]: the coast for a coasted turn (as the
+        paper times it from the turn command), the whole run otherwise."""
+        if self.kind is ScenarioKind.COASTED:
+            return float(self.turn_at_s), self.duration_s
+        return 0.0, self.duration_s
+
+    def with_overrides(self, **changes: Any) -> Scenario:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def to_mapping(self) -> dict[str, Any]:
+        """The scenario as the TOML file's tables (``scenario``, ``initial``, ``parameters``)."""
+        sc: dict[str, Any] = {"kind": self.kind.value, "name": self.name, "duration_s": self.duration_s,
+                              "tail_angle_deg": self.tail_angle_deg, "output_rate_hz": self.output_rate_hz}
+        if self.turn_at_s is not None:
+            sc["turn_at_s"] = self.turn_at_s
+        ini = self.initial
+        return {"scenario": sc,
+                "initial": {"x": ini.x, "y": ini.y, "psi": ini.psi, "u": ini.u, "v": ini.v, "r": ini.r},
+                "parameters": dict(self.parameter_overrides)}
+
+
+def _default_name(sc: Scenario) -> str:
+    if sc.kind is ScenarioKind.BIASED:
+        return f"biased {sc.tail_angle_deg:g} deg"
+    if sc.kind is ScenarioKind.COASTED:
+        return f"coasted {sc.tail_angle_deg:g} deg"
+    return sc.kind.value
+
+
+def _check_finite(name: str, value: Any, positive: bool = False) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ScenarioError(f"{name} = {value!r}: must be a number")
+    if not math.isfinite(value):
+        raise ScenarioError(f"{name} = {value!r}: must be finite")
+    if positive and value <= 0:
+        raise ScenarioError(f"{name} = {value!r}: must be positive")
+
+
+def steady_swimming(duration_s: float = 20.0, **kwargs: Any) -> Scenario:
+    """Symmetric swimming from rest (paper IV.D: steady speed)."""
+    return Scenario(ScenarioKind.STEADY, duration_s, 0.0, **kwargs)
+
+
+def biased_turn(tail_angle_deg: float, duration_s: float = 10.0, **kwargs: Any) -> Scenario:
+    """A biased swimming turn from rest at an average tail angle [deg] (paper IV.D.1)."""
+    return Scenario(ScenarioKind.BIASED, duration_s, tail_angle_deg, **kwargs)
+
+
+def coasted_turn(tail_angle_deg: float = 23.0, turn_at_s: float = 5.0,
+                 coast_duration_s: float = PAPER_COAST_DURATION_S, **kwargs: Any) -> Scenario:
+    """Swim straight to steady state, then coast into a turn with the tail deflected (IV.D.2)."""
+    return Scenario(ScenarioKind.COASTED, turn_at_s + coast_duration_s, tail_angle_deg,
+                    turn_at_s=turn_at_s, **kwargs)
+
+
+def glide(initial: InitialState, duration_s: float = 10.0, **kwargs: Any) -> Scenario:
+    """No tail motion at all, from ``initial``."""
+    return Scenario(ScenarioKind.GLIDE, duration_s, 0.0, initial=initial, **kwargs)
+
+
+_SCENARIO_KEYS = {"kind", "name", "duration_s", "tail_angle_deg", "turn_at_s", "output_rate_hz"}
+_INITIAL_KEYS = {"x", "y", "psi", "u", "v", "r"}
+
+
+def scenario_from_mapping(table: Mapping[str, Any], origin: str = "scenario") -> Scenario:
+    """Build a :class:`Scenario` from a scenario file's tables.
+
+    ``[scenario]`` (``kind``, ``duration_s``, optional ``tail_angle_deg``, ``turn_at_s``, ``name``,
+    ``output_rate_hz``), optional ``[initial]`` (``u``, ``v``, ``r``, ``x``, ``y``, ``psi``; SI units,
+    radians) and optional ``[parameters]`` (overrides of the parameter set, checked when the
+    scenario is simulated). Errors name ``origin`` and the key.
+    """
+    try:
+        for top in table:
+            if top not in ("scenario", "initial", "parameters"):
+                raise ScenarioError(f"unknown table [{top}] (expected [scenario], [initial], [parameters])")
+        sc = table.get("scenario")
+        if not isinstance(sc, Mapping):
+            raise ScenarioError("missing table [scenario]")
+        for key in sc:
+            if key not in _SCENARIO_KEYS:
+                raise ScenarioError(f"scenario.{key}: unknown key")
+        for key in ("kind", "duration_s"):
+            if key not in sc:
+                raise ScenarioError(f"scenario.{key}: missing")
+        ini = table.get("initial", {})
+        if not isinstance(ini, Mapping):
+            raise ScenarioError("[initial] must be a table")
+        for key in ini:
+            if key not in _INITIAL_KEYS:
+                raise ScenarioError(f"initial.{key}: unknown key")
+        for key, value in ini.items():
+            _check_finite(f"initial.{key}", value)
+        overrides = table.get("parameters", {})
+        if not isinstance(overrides, Mapping):
+            raise ScenarioError("[parameters] must be a table")
+        kwargs = {k: sc[k] for k in ("tail_angle_deg", "turn_at_s", "name", "output_rate_hz") if k in sc}
+        if "name" in kwargs and not isinstance(kwargs["name"], str):
+            raise ScenarioError("scenario.name: must be a string")
+        return Scenario(kind=sc["kind"], duration_s=sc["duration_s"], initial=InitialState(**ini),
+                        parameter_overrides=dict(overrides), **kwargs)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{origin}: {exc}") from None
