@@ -184,3 +184,100 @@ def read_csv_columns(path: str | os.PathLike[str], required: Sequence[str] = ())
     if len(values[0]) == 0:
         raise InputFileError(f"{path}: no data rows")
     return {name: np.asarray(col, dtype=float) for name, col in zip(header, values)}
+
+
+# ----------------------------------------------------------------------------------------------
+# Scenarios, parameters, outlines and simulated runs
+# ----------------------------------------------------------------------------------------------
+
+TRAJECTORY_COMMENTS = (
+    "thunnus simulated run: centre of mass in the tank frame (x along the tank, y across, z down)",
+    "units: t [s], x y [m], psi [rad, from tank +x towards +y], u v [m/s], r [rad/s], "
+    "tail_angle [rad, positive to starboard], tail_amplitude [m], phase [index]",
+)
+
+
+def read_parameters(path: str | os.PathLike[str], base=None):
+    """Read a parameter TOML (``key = value`` or ``[key] value = ...``) over ``base`` (the defaults)."""
+    from thunnus.parameters import default_parameters, with_overrides
+
+    table = read_toml(path)
+    return with_overrides(base or default_parameters(), table, origin=str(path))
+
+
+def read_scenario(path: str | os.PathLike[str], parameters=None):
+    """Read a scenario TOML file; return ``(scenario, parameters)`` with its overrides applied.
+
+    Raises
+    ------
+    InputFileError, ScenarioError, ParameterError
+        One line naming the file and the key.
+    """
+    from thunnus.parameters import default_parameters, with_overrides
+    from thunnus.scenarios import scenario_from_mapping
+
+    table = read_toml(path)
+    scenario = scenario_from_mapping(table, origin=str(path))
+    base = parameters or default_parameters()
+    params = with_overrides(base, scenario.parameter_overrides, origin=f"{path}: [parameters]")
+    scenario.phases(params)  # tail angle against the robot's limits
+    return scenario.with_overrides(parameter_overrides={}), params
+
+
+def read_body_outline(path: str | os.PathLike[str]):
+    """Read a body outline CSV (columns ``x_m``, ``depth_m``, ``width_m``)."""
+    from thunnus.errors import ParameterError
+    from thunnus.hydro.outline import BodyOutline
+
+    columns = read_csv_columns(path, required=("x_m", "depth_m", "width_m"))
+    try:
+        return BodyOutline.from_columns(columns)
+    except ParameterError as exc:
+        raise ParameterError(f"{path}: {exc}") from None
+
+
+def write_run_dir(result, directory: str | os.PathLike[str]) -> Path:
+    """Write a run's ``trajectory.csv`` and ``run.json`` (metadata) into ``directory``."""
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    write_csv_columns(directory / "trajectory.csv", result.columns(), comments=TRAJECTORY_COMMENTS)
+    write_json(directory / "run.json", {
+        "tail_frequency_hz": result.tail_frequency_hz,
+        "tail_wave_number_rad_per_m": result.tail_wave_number,
+        "body_length_m": result.body_length_m,
+        "cg_from_nose_m": result.cg_from_nose_m,
+        "metadata": result.metadata,
+    })
+    return directory
+
+
+def read_run_dir(directory: str | os.PathLike[str]):
+    """Read a run directory written by ``thunnus simulate`` back into a SimulationResult."""
+    from thunnus.simulation import SimulationResult
+
+    directory = Path(directory)
+    if not directory.is_dir():
+        raise InputFileError(f"{directory}: run directory not found")
+    cols = read_csv_columns(directory / "trajectory.csv", required=("t", "x", "y", "psi", "u", "v", "r"))
+    meta_path = directory / "run.json"
+    meta: dict[str, Any] = {}
+    if meta_path.is_file():
+        try:
+            meta = json.loads(meta_path.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise InputFileError(f"{meta_path}: malformed JSON: {exc}") from None
+    from thunnus.parameters import default_parameters
+
+    defaults = default_parameters()
+    n = cols["t"].size
+    return SimulationResult(
+        t=cols["t"], x=cols["x"], y=cols["y"], psi=cols["psi"], u=cols["u"], v=cols["v"], r=cols["r"],
+        tail_angle=cols.get("tail_angle", np.zeros(n)),
+        tail_amplitude=cols.get("tail_amplitude", np.zeros(n)),
+        phase=np.nan_to_num(cols.get("phase", np.zeros(n))).astype(int),
+        tail_frequency_hz=float(meta.get("tail_frequency_hz", defaults.tail_frequency)),
+        tail_wave_number=float(meta.get("tail_wave_number_rad_per_m", 0.0)),
+        body_length_m=float(meta.get("body_length_m", defaults.body_length)),
+        cg_from_nose_m=float(meta.get("cg_from_nose_m", defaults.cg_from_nose)),
+        metadata=meta.get("metadata", {}),
+    )
