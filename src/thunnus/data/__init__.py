@@ -1,0 +1,1 @@
+"""Packaged data files of thunnus (body outline, default parameters, scenarios)."""

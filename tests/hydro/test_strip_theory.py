@@ -1,0 +1,331 @@
+"""Tests of thunnus.hydro.strip_theory on shapes with known integrals, and of the default outline."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.special import ellipeinc, ellipkinc
+
+from thunnus.errors import ParameterError
+from thunnus.hydro import strip_theory as st
+from thunnus.hydro.outline import BodyOutline, default_body_outline
+
+RHO = 1000.0
+REPO = Path(__file__).resolve().parents[2]
+
+
+def plate(length=0.3, depth=0.05, width=0.01, n=7):
+    """A box-like body of constant section: depth and width constant along the length."""
+    x = np.linspace(0.0, length, n)
+    return BodyOutline(x_m=x, depth_m=np.full(n, depth), width_m=np.full(n, width))
+
+
+def ellipsoid(a=0.1, half_depth=0.03, half_width=0.02, n=2001):
+    """Triaxial ellipsoid, semi-axes a (along x), half_depth, half_width; cosine-spaced stations so
+    that the round ends are resolved."""
+    x = a * (1.0 - np.cos(np.linspace(0.0, np.pi, n)))
+    x[0], x[-1] = 0.0, 2.0 * a
+    u = np.sqrt(np.clip(1.0 - ((x - a) / a) ** 2, 0.0, None))
+    return BodyOutline(x_m=x, depth_m=2.0 * half_depth * u, width_m=2.0 * half_width * u)
+
+
+# -------------------------------------------------------------------------------------------------
+# sections
+
+
+def test_sectional_sway_added_mass_is_rho_pi_half_depth_squared():
+    # closed form: exact up to rounding
+    assert st.sectional_sway_added_mass(0.2, RHO) == pytest.approx(RHO * math.pi * 0.01, rel=1e-14)
+    np.testing.assert_allclose(st.sectional_sway_added_mass([0.0, 2.0], 1.0), [0.0, math.pi], rtol=1e-14)
+
+
+def test_ellipse_perimeter_limits():
+    # circle: Ramanujan's formula is exact; flat ellipse: 3.9984 a instead of 4 a, so rtol 5e-4
+    assert st.ellipse_perimeter(1.0, 1.0) == pytest.approx(2.0 * math.pi, rel=1e-14)
+    assert st.ellipse_perimeter(1.0, 0.0) == pytest.approx(4.0, rel=5e-4)
+    assert st.ellipse_perimeter(0.0, 0.0) == 0.0
+    # a 3:1 ellipse: exact 4 a E(e^2) = 13.3649 (tabulated); Ramanujan II is good to 1e-6 here
+    exact = 4.0 * 3.0 * ellipeinc(math.pi / 2.0, 1.0 - 1.0 / 9.0)
+    assert st.ellipse_perimeter(3.0, 1.0) == pytest.approx(exact, rel=1e-5)
+
+
+# -------------------------------------------------------------------------------------------------
+# added mass
+
+
+def test_constant_plate_about_its_centre():
+    """m22 = rho pi d^2/4 L, m26 = 0, m66 = m22 L^2/12. The 3-point Gauss rule on each segment of
+    the linear outline is exact for these polynomial integrands, so only rounding remains:
+    rtol 1e-12 (atol for m26, whose exact value is 0)."""
+    length, depth = 0.3, 0.05
+    m22, m26, m66 = st.sway_yaw_added_mass(plate(length, depth), length / 2.0, RHO)
+    expected_m22 = RHO * math.pi * depth**2 / 4.0 * length
+    assert m22 == pytest.approx(expected_m22, rel=1e-12)
+    assert m26 == pytest.approx(0.0, abs=1e-15)
+    assert m66 == pytest.approx(expected_m22 * length**2 / 12.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("cg_fraction", [0.2, 0.33, 0.7])
+def test_plate_with_cg_off_centre_obeys_parallel_axis(cg_fraction):
+    """Parallel axis: m26 = m22 (cg - L/2) (negative when the area's centroid lies aft of the CG,
+    xi = cg - x positive forward), m66 = m22 (L^2/12 + (L/2 - cg)^2). Exact rule: rtol 1e-12."""
+    length = 0.3
+    cg = cg_fraction * length
+    m22, m26, m66 = st.sway_yaw_added_mass(plate(length), cg, RHO)
+    assert m26 == pytest.approx(m22 * (cg - length / 2.0), rel=1e-12)
+    assert math.copysign(1.0, m26) == math.copysign(1.0, cg - length / 2.0)
+    assert m66 == pytest.approx(m22 * (length**2 / 12.0 + (length / 2.0 - cg) ** 2), rel=1e-12)
+
+
+def test_more_area_aft_gives_negative_m26():
+    # a wedge deepening towards the tail, CG at mid-length: the sign is the point, no tolerance
+    x = np.linspace(0.0, 0.2, 11)
+    wedge = BodyOutline(x_m=x, depth_m=0.01 + 0.2 * x, width_m=np.full(11, 0.01))
+    assert st.sway_yaw_added_mass(wedge, 0.1, RHO)[1] < 0.0
+
+
+def test_strip_end_limits_the_added_mass_strips():
+    """A plate cut at 0.6 L is a plate of length 0.6 L (exact rule, rtol 1e-12)."""
+    length = 0.3
+    cut = st.sway_yaw_added_mass(plate(length), 0.1, RHO, strip_end_m=0.18)
+    short = st.sway_yaw_added_mass(plate(0.18), 0.1, RHO)
+    np.testing.assert_allclose(cut, short, rtol=1e-12)
+    with pytest.raises(ParameterError, match="strip_end_m"):
+        st.sway_yaw_added_mass(plate(length), 0.1, RHO, strip_end_m=0.31)
+
+
+def test_ellipsoid_sway_added_mass_by_strips():
+    """Strips of an ellipsoid: m22 = rho pi c^2 (4/3) a with c the half-depth. The linear outline
+    converges as h^2; with 2001 cosine-spaced stations rtol 1e-3 is ample."""
+    a, c = 0.1, 0.03
+    m22, m26, _ = st.sway_yaw_added_mass(ellipsoid(a, c), a, RHO)
+    assert m22 == pytest.approx(RHO * math.pi * c**2 * 4.0 / 3.0 * a, rel=1e-3)
+    assert m26 == pytest.approx(0.0, abs=1e-9 * m22 * a)  # symmetric about the centre
+
+
+# -------------------------------------------------------------------------------------------------
+# surge added mass of the spheroid
+
+
+def test_sphere_m11_is_half_the_displaced_mass():
+    """k1 = 0.5 for the sphere (series branch, no division by zero): rtol 1e-12."""
+    radius = 0.05
+    volume = 4.0 / 3.0 * math.pi * radius**3
+    assert st.spheroid_surge_added_mass(volume, 2.0 * radius, RHO) == pytest.approx(
+        0.5 * RHO * volume, rel=1e-12
+    )
+    assert st.lamb_k1(1.0) == pytest.approx(0.5, rel=1e-14)
+
+
+@pytest.mark.parametrize(("ratio", "k1"), [(2.0, 0.210), (4.0, 0.082), (10.0, 0.021)])
+def test_lamb_k1_against_tabulated_values(ratio, k1):
+    # Lamb's (and Newman's) table gives k1 to 3 decimals: atol 1e-3
+    assert st.lamb_k1(ratio) == pytest.approx(k1, abs=1e-3)
+
+
+def test_lamb_k1_series_and_closed_form_agree_at_the_switch():
+    """The two branches meet at e = 0.1; both are accurate to ~1e-13 there, so they must agree to
+    1e-10 (a gap would show a wrong series term)."""
+    ratio_at_switch = 1.0 / math.sqrt(1.0 - 0.1**2)
+    below, above = st.lamb_k1(ratio_at_switch * (1 - 1e-12)), st.lamb_k1(ratio_at_switch * (1 + 1e-12))
+    assert below == pytest.approx(above, rel=1e-10)
+
+
+def test_spheroid_rejects_impossible_inputs():
+    with pytest.raises(ParameterError, match="length_over_diameter"):
+        st.lamb_k1(0.5)
+    with pytest.raises(ParameterError, match="volume_m3"):
+        st.spheroid_surge_added_mass(1.0, 0.1, RHO)  # larger than the sphere of diameter 0.1
+    with pytest.raises(ParameterError, match="volume_m3"):
+        st.spheroid_surge_added_mass(0.0, 0.1, RHO)
+    with pytest.raises(ParameterError, match="rho"):
+        st.spheroid_surge_added_mass(1e-4, 0.3, -1.0)
+
+
+# -------------------------------------------------------------------------------------------------
+# geometry
+
+
+def test_ellipsoid_volume():
+    """V = 4/3 pi a b c; linear outline, h^2 convergence: rtol 1e-3 with 2001 stations."""
+    a, b, c = 0.1, 0.03, 0.02
+    assert st.displaced_volume(ellipsoid(a, b, c)) == pytest.approx(4.0 / 3.0 * math.pi * a * b * c, rel=1e-3)
+
+
+def test_plate_areas_and_volume_are_exact():
+    # constant sections: all integrands constant, exact up to rounding (rtol 1e-12)
+    outline = plate(0.3, 0.05, 0.01)
+    assert st.presented_area(outline) == pytest.approx(0.015, rel=1e-12)
+    assert st.planform_area(outline) == pytest.approx(0.003, rel=1e-12)
+    assert st.displaced_volume(outline) == pytest.approx(math.pi / 4 * 0.05 * 0.01 * 0.3, rel=1e-12)
+
+
+def test_sphere_wetted_area():
+    """4 pi R^2: the mean-radius slope correction is exact for a body of revolution; what remains is
+    the polygonal (frustum) approximation of the linear outline. rtol 1e-2 as specified (the actual
+    error with 401 stations is ~2e-5)."""
+    radius = 0.1
+    x = np.linspace(0.0, 2.0 * radius, 401)
+    d = 2.0 * np.sqrt(np.clip(radius**2 - (x - radius) ** 2, 0.0, None))
+    assert st.wetted_area(BodyOutline(x_m=x, depth_m=d, width_m=d)) == pytest.approx(
+        4.0 * math.pi * radius**2, rel=1e-2
+    )
+
+
+def test_thin_plate_wetted_area_is_both_faces():
+    """A plate of span s, length L and negligible thickness: 2 L s. Ramanujan's perimeter of the
+    flat ellipse is 4e-4 low, the edges add thickness/span: rtol 1e-3."""
+    outline = plate(0.2, 0.05, 1e-6)
+    assert st.wetted_area(outline) == pytest.approx(2.0 * 0.2 * 0.05, rel=1e-3)
+
+
+def _ellipsoid_surface(a, b, c):
+    """Legendre's closed form for the surface of a triaxial ellipsoid, a >= b >= c."""
+    phi = math.acos(c / a)
+    m = a**2 * (b**2 - c**2) / (b**2 * (a**2 - c**2))
+    s = math.sin(phi)
+    return 2 * math.pi * c**2 + 2 * math.pi * a * b / s * (
+        ellipeinc(phi, m) * s**2 + ellipkinc(phi, m) * (1 - s**2)
+    )
+
+
+def test_triaxial_ellipsoid_wetted_area():
+    """Against Legendre's formula. The mean-radius slope correction is the only approximation that
+    matters for a non-round body (it is ~0.2 % for these axes): rtol 1e-2."""
+    a, b, c = 0.1, 0.03, 0.02
+    assert st.wetted_area(ellipsoid(a, b, c)) == pytest.approx(_ellipsoid_surface(a, b, c), rel=1e-2)
+
+
+def test_sphere_rigid_yaw_inertia():
+    """2/5 M R^2 (exact for an ellipsoid once each strip's own moment is included); linear outline,
+    h^2 convergence: rtol 1e-3 with 2001 stations."""
+    radius = 0.05
+    outline = ellipsoid(radius, radius, radius)
+    mass = 1000.0 * 4.0 / 3.0 * math.pi * radius**3
+    izz = st.rigid_body_yaw_inertia(outline, radius, 1000.0)
+    assert izz == pytest.approx(0.4 * mass * radius**2, rel=1e-3)
+
+
+def test_plate_split_and_side_area_aft():
+    # constant depth: the areas are depth * length of each part, exact (rtol 1e-12)
+    outline = plate(0.3, 0.05)
+    d1, a1, d2, a2 = st.plate_split(outline, 0.1)
+    assert (d1, d2) == pytest.approx((0.1, 0.2), rel=1e-12)
+    assert a1 == pytest.approx(0.005, rel=1e-12)
+    assert a2 == pytest.approx(0.010, rel=1e-12)
+    assert st.side_area_aft_of(outline, 0.25) == pytest.approx(0.0025, rel=1e-12)
+    assert st.side_area_aft_of(outline, 0.3) == 0.0
+    assert st.side_area_aft_of(outline, 0.0) == pytest.approx(st.presented_area(outline), rel=1e-12)
+    with pytest.raises(ParameterError, match="x_from_nose_m"):
+        st.side_area_aft_of(outline, -0.01)
+
+
+def test_plate_split_adds_up_on_the_default_outline():
+    o = default_body_outline()
+    d1, a1, d2, a2 = st.plate_split(o, 0.33 * o.length_m)
+    assert d1 + d2 == pytest.approx(o.length_m, rel=1e-12)
+    assert a1 + a2 == pytest.approx(st.presented_area(o), rel=1e-12)
+
+
+# -------------------------------------------------------------------------------------------------
+# derive_hydrodynamics
+
+
+EXPECTED_KEYS = {
+    "m11_kg", "m22_kg", "m26_kg_m", "m66_kg_m2", "volume_m3", "wetted_area_m2", "presented_area_m2",
+    "planform_area_m2", "displaced_mass_kg", "rigid_Izz_kg_m2", "plate_D1_m", "plate_A1_m2",
+    "plate_D2_m", "plate_A2_m2", "cg_from_nose_m", "length_m",
+}  # fmt: skip
+
+
+def test_derive_hydrodynamics_keys_and_json():
+    values = st.derive_hydrodynamics(default_body_outline(), 0.088).to_dict()
+    assert set(values) == EXPECTED_KEYS
+    assert all(isinstance(v, float) and math.isfinite(v) for v in values.values())
+    json.dumps(values)  # JSON-ready
+    assert values["displaced_mass_kg"] == pytest.approx(1000.0 * values["volume_m3"], rel=1e-14)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "name"),
+    [
+        ({"cg_from_nose_m": 0.0}, "cg_from_nose_m"),
+        ({"cg_from_nose_m": 0.267}, "cg_from_nose_m"),
+        ({"cg_from_nose_m": float("nan")}, "cg_from_nose_m"),
+        ({"rho": 0.0}, "rho"),
+        ({"rho": float("inf")}, "rho"),
+        ({"body_density": -5.0}, "body_density"),
+        ({"strip_end_m": 0.0}, "strip_end_m"),
+    ],
+)
+def test_derive_hydrodynamics_validates_arguments(kwargs, name):
+    args = {"cg_from_nose_m": 0.088, **kwargs}
+    with pytest.raises(ParameterError, match=name):
+        st.derive_hydrodynamics(default_body_outline(), **args)
+
+
+def test_body_density_scales_only_the_inertia():
+    o = default_body_outline()
+    base = st.derive_hydrodynamics(o, 0.088)
+    heavy = st.derive_hydrodynamics(o, 0.088, body_density=2000.0)
+    assert heavy.rigid_Izz_kg_m2 == pytest.approx(2.0 * base.rigid_Izz_kg_m2, rel=1e-14)
+    assert heavy.m22_kg == base.m22_kg and heavy.displaced_mass_kg == base.displaced_mass_kg
+
+
+# -------------------------------------------------------------------------------------------------
+# the default outline against the paper's Table I
+
+
+def _paper_vehicle():
+    candidates = [
+        os.environ.get("THUNNUS_PAPER_RESULTS", ""),
+        REPO.parent / "shared" / "reference" / "paper_results.json",
+        "/work/shared/reference/paper_results.json",
+    ]
+    for candidate in candidates:
+        if candidate and Path(candidate).is_file():
+            return json.loads(Path(candidate).read_text(encoding="utf-8"))["vehicle"]
+    pytest.skip("paper_results.json not found (set THUNNUS_PAPER_RESULTS to its path): Table I unavailable")
+
+
+TABLE_I_TOLERANCE = 0.10  # the outline is an estimate of the robot's shape; 10 % is the agreed band
+
+
+def test_default_outline_reproduces_table_i():
+    """Strip theory on the default outline (CG at 0.33 L, rho = 1000 kg/m^3, the added-mass strips
+    ending at the caudal peduncle, 0.85 L) against Table I. Tolerance 10 %: the outline is an
+    estimate (tuned to within ~3 %), and Table I's own numbers carry 2 to 4 significant digits."""
+    paper = _paper_vehicle()
+    o = default_body_outline()
+    length = paper["body_length_m"]
+    values = st.derive_hydrodynamics(o, 0.33 * length, rho=1000.0, strip_end_m=0.85 * length)
+    assert o.length_m == pytest.approx(length, rel=1e-9)
+    assert values.m22_kg == pytest.approx(paper["m22_kg"], rel=TABLE_I_TOLERANCE)
+    assert values.m26_kg_m == pytest.approx(paper["m26_kg_m"], rel=TABLE_I_TOLERANCE)
+    assert values.m66_kg_m2 == pytest.approx(paper["m66_kg_m2"], rel=TABLE_I_TOLERANCE)
+    assert values.rigid_Izz_kg_m2 == pytest.approx(paper["Izz_kg_m2"], rel=TABLE_I_TOLERANCE)
+    assert values.displaced_mass_kg == pytest.approx(paper["mass_kg"], rel=TABLE_I_TOLERANCE)
+
+
+def test_caudal_fin_strips_would_break_table_i():
+    """Documented finding (docs/hydro-geometry.md): with the fin's strips included, m66 is more than
+    twice Table I's value, so Table I's strip theory cannot have counted a full-span fin."""
+    paper = _paper_vehicle()
+    length = paper["body_length_m"]
+    with_fin = st.derive_hydrodynamics(default_body_outline(), 0.33 * length)
+    assert with_fin.m66_kg_m2 > 2.0 * paper["m66_kg_m2"]
+    assert abs(with_fin.m26_kg_m) > 4.0 * abs(paper["m26_kg_m"])
+
+
+def test_default_outline_spheroid_m11_is_below_table_i():
+    """The equal-volume spheroid gives ~0.019 kg, a third of Table I's 0.0555 kg (which the default
+    parameters keep). 5 % band around the documented value (the outline is fixed; this guards the
+    number quoted in the docs)."""
+    o = default_body_outline()
+    m11 = st.derive_hydrodynamics(o, 0.33 * o.length_m).m11_kg
+    assert m11 == pytest.approx(0.0189, rel=0.05)
