@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import importlib
 import sys
+from pathlib import Path
+from typing import Annotated
 
 import typer
 
@@ -16,6 +18,133 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
+
+SetOption = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="Override a parameter: KEY=VALUE (repeatable), e.g. --set k=3.6."),
+]
+ParamsOption = Annotated[
+    Path | None, typer.Option("--params", help="A parameter TOML file overriding the shipped defaults."),
+]
+
+
+def _parameters(params_file: Path | None, assignments: list[str] | None):
+    from thunnus.io import read_parameters
+    from thunnus.parameters import default_parameters, parse_assignments, with_overrides
+
+    params = read_parameters(params_file) if params_file else default_parameters()
+    if assignments:
+        params = with_overrides(params, parse_assignments(assignments), origin="--set")
+    return params
+
+
+@app.command("simulate")
+def simulate_command(
+    scenario_file: Annotated[Path, typer.Argument(help="Scenario TOML ([scenario], [initial], [parameters]).")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory (created; replaced if present).")],
+    params_file: ParamsOption = None,
+    assignments: SetOption = None,
+    plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
+) -> None:
+    """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
+    from thunnus.io import atomic_output_dir, read_scenario, write_json, write_run_dir
+    from thunnus.parameters import with_overrides
+    from thunnus.reproduce import measure
+    from thunnus.simulation import simulate
+
+    base = _parameters(params_file, None)
+    scenario, params = read_scenario(scenario_file, base)
+    if assignments:
+        from thunnus.parameters import parse_assignments
+
+        params = with_overrides(params, parse_assignments(assignments), origin="--set")
+    result = simulate(scenario, params)
+    metrics = measure(result, scenario)
+    with atomic_output_dir(out) as staging:
+        write_run_dir(result, staging)
+        write_json(staging / "metrics.json", {**metrics.to_dict(), "units": "m",
+                                              "body_length_m": params.body_length,
+                                              "window_s": list(scenario.metrics_window())})
+        if plots:
+            from thunnus.plotting import figure_headings, figure_trajectories, save_figure, series_from_result
+
+            series = [series_from_result(result, scenario.name)]
+            save_figure(figure_trajectories(series, title=scenario.name), staging / "trajectory.png")
+            save_figure(figure_headings(series, title=scenario.name), staging / "heading.png")
+    typer.echo(f"wrote {out}: distance {metrics.distance_m:.3f} m, speed {metrics.speed_BL_per_s:.3f} BL/s, "
+               f"turning rate {metrics.average_turning_rate_deg_per_s:.2f} deg/s, "
+               f"radius {metrics.turning_radius_BL:.3g} BL")
+
+
+@app.command("reproduce")
+def reproduce_command(
+    out: Annotated[Path, typer.Option("--out", help="Output directory for the report.")] = Path(
+        "reports/reproduction"),
+    params_file: ParamsOption = None,
+    assignments: SetOption = None,
+    paper_results: Annotated[Path | None, typer.Option(
+        "--paper-results", help="paper_results.json (default: ../shared/reference/).")] = None,
+) -> None:
+    """Run the paper's experiments and write summary.json, the figures and report.md."""
+    from thunnus.report import load_paper_results, write_reproduction
+    from thunnus.reproduce import reproduce_paper
+
+    params = _parameters(params_file, assignments)
+    paper = load_paper_results(paper_results)
+    rep = reproduce_paper(params)
+    write_reproduction(rep, out, paper)
+    c = rep.coasted_metrics
+    typer.echo(f"steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
+               f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")
+    typer.echo(f"report: {out / 'report.md'}")
+
+
+@app.command("hydro")
+def hydro_command(
+    outline: Annotated[Path | None, typer.Option("--outline", help="Outline CSV: x_m, depth_m, width_m.")] = None,
+    cg_from_nose: Annotated[float | None, typer.Option("--cg-from-nose", help="Centre of mass from the nose [m].")]
+    = None,
+    rho: Annotated[float, typer.Option("--rho", help="Water density [kg/m^3].")] = 1000.0,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Added mass (strip theory), volume and areas of a body outline."""
+    import json
+
+    from thunnus.hydro.outline import default_body_outline
+    from thunnus.hydro.strip_theory import derive_hydrodynamics
+    from thunnus.io import json_ready, read_body_outline
+    from thunnus.parameters import default_parameters
+
+    body = read_body_outline(outline) if outline else default_body_outline()
+    cg = default_parameters().cg_from_nose if cg_from_nose is None else cg_from_nose
+    values = derive_hydrodynamics(body, cg, rho=rho).to_dict()
+    if as_json:
+        typer.echo(json.dumps(json_ready(values), indent=2))
+    else:
+        for key, value in values.items():
+            typer.echo(f"{key:24s} {value:.6g}")
+
+
+@app.command("parameters")
+def parameters_command(
+    params_file: ParamsOption = None,
+    assignments: SetOption = None,
+    as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+) -> None:
+    """Show the parameter set in force (defaults, a TOML file, --set), with units and sources."""
+    import json
+
+    from thunnus.parameters import parameter_info
+
+    params = _parameters(params_file, assignments).as_dict()
+    info = {i.key: i for i in parameter_info()}
+    if as_json:
+        typer.echo(json.dumps(params, indent=2))
+        return
+    for key, value in params.items():
+        i = info.get(key)
+        typer.echo(f"{key:24s} {value:<12.6g} {i.unit if i else '':10s} {i.source if i else ''}")
+
 
 # Modules whose import registers further commands on ``app`` (video edge commands).
 _COMMAND_MODULES = ("thunnus.video.render_cli", "thunnus.video.track_cli")

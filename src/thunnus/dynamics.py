@@ -23,7 +23,7 @@ over tail angles or parameter draws can be integrated as one vectorised system.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -47,7 +47,7 @@ __all__ = [
 ]
 
 
-class TailMode(str, Enum):
+class TailMode(StrEnum):
     """What the tail does during a phase of a maneuver.
 
     ``swim``: the tail beats (eq. 7 thrust along the mean tail angle; drag multiplied by ``k``).

@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from enum import Enum
+from enum import StrEnum
 from types import MappingProxyType
 from typing import Any
 
@@ -47,7 +47,7 @@ __all__ = [
 PAPER_COAST_DURATION_S = 7.47
 
 
-class ScenarioKind(str, Enum):
+class ScenarioKind(StrEnum):
     """The kinds of maneuver thunnus simulates."""
 
     STEADY = "steady"
@@ -245,7 +245,7 @@ def biased_turn(tail_angle_deg: float, duration_s: float = 10.0, **kwargs: Any) 
 def coasted_turn(tail_angle_deg: float = 23.0, turn_at_s: float = 5.0,
                  coast_duration_s: float = PAPER_COAST_DURATION_S, **kwargs: Any) -> Scenario:
     """Swim straight to steady state, then coast into a turn with the tail deflected (IV.D.2)."""
-    return Scenario(ScenarioKind.COASTED, turn_at_s + coast_duration_s, tail_angle_deg,
+    return Scenario(ScenarioKind.COASTED, round(turn_at_s + coast_duration_s, 9), tail_angle_deg,
                     turn_at_s=turn_at_s, **kwargs)
 
 

@@ -124,6 +124,7 @@ def _resolve_parameters(scenario, parameters):
 def _output_grid(duration_s: float, rate_hz: float) -> np.ndarray:
     n = int(math.floor(duration_s * rate_hz + 1e-9))
     t = np.arange(n + 1) / rate_hz
+    t[-1] = min(t[-1], duration_s)
     if duration_s - t[-1] > 1e-9:
         t = np.append(t, duration_s)
     return t

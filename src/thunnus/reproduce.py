@@ -1,0 +1,139 @@
+"""The paper's experiments on a parameter set: steady swimming, the biased-turn sweep and the
+coasted turn (sections IV.A and IV.D), measured with the same metrics as tracked video.
+
+This module computes; :mod:`thunnus.report` draws and writes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from thunnus.metrics import ManeuverMetrics, maneuver_metrics
+from thunnus.parameters import RobotParameters, default_parameters
+from thunnus.scenarios import Scenario, biased_turn, coasted_turn, steady_swimming
+from thunnus.simulation import SimulationResult, simulate, simulate_tail_angle_sweep
+
+__all__ = ["PaperReproduction", "measure", "reproduce_paper"]
+
+#: Tail angles of the biased sweep [deg]: the issue's 0 to 15, covering the paper's 3 to 12.5.
+BIASED_TAIL_ANGLES_DEG = tuple(float(a) for a in np.arange(0.0, 15.01, 1.0)) + (12.5,)
+
+
+def measure(result: SimulationResult, scenario: Scenario | None = None) -> ManeuverMetrics:
+    """Maneuvering metrics of a simulated run over its scenario's metrics window.
+
+    The centre of mass's track and the heading are measured exactly as a tracked video is, by
+    :func:`thunnus.metrics.maneuver_metrics`.
+    """
+    window = (scenario.metrics_window() if scenario is not None
+              else tuple(result.metadata.get("metrics_window_s", (result.t[0], result.t[-1]))))
+    return maneuver_metrics(result.t, result.x, result.y, result.psi, body_length_m=result.body_length_m,
+                            t_start=window[0], t_end=window[1])
+
+
+@dataclass(frozen=True)
+class PaperReproduction:
+    """Runs and metrics of the paper's experiments on one parameter set."""
+
+    parameters: RobotParameters
+    steady: SimulationResult
+    steady_metrics: ManeuverMetrics
+    biased_tail_angles_deg: tuple[float, ...]
+    biased: tuple[SimulationResult, ...]
+    biased_metrics: tuple[ManeuverMetrics, ...]
+    coasted: SimulationResult
+    coasted_metrics: ManeuverMetrics
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def steady_speed_BL_per_s(self) -> float:
+        """Steady swimming speed at the end of the steady run [BL/s]."""
+        return float(self.steady.speed[-1] / self.parameters.body_length)
+
+    def biased_at(self, tail_angle_deg: float) -> tuple[SimulationResult, ManeuverMetrics]:
+        """The biased run and its metrics at one of the sweep's tail angles."""
+        i = int(np.argmin(np.abs(np.asarray(self.biased_tail_angles_deg) - tail_angle_deg)))
+        return self.biased[i], self.biased_metrics[i]
+
+    def summary(self) -> dict[str, Any]:
+        """``summary.json``: steady speed, the coasted turn and the biased sweep."""
+        c = self.coasted_metrics
+        biased = []
+        for angle, run, m in zip(self.biased_tail_angles_deg, self.biased, self.biased_metrics):
+            biased.append({
+                "tail_angle_deg": angle,
+                "turning_rate_deg_per_s": m.average_turning_rate_deg_per_s,
+                "turning_radius_BL": m.turning_radius_BL,
+                "speed_BL_per_s": m.speed_BL_per_s,
+                "turning_radius_circle_fit_BL": m.turning_radius_circle_fit_BL,
+                "peak_turning_rate_deg_per_s": m.peak_turning_rate_deg_per_s,
+                "heading_change_deg": m.heading_change_deg,
+                "final_speed_BL_per_s": float(run.speed[-1] / self.parameters.body_length),
+                "final_turning_rate_deg_per_s": float(np.degrees(run.r[-1])),
+            })
+        return {
+            "steady_speed_BL_per_s": self.steady_speed_BL_per_s,
+            "steady_speed_m_per_s": float(self.steady.speed[-1]),
+            "coasted": {
+                "average_turning_rate_deg_per_s": c.average_turning_rate_deg_per_s,
+                "turning_radius_BL": c.turning_radius_BL,
+                "peak_turning_rate_deg_per_s": c.peak_turning_rate_deg_per_s,
+                "heading_change_deg": c.heading_change_deg,
+                "duration_s": c.duration_s,
+                "distance_m": c.distance_m,
+                "speed_BL_per_s": c.speed_BL_per_s,
+                "turning_radius_circle_fit_BL": c.turning_radius_circle_fit_BL,
+                "tail_angle_deg": float(self.settings.get("coast_tail_angle_deg", 23.0)),
+            },
+            "biased": biased,
+            "settings": self.settings,
+        }
+
+
+def reproduce_paper(parameters: RobotParameters | None = None, *,
+                    biased_tail_angles_deg: tuple[float, ...] = BIASED_TAIL_ANGLES_DEG,
+                    biased_duration_s: float = 10.0, steady_duration_s: float = 20.0,
+                    coast_tail_angle_deg: float | None = None, turn_at_s: float = 5.0,
+                    coast_duration_s: float = 7.47) -> PaperReproduction:
+    """Run the paper's experiments.
+
+    Parameters
+    ----------
+    parameters : RobotParameters, optional
+        The robot (the shipped defaults if omitted).
+    biased_tail_angles_deg : tuple of float
+        Tail angles of the biased sweep [deg].
+    biased_duration_s : float
+        Length of each biased run from rest [s]: the transient from rest that the paper filmed
+        in its 2.5 m tank (metrics over the whole run, as the paper's method).
+    steady_duration_s : float
+        Length of the steady run [s], long enough to reach steady state.
+    coast_tail_angle_deg : float, optional
+        Static tail deflection of the coast [deg]; the robot's ``max_tail_deflection`` (23) if
+        omitted, as in the paper.
+    turn_at_s, coast_duration_s : float
+        Time of the coast command and the coast's length (the paper's measured 7.47 s) [s].
+    """
+    params = parameters or default_parameters()
+    coast_angle = params.max_tail_deflection if coast_tail_angle_deg is None else coast_tail_angle_deg
+    steady_sc = steady_swimming(steady_duration_s)
+    steady = simulate(steady_sc, params)
+    angles = tuple(sorted(set(float(a) for a in biased_tail_angles_deg)))
+    template = biased_turn(angles[-1] if angles else 0.0, biased_duration_s)
+    runs = tuple(simulate_tail_angle_sweep(template, angles, params))
+    scenarios = [biased_turn(a, biased_duration_s) for a in angles]
+    coast_sc = coasted_turn(coast_angle, turn_at_s, coast_duration_s)
+    coasted = simulate(coast_sc, params)
+    return PaperReproduction(
+        parameters=params,
+        steady=steady, steady_metrics=measure(steady, steady_sc),
+        biased_tail_angles_deg=angles, biased=runs,
+        biased_metrics=tuple(measure(r, s) for r, s in zip(runs, scenarios)),
+        coasted=coasted, coasted_metrics=measure(coasted, coast_sc),
+        settings={"biased_duration_s": biased_duration_s, "steady_duration_s": steady_duration_s,
+                  "coast_tail_angle_deg": coast_angle, "turn_at_s": turn_at_s,
+                  "coast_duration_s": coast_duration_s},
+    )
