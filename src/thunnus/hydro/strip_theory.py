@@ -357,9 +357,9 @@ def wetted_area(outline: OutlineLike) -> float:
     The slope correction is exact for a body of revolution (a sphere gives ``4 pi R^2`` to the
     quadrature error). For a thin section (the caudal fin) ``P -> 2 depth``, both faces, as it
     should; the mean-radius slope correction then overstates the fin's faces, which are flat, by
-    ``sqrt(1 + (depth'/4)^2) - 1`` (a few per cent where the fin's span grows quickly, a fraction of
-    a per cent of the total for a fish-like body). The area of a swept, growing fin is better than the
-    usual "wetted area" rules of thumb anyway.
+    ``sqrt(1 + (depth'/4)^2) - 1``. On the default outline that is about 4 % of the fin's faces; against
+    a direct surface integral around each section the result is 0.1 % high on the body and 0.8 % high
+    in total (``docs/hydro-geometry.md``).
 
     Parameters
     ----------
