@@ -1,0 +1,811 @@
+"""Find the fish in every frame: background model, segmentation, midline, landmarks, head and tail.
+
+The pipeline (``docs/tracking.md`` has the full description):
+
+1. **Background**: the per-pixel median of frames sampled across the whole input (the fish moves, so
+   the median is the empty tank). Where the fish sat still long enough to leak into the median (the
+   spread of the samples towards the "empty" side is far beyond the noise), the background is
+   repaired from the samples on the empty side only. The noise level ``sigma`` is estimated from the
+   samples' deviations from the median.
+2. **Polarity**: dark fish on a light floor or the reverse, from which side of the background the
+   samples deviate over a larger area (or given). The *signal* ``D`` is the background minus the frame
+   (dark fish) or the frame minus the background (light fish), in grey levels.
+3. **Segmentation**, on a crop around the last position when the track is locked (the whole frame
+   otherwise): threshold ``D > max(k sigma, 0.2 C)`` (``C`` the fish's contrast, learnt on the way),
+   2 x 2 opening, grouping of nearby pieces (a larva's eyes, a thin tail), the largest plausible
+   component (area within bounds around the size learnt from the background samples), user masks.
+4. **Midline**: sub-pixel weights ``w = clip((D - 0.25 C) / (0.5 C), 0, 1)`` (grey-level partial
+   coverage, a faint shadow excluded), the weighted principal axis, then a weighted polynomial
+   centreline ``n(s)`` across that axis. The two ends are where the silhouette's width along the
+   centreline falls below half a pixel (interpolated to sub-pixel).
+5. **Head and tail** (after all frames are measured): ends are matched frame to frame (the cheaper of
+   the two assignments), which links frames into segments of consistent orientation; each segment's
+   orientation is decided by the width profile summed over its frames (the head end is the wide one:
+   the width centroid lies towards the head), with the direction of travel as a weak tie-breaker. Each
+   frame gets an ``orientation_confidence`` in [0, 1].
+6. **Landmarks** (``docs/architecture.md``): nose and tail tip are the ends, mid-body the point at half
+   the arc length along the centreline, the heading the angle of mid -> nose, the tail angle from the
+   point at 0.75 of the arc length to the tail tip. Frames without a plausible fish, or with one
+   further than ``max_jump_bl`` body lengths per elapsed frame from the last position, are gaps (NaN),
+   never invented.
+
+All positions here are pixels (OpenCV: ``(column, row)``, centre of the top-left pixel at ``(0, 0)``);
+:meth:`Track.columns` maps them through a :class:`~thunnus.video.calibration.Calibration`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import cv2
+import numpy as np
+
+from thunnus.errors import InputFileError, ParameterError, TrackingError
+from thunnus.video.calibration import Calibration
+from thunnus.video.source import FrameSource
+
+__all__ = [
+    "TRACK_COLUMNS",
+    "BackgroundModel",
+    "Track",
+    "TrackerOptions",
+    "build_background",
+    "load_mask",
+    "track_source",
+]
+
+#: Columns of ``track.csv`` in order (see :meth:`Track.columns` and ``docs/tracking.md``).
+TRACK_COLUMNS: tuple[str, ...] = (
+    "frame", "t", "nose_x", "nose_y", "mid_x", "mid_y", "tail_x", "tail_y", "heading", "tail_angle",
+    "found", "orientation_confidence", "mid_x_px", "mid_y_px", "length_px", "area_px",
+)
+
+_POLYLINE_POINTS = 41      # centreline samples stored per frame, uniform in arc length, end A to end B
+_END_WIDTH_PX = 0.5        # the silhouette ends where its width along the centreline drops below this [px]
+_MIN_AREA_PX = 12.0        # smallest blob ever taken for a fish [px]
+_AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
+_OPEN_KERNEL = np.ones((2, 2), np.uint8)
+_GROUP_KERNEL = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
+
+
+@dataclass(frozen=True)
+class TrackerOptions:
+    """How to track.
+
+    Attributes
+    ----------
+    polarity : str
+        ``"auto"`` (default), ``"dark"`` (dark fish on a light floor) or ``"light"``.
+    max_jump_bl : float
+        Largest plausible displacement of the mid-body between consecutive frames [body lengths per
+        frame]; a fish found further away (times the frames elapsed since the last find) is a gap.
+    mask : ndarray of bool, shape (H, W), or None
+        Pixels to ignore (True), for wall reflections and clutter.
+    background_samples : int
+        Frames sampled across the input for the median background.
+    threshold_sigma : float
+        Detection threshold in noise standard deviations (the threshold is also at least 0.2 of the
+        fish's contrast).
+    min_found_fraction : float
+        Below this fraction of frames with a fish, the input is reported as having no fish.
+    body_length_px : float or None
+        Expected body length [px]; None: learnt from the background samples.
+    use_roi : bool
+        Crop around the last position while the track is locked (faster; same result).
+    """
+
+    polarity: str = "auto"
+    max_jump_bl: float = 0.5
+    mask: np.ndarray | None = None
+    background_samples: int = 25
+    threshold_sigma: float = 5.0
+    min_found_fraction: float = 0.05
+    body_length_px: float | None = None
+    use_roi: bool = True
+
+    def __post_init__(self) -> None:
+        if self.polarity not in ("auto", "dark", "light"):
+            raise ParameterError(f"--polarity: must be auto, dark or light, got {self.polarity!r}")
+        if not (math.isfinite(self.max_jump_bl) and self.max_jump_bl > 0):
+            raise ParameterError(f"--max-jump: must be a positive number of body lengths, got {self.max_jump_bl!r}")
+        if int(self.background_samples) < 3:
+            raise ParameterError(f"background_samples: need at least 3, got {self.background_samples!r}")
+        if not (math.isfinite(self.threshold_sigma) and self.threshold_sigma > 0):
+            raise ParameterError(f"threshold_sigma: must be positive, got {self.threshold_sigma!r}")
+        if not 0 <= self.min_found_fraction < 1:
+            raise ParameterError(f"min_found_fraction: must be in [0, 1), got {self.min_found_fraction!r}")
+        if self.body_length_px is not None and not (math.isfinite(self.body_length_px) and self.body_length_px > 2):
+            raise ParameterError(f"body_length_px: must be more than 2 px, got {self.body_length_px!r}")
+
+
+def load_mask(path: str | None, rectangles: Sequence[str] | None, shape: tuple[int, int]) -> np.ndarray | None:
+    """Build the ignore mask from a mask image (white = ignore) and/or rectangles.
+
+    Parameters
+    ----------
+    path : str or None
+        Image file of the frame's size; pixels brighter than mid-grey are ignored.
+    rectangles : sequence of str or None
+        ``"x0,y0,x1,y1"`` pixel rectangles to ignore (inclusive corners, any order).
+    shape : (int, int)
+        Frame shape ``(height, width)`` [px].
+
+    Returns
+    -------
+    ndarray of bool or None
+        True where pixels are ignored; None when nothing is masked.
+    """
+    from thunnus.video.calibration import parse_numbers
+
+    if not path and not rectangles:
+        return None
+    mask = np.zeros(shape, bool)
+    if path:
+        image = cv2.imread(str(path), cv2.IMREAD_GRAYSCALE)
+        if image is None:
+            from pathlib import Path
+
+            if not Path(path).is_file():
+                raise InputFileError(f"{path}: mask file not found")
+            raise InputFileError(f"{path}: cannot read the mask image")
+        if image.shape != tuple(shape):
+            raise InputFileError(f"{path}: mask is {image.shape[1]}x{image.shape[0]} px but the frames are "
+                                 f"{shape[1]}x{shape[0]} px")
+        mask |= image > 127
+    for text in rectangles or ():
+        x0, y0, x1, y1 = parse_numbers(text, 4, "--ignore-rect")
+        xa, xb = sorted((int(round(x0)), int(round(x1))))
+        ya, yb = sorted((int(round(y0)), int(round(y1))))
+        mask[max(ya, 0):max(yb + 1, 0), max(xa, 0):max(xb + 1, 0)] = True
+    return mask if mask.any() else None
+
+
+# ------------------------------------------------------------------------------------------------
+# background
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class BackgroundModel:
+    """The empty tank as the camera sees it, and what was learnt while building it.
+
+    Attributes
+    ----------
+    image : ndarray, float32, shape (H, W)
+        Background grey levels.
+    polarity : str
+        ``"dark"`` or ``"light"``.
+    polarity_source : str
+        ``"auto"`` or ``"option"``.
+    noise_sigma : float
+        Noise standard deviation of a frame against the background [grey levels] (at least 1.5).
+    repaired_px : int
+        Pixels where the fish sat still in the median and the background was rebuilt from the samples
+        on the empty side (0: none).
+    samples : int
+        Frames in the sample.
+    """
+
+    image: np.ndarray
+    polarity: str
+    polarity_source: str
+    noise_sigma: float
+    repaired_px: int
+    samples: int
+
+    @property
+    def sign(self) -> float:
+        """+1 when the signal is background minus frame (dark fish), -1 otherwise."""
+        return 1.0 if self.polarity == "dark" else -1.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (without the image)."""
+        return {"method": "median of sampled frames" + (", repaired where the fish sat still"
+                                                          if self.repaired_px else ""),
+                "samples": self.samples, "polarity": self.polarity, "polarity_source": self.polarity_source,
+                "noise_sigma": self.noise_sigma, "repaired_px": self.repaired_px}
+
+
+def _noise_sigma(stack: np.ndarray, median: np.ndarray) -> float:
+    """Robust noise level [grey levels] from a few samples' deviations from the median."""
+    picks = np.linspace(0, stack.shape[0] - 1, min(5, stack.shape[0])).round().astype(int)
+    dev = (stack[picks].astype(np.float32) - median[None]).ravel()
+    if dev.size > 400_000:
+        dev = dev[:: dev.size // 400_000]
+    mad = float(np.median(np.abs(dev - np.median(dev))))
+    return max(1.4826 * mad, 1.5)
+
+
+def _largest_area(binary: np.ndarray) -> int:
+    n, _, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
+    return int(stats[1:, cv2.CC_STAT_AREA].max()) if n > 1 else 0
+
+
+def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask: np.ndarray | None = None,
+                     threshold_sigma: float = 5.0) -> BackgroundModel:
+    """Median background of sampled frames, with polarity, noise level and still-fish repair.
+
+    Parameters
+    ----------
+    samples : sequence of ndarray, shape (H, W)
+        Grey frames spread across the input (at least 3).
+    polarity : str
+        ``"auto"``, ``"dark"`` or ``"light"``.
+    mask : ndarray of bool or None
+        Pixels to ignore when deciding the polarity.
+    threshold_sigma : float
+        Deviation, in noise standard deviations, that counts as "not background".
+
+    Returns
+    -------
+    BackgroundModel
+    """
+    stack = np.stack([np.asarray(s) for s in samples])
+    if stack.shape[0] < 3:
+        raise TrackingError(f"background: need at least 3 frames, got {stack.shape[0]}")
+    median = np.median(stack, axis=0).astype(np.float32)
+    sigma = _noise_sigma(stack, median)
+    level = max(threshold_sigma * sigma, 2.0 * threshold_sigma)
+    if polarity == "auto":
+        dark = light = 0
+        for frame in stack:
+            diff = median - frame.astype(np.float32)
+            if mask is not None:
+                diff[mask] = 0.0
+            dark += _largest_area(cv2.morphologyEx((diff > level).astype(np.uint8), cv2.MORPH_OPEN, _OPEN_KERNEL))
+            light += _largest_area(cv2.morphologyEx((-diff > level).astype(np.uint8), cv2.MORPH_OPEN, _OPEN_KERNEL))
+        chosen, source = ("dark" if dark >= light else "light"), "auto"
+    else:
+        chosen, source = polarity, "option"
+    # Still-fish repair: the empty side of the samples (high percentile for a dark fish).
+    q = 85 if chosen == "dark" else 15
+    empty = np.percentile(stack, q, axis=0).astype(np.float32)
+    excess = (empty - median) if chosen == "dark" else (median - empty)
+    suspect = (excess > max(2.0 * level, 6.0 * sigma)).astype(np.uint8)
+    suspect = cv2.morphologyEx(suspect, cv2.MORPH_OPEN, _OPEN_KERNEL)
+    repaired = 0
+    if suspect.any():
+        suspect = cv2.dilate(suspect, _GROUP_KERNEL).astype(bool)
+        ys, xs = np.nonzero(suspect)
+        values = stack[:, ys, xs].astype(np.float32)
+        cut = 0.5 * (median[ys, xs] + empty[ys, xs])
+        keep = values >= cut if chosen == "dark" else values <= cut
+        with np.errstate(invalid="ignore"):
+            masked = np.where(keep, values, np.nan)
+            fixed = np.nanmedian(masked, axis=0) if keep.any() else median[ys, xs]
+        fixed = np.where(np.isfinite(fixed), fixed, median[ys, xs])
+        median[ys, xs] = fixed
+        repaired = int(ys.size)
+    return BackgroundModel(image=median, polarity=chosen, polarity_source=source, noise_sigma=float(sigma),
+                           repaired_px=repaired, samples=int(stack.shape[0]))
+
+
+# ------------------------------------------------------------------------------------------------
+# one frame
+# ------------------------------------------------------------------------------------------------
+@dataclass
+class _Measurement:
+    """What one frame shows, before head and tail are told apart (pixels)."""
+
+    polyline: np.ndarray          # (K, 2) centreline, uniform in arc length, from end A to end B
+    arc_length: float             # [px]
+    width_evidence: float         # centroid of the width profile towards A, in body lengths (> 0: head at A)
+    area: float                   # weighted area [px^2]
+    contrast: float               # fish contrast C [grey levels]
+    bbox: tuple[int, int, int, int]  # silhouette bounds in the frame, x0, y0, x1, y1 (exclusive) [px]
+    touches_border: bool
+
+    @property
+    def centre(self) -> np.ndarray:
+        return self.polyline[_POLYLINE_POINTS // 2]
+
+
+def _select_component(binary: np.ndarray, area_range: tuple[float, float], prefer: np.ndarray | None,
+                      ) -> tuple[np.ndarray, tuple[int, int, int, int], float] | None:
+    """Largest plausible group of foreground pieces: (support mask of the bbox, bbox, area)."""
+    group = cv2.dilate(binary, _GROUP_KERNEL)
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(group, connectivity=8)
+    if n <= 1:
+        return None
+    areas = np.bincount(labels[binary > 0], minlength=n).astype(float)
+    areas[0] = 0.0
+    lo, hi = area_range
+    ok = (areas >= lo) & (areas <= hi)
+    if not ok.any():
+        return None
+    best = int(np.argmax(np.where(ok, areas, -1.0)))
+    x, y, w, h = (int(v) for v in stats[best, :4])
+    support = labels[y:y + h, x:x + w] == best
+    return support, (x, y, w, h), float(areas[best])
+
+
+def _fit_centreline(xs: np.ndarray, ys: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...] | None:
+    """Weighted principal axis and polynomial centreline of weighted pixels.
+
+    Returns (centre, e1, e2, coefficients, scale, s) where the curve is
+    ``P(s) = centre + s e1 + poly(s / scale) e2``; None when degenerate.
+    """
+    sw = float(w.sum())
+    if sw <= 0:
+        return None
+    cx = float(np.dot(w, xs)) / sw
+    cy = float(np.dot(w, ys)) / sw
+    dx = xs - cx
+    dy = ys - cy
+    cxx = float(np.dot(w, dx * dx)) / sw
+    cyy = float(np.dot(w, dy * dy)) / sw
+    cxy = float(np.dot(w, dx * dy)) / sw
+    theta = 0.5 * math.atan2(2.0 * cxy, cxx - cyy)
+    c, s_ = math.cos(theta), math.sin(theta)
+    e1 = np.array([c, s_])
+    e2 = np.array([-s_, c])
+    s = dx * c + dy * s_
+    n = -dx * s_ + dy * c
+    scale = max(float(np.max(np.abs(s))), 1.0)
+    u = s / scale
+    degree = 3 if scale > 8 else 1
+    sq = np.sqrt(w)
+    vander = np.vander(u, degree + 1) * sq[:, None]
+    coef, *_ = np.linalg.lstsq(vander, n * sq, rcond=None)
+    return np.array([cx, cy]), e1, e2, coef, scale, s
+
+
+def _curve_points(centre: np.ndarray, e1: np.ndarray, e2: np.ndarray, coef: np.ndarray, scale: float,
+                  s: np.ndarray) -> np.ndarray:
+    n = np.polyval(coef, s / scale)
+    return centre[None, :] + s[:, None] * e1[None, :] + n[:, None] * e2[None, :]
+
+
+def _curve_normals(e1: np.ndarray, e2: np.ndarray, coef: np.ndarray, scale: float, s: np.ndarray) -> np.ndarray:
+    slope = np.polyval(np.polyder(coef), s / scale) / scale
+    tangent = e1[None, :] + slope[:, None] * e2[None, :]
+    tangent /= np.hypot(tangent[:, 0], tangent[:, 1])[:, None]
+    return np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
+
+
+def _end_position(weights: np.ndarray, origin: np.ndarray, fit: tuple[np.ndarray, ...], s_start: float,
+                  direction: float, half_width: float) -> float:
+    """Axis coordinate where the silhouette's width along the centreline drops below _END_WIDTH_PX.
+
+    Scans outwards from ``s_start`` (inside the body) in ``direction`` (+1 or -1) at 0.25 px steps.
+    """
+    centre, e1, e2, coef, scale, _ = fit
+    step = 0.25
+    s_vals = s_start + direction * step * np.arange(int(14 / step) + 1)
+    offsets = np.arange(-half_width, half_width + 1e-9, 0.5)
+    pts = _curve_points(centre, e1, e2, coef, scale, s_vals) - origin[None, :]
+    normals = _curve_normals(e1, e2, coef, scale, s_vals)
+    mapx = (pts[:, 0:1] + offsets[None, :] * normals[:, 0:1]).astype(np.float32)
+    mapy = (pts[:, 1:2] + offsets[None, :] * normals[:, 1:2]).astype(np.float32)
+    samples = cv2.remap(weights, mapx, mapy, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                        borderValue=0.0)
+    width = samples.sum(axis=1) * 0.5
+    below = np.flatnonzero(width < _END_WIDTH_PX)
+    if below.size == 0:
+        return float(s_vals[-1])
+    k = int(below[0])
+    if k == 0:
+        return float(s_vals[0])
+    w0, w1 = float(width[k - 1]), float(width[k])
+    frac = (w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0
+    return float(s_vals[k - 1] + direction * step * frac)
+
+
+def _resample_arc(points: np.ndarray, count: int) -> tuple[np.ndarray, float]:
+    seg = np.hypot(*np.diff(points, axis=0).T)
+    cum = np.concatenate([[0.0], np.cumsum(seg)])
+    total = float(cum[-1])
+    if total <= 0:
+        return np.repeat(points[:1], count, axis=0), 0.0
+    target = np.linspace(0.0, total, count)
+    return np.stack([np.interp(target, cum, points[:, 0]), np.interp(target, cum, points[:, 1])], axis=1), total
+
+
+def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area_range: tuple[float, float],
+             contrast_hint: float | None, frame_shape: tuple[int, int]) -> _Measurement | None:
+    """Measure the fish in ``signal`` (a crop of the frame at ``offset`` = (x0, y0)); None if not found."""
+    binary = (signal > threshold).astype(np.uint8)
+    binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, _OPEN_KERNEL)
+    picked = _select_component(binary, area_range, None)
+    if picked is None:
+        return None
+    support, (bx, by, bw, bh), _area = picked
+    pad = 3
+    x0, y0 = max(bx - pad, 0), max(by - pad, 0)
+    x1, y1 = min(bx + bw + pad, signal.shape[1]), min(by + bh + pad, signal.shape[0])
+    crop = signal[y0:y1, x0:x1]
+    sup = np.zeros(crop.shape, bool)
+    sup[by - y0:by - y0 + bh, bx - x0:bx - x0 + bw] = support
+    sup = cv2.dilate(sup.astype(np.uint8), _OPEN_KERNEL, iterations=2).astype(bool)
+    core = crop[sup & (crop > threshold)]
+    if core.size < 3:
+        return None
+    contrast = float(np.percentile(core, 75))
+    if contrast_hint is not None:
+        contrast = max(contrast, 0.5 * contrast_hint)
+    low = max(0.25 * contrast, 0.5 * threshold)
+    high = max(0.75 * contrast, low + 1.0)
+    weights = np.clip((crop - low) * (1.0 / (high - low)), 0.0, 1.0).astype(np.float32)
+    weights[~sup] = 0.0
+    ys, xs = np.nonzero(weights)
+    if xs.size < 4:
+        return None
+    w = weights[ys, xs].astype(np.float64)
+    fit = _fit_centreline(xs.astype(np.float64), ys.astype(np.float64), w)
+    if fit is None:
+        return None
+    centre, e1, e2, coef, scale, s = fit
+    s_min, s_max = float(s.min()), float(s.max())
+    extent = s_max - s_min
+    if extent < 2.0:
+        return None
+    # width profile (weights per unit axis length) for head/tail and for the ends
+    half_width = float(min(max(4.0, 0.25 * extent), 12.0))
+    inner = min(6.0, 0.2 * extent)
+    origin = np.zeros(2)
+    s_a = _end_position(weights, origin, fit, s_max - inner, +1.0, half_width)
+    s_b = _end_position(weights, origin, fit, s_min + inner, -1.0, half_width)
+    if s_a - s_b < 2.0:
+        return None
+    dense = np.linspace(s_a, s_b, 4 * _POLYLINE_POINTS)
+    poly, arc = _resample_arc(_curve_points(centre, e1, e2, coef, scale, dense), _POLYLINE_POINTS)
+    # width centroid along the axis, relative to the middle of the ends, in body lengths
+    mid_s = 0.5 * (s_a + s_b)
+    evidence = float(np.dot(w, s - mid_s) / w.sum()) / (s_a - s_b)
+    poly = poly + np.array([offset[0] + x0, offset[1] + y0], dtype=float)[None, :]
+    fh, fw = frame_shape
+    bbox = (offset[0] + bx, offset[1] + by, offset[0] + bx + bw, offset[1] + by + bh)
+    touches = bool(bbox[0] <= 0 or bbox[1] <= 0 or bbox[2] >= fw or bbox[3] >= fh)
+    return _Measurement(polyline=poly, arc_length=arc, width_evidence=evidence, area=float(w.sum()),
+                        contrast=contrast, bbox=bbox, touches_border=touches)
+
+
+# ------------------------------------------------------------------------------------------------
+# the track
+# ------------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Track:
+    """A tracked video, in pixels.
+
+    Attributes
+    ----------
+    frame : ndarray of int, shape (N,)
+        Frame index (0-based).
+    t : ndarray, shape (N,)
+        Time ``frame / fps`` [s].
+    found : ndarray of bool, shape (N,)
+        True where the fish was measured; False rows are gaps (NaN landmarks).
+    nose, mid, tail, p75 : ndarray, shape (N, 2)
+        Nose tip, mid-body (half arc length), tail tip, and the midline point at 0.75 of the arc length
+        [px].
+    orientation_confidence : ndarray, shape (N,)
+        Confidence in [0, 1] that nose and tail are not swapped (0 in gaps).
+    length_px, area_px : ndarray, shape (N,)
+        Arc length of the centreline [px] and weighted silhouette area [px^2].
+    problems : list of dict
+        One entry per problem frame: ``frame``, ``t``, ``problem`` (``not_found``, ``jump``,
+        ``low_orientation_confidence``, ``touches_border``) and ``detail``.
+    info : dict
+        Source, background, options, body length, timing.
+    """
+
+    frame: np.ndarray
+    t: np.ndarray
+    found: np.ndarray
+    nose: np.ndarray
+    mid: np.ndarray
+    tail: np.ndarray
+    p75: np.ndarray
+    orientation_confidence: np.ndarray
+    length_px: np.ndarray
+    area_px: np.ndarray
+    problems: list[dict[str, Any]] = field(default_factory=list)
+    info: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def found_fraction(self) -> float:
+        """Fraction of frames with the fish found."""
+        return float(np.mean(self.found)) if self.found.size else 0.0
+
+    @property
+    def body_length_px(self) -> float:
+        """Median centreline length over the found frames [px]."""
+        return float(self.info.get("body_length_px", math.nan))
+
+    def columns(self, calibration: Calibration | None = None) -> dict[str, np.ndarray]:
+        """The ``track.csv`` columns (:data:`TRACK_COLUMNS`) in the calibration's units.
+
+        Positions are mapped point by point (m, or px when uncalibrated); ``heading`` is the angle of
+        mid -> nose in the mapped frame against its +x axis towards +y, unwrapped over the found frames
+        [rad]; ``tail_angle`` is ``heading - angle(p75 - tail)`` wrapped to [-pi, pi) [rad]. ``mid_x_px``
+        and ``mid_y_px`` keep the pixel mid-body for overlays.
+        """
+        cal = Calibration.uncalibrated() if calibration is None else calibration
+        nose = cal.to_output(self.nose)
+        mid = cal.to_output(self.mid)
+        tail = cal.to_output(self.tail)
+        p75 = cal.to_output(self.p75)
+        heading = np.arctan2(nose[:, 1] - mid[:, 1], nose[:, 0] - mid[:, 0])
+        ok = np.isfinite(heading)
+        if ok.any():
+            heading[ok] = np.unwrap(heading[ok])
+        back = np.arctan2(p75[:, 1] - tail[:, 1], p75[:, 0] - tail[:, 0])
+        tail_angle = (heading - back + math.pi) % (2 * math.pi) - math.pi
+        return {
+            "frame": self.frame.astype(np.int64),
+            "t": self.t,
+            "nose_x": nose[:, 0], "nose_y": nose[:, 1],
+            "mid_x": mid[:, 0], "mid_y": mid[:, 1],
+            "tail_x": tail[:, 0], "tail_y": tail[:, 1],
+            "heading": heading,
+            "tail_angle": tail_angle,
+            "found": self.found.astype(np.int64),
+            "orientation_confidence": self.orientation_confidence,
+            "mid_x_px": self.mid[:, 0], "mid_y_px": self.mid[:, 1],
+            "length_px": self.length_px,
+            "area_px": self.area_px,
+        }
+
+
+def _signal(frame: np.ndarray, background: np.ndarray, sign: float, mask: np.ndarray | None,
+            x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    crop = frame[y0:y1, x0:x1].astype(np.float32)
+    bg = background[y0:y1, x0:x1]
+    out = bg - crop if sign > 0 else crop - bg
+    if mask is not None:
+        out[mask[y0:y1, x0:x1]] = 0.0
+    return out
+
+
+def _learn_size(samples: Sequence[np.ndarray], model: BackgroundModel, mask: np.ndarray | None,
+                threshold: float) -> tuple[float | None, float | None, float | None]:
+    """Median (area, length, contrast) of the fish in the background samples (None when not seen)."""
+    h, w = model.image.shape
+    areas, lengths, contrasts = [], [], []
+    for frame in samples:
+        sig = _signal(frame, model.image, model.sign, mask, 0, 0, w, h)
+        m = _measure(sig, (0, 0), threshold, (_MIN_AREA_PX, 0.25 * h * w), None, (h, w))
+        if m is not None:
+            areas.append(m.area)
+            lengths.append(m.arc_length)
+            contrasts.append(m.contrast)
+    if len(areas) < max(2, len(samples) // 5):
+        return None, None, None
+    return float(np.median(areas)), float(np.median(lengths)), float(np.median(contrasts))
+
+
+def _link(prev: np.ndarray, cur: np.ndarray, length: float) -> tuple[int, float]:
+    """Relative orientation of two frames from their end points, and how clear it is (0..1).
+
+    Returns (+1 if end A of ``cur`` continues end A of ``prev``, else -1; strength).
+    """
+    a0, b0 = prev[0], prev[-1]
+    a1, b1 = cur[0], cur[-1]
+    same = float(np.hypot(*(a1 - a0)) + np.hypot(*(b1 - b0)))
+    swap = float(np.hypot(*(a1 - b0)) + np.hypot(*(b1 - a0)))
+    strength = min(1.0, abs(swap - same) / max(0.5 * length, 1e-9))
+    return (1 if same <= swap else -1), strength
+
+
+def _resolve_orientation(measurements: list[_Measurement | None], fps: float, length: float
+                         ) -> tuple[np.ndarray, np.ndarray]:
+    """Choose per frame whether end A is the nose (+1) or end B (-1), and a confidence in [0, 1]."""
+    n = len(measurements)
+    orient = np.zeros(n, dtype=int)
+    conf = np.zeros(n)
+    idx = [i for i, m in enumerate(measurements) if m is not None]
+    if not idx:
+        return orient, conf
+    max_gap = max(2, int(round(0.5 * fps)))
+    segments: list[list[tuple[int, int, float]]] = []  # (frame, relative sign, link strength)
+    current: list[tuple[int, int, float]] = [(idx[0], 1, 1.0)]
+    for prev_i, i in zip(idx[:-1], idx[1:]):
+        prev_m, m = measurements[prev_i], measurements[i]
+        sign, strength = _link(prev_m.polyline, m.polyline, length)  # type: ignore[union-attr]
+        if i - prev_i > max_gap or strength < 0.25:
+            segments.append(current)
+            current = [(i, 1, 1.0)]
+        else:
+            current.append((i, current[-1][1] * sign, strength))
+    segments.append(current)
+    for seg in segments:
+        frames = np.array([f for f, _, _ in seg])
+        rel = np.array([r for _, r, _ in seg], dtype=float)
+        strength = np.array([s for _, _, s in seg])
+        ev = np.array([measurements[f].width_evidence for f in frames]) * rel  # type: ignore[union-attr]
+        total = float(ev.sum())
+        # direction of travel: the head end leads (a weak cue; fish can drift or back up)
+        centres = np.array([measurements[f].centre for f in frames])  # type: ignore[union-attr]
+        heads = np.array([measurements[f].polyline[0] if r > 0 else measurements[f].polyline[-1]  # type: ignore[union-attr]
+                          for f, r in zip(frames, rel)])
+        motion = 0.0
+        if len(frames) > 2:
+            vel = np.gradient(centres, frames, axis=0)
+            direc = heads - centres
+            direc /= np.maximum(np.hypot(direc[:, 0], direc[:, 1]), 1e-9)[:, None]
+            motion = float(np.sum(vel * direc)) / max(length, 1e-9)
+        score = total + 0.05 * motion
+        choice = 1 if score >= 0 else -1
+        seg_conf = 1.0 - math.exp(-abs(score) / 0.1)
+        agree = np.sign(ev) * choice >= 0
+        frame_conf = seg_conf * np.where(agree, 1.0, 0.6) * np.clip(0.5 + strength, 0.0, 1.0)
+        orient[frames] = (rel * choice).astype(int)
+        conf[frames] = frame_conf
+    return orient, conf
+
+
+def track_source(source: FrameSource, options: TrackerOptions | None = None,
+                 progress: Callable[[int, int], None] | None = None) -> Track:
+    """Track the fish through every frame of ``source``.
+
+    Parameters
+    ----------
+    source : FrameSource
+        Video file or image folder (:func:`thunnus.video.source.open_source`).
+    options : TrackerOptions, optional
+        Tracking options (defaults: automatic polarity, 0.5 BL/frame jump limit, no mask).
+    progress : callable, optional
+        Called as ``progress(frames_done, frames_total)`` every few frames.
+
+    Returns
+    -------
+    Track
+        Landmarks in pixels for every frame (gaps as NaN).
+
+    Raises
+    ------
+    TrackingError
+        When the fish is found in fewer than ``options.min_found_fraction`` of the frames.
+    InputFileError
+        When the video turns out to be truncated or unreadable while decoding.
+    """
+    opts = TrackerOptions() if options is None else options
+    info_src = source.info
+    h, w = info_src.height_px, info_src.width_px
+    if opts.mask is not None and opts.mask.shape != (h, w):
+        raise ParameterError(f"mask: shape {opts.mask.shape} differs from the frames' {(h, w)}")
+    started = time.perf_counter()
+    stream = source.stream()  # decoding starts now, in parallel with the background sampling
+    try:
+        samples = source.sample(opts.background_samples)
+        model = build_background(samples, opts.polarity, opts.mask, opts.threshold_sigma)
+        base_threshold = max(opts.threshold_sigma * model.noise_sigma, 2.0 * opts.threshold_sigma)
+        area0, length0, contrast0 = _learn_size(samples, model, opts.mask, base_threshold)
+        del samples
+        if opts.body_length_px is not None:
+            length0 = float(opts.body_length_px)
+        background_s = time.perf_counter() - started
+        measurements, reasons, contrasts = _run(stream, model, opts, (h, w), info_src.frame_count,
+                                                area0, length0, contrast0, base_threshold, progress)
+    finally:
+        stream.close()
+    elapsed = time.perf_counter() - started
+    n = len(measurements)
+    found_idx = [i for i, m in enumerate(measurements) if m is not None]
+    if n == 0 or len(found_idx) < max(1, opts.min_found_fraction * n):
+        raise TrackingError(f"{info_src.path}: no fish found in any frame (found in {len(found_idx)} of {n} "
+                            f"frames; polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels)")
+    lengths = np.array([measurements[i].arc_length for i in found_idx])  # type: ignore[union-attr]
+    body_length = float(np.median(lengths))
+    orient, conf = _resolve_orientation(measurements, info_src.fps, body_length)
+    nan2 = np.full((n, 2), np.nan)
+    nose, mid, tail, p75 = nan2.copy(), nan2.copy(), nan2.copy(), nan2.copy()
+    length_px = np.full(n, np.nan)
+    area_px = np.full(n, np.nan)
+    k75 = int(round(0.75 * (_POLYLINE_POINTS - 1)))
+    for i in found_idx:
+        m = measurements[i]
+        poly = m.polyline if orient[i] > 0 else m.polyline[::-1]  # type: ignore[union-attr]
+        nose[i], tail[i] = poly[0], poly[-1]
+        mid[i] = poly[_POLYLINE_POINTS // 2]
+        p75[i] = poly[k75]
+        length_px[i] = m.arc_length  # type: ignore[union-attr]
+        area_px[i] = m.area  # type: ignore[union-attr]
+    found = np.zeros(n, bool)
+    found[found_idx] = True
+    frames = np.arange(n)
+    t = frames / info_src.fps
+    problems: list[dict[str, Any]] = []
+    for i in range(n):
+        if reasons[i]:
+            problems.append({"frame": i, "t": float(t[i]), "problem": reasons[i][0], "detail": reasons[i][1]})
+        elif conf[i] < 0.5:
+            problems.append({"frame": i, "t": float(t[i]), "problem": "low_orientation_confidence",
+                             "detail": f"orientation confidence {conf[i]:.2f}"})
+        elif measurements[i].touches_border:  # type: ignore[union-attr]
+            problems.append({"frame": i, "t": float(t[i]), "problem": "touches_border",
+                             "detail": "the fish touches the image border; landmarks may be cut"})
+    info = {
+        "source": {"path": str(info_src.path), "kind": info_src.kind, "width_px": w, "height_px": h,
+                   "fps": info_src.fps, "fps_source": info_src.fps_source, "frame_count": n,
+                   "codec": info_src.codec, "grey": info_src.grey_mode},
+        "background": model.to_dict(),
+        "threshold_grey_levels": base_threshold,
+        "body_length_px": body_length,
+        "contrast_grey_levels": float(np.median(contrasts)) if contrasts else math.nan,
+        "options": {"polarity": opts.polarity, "max_jump_bl": opts.max_jump_bl,
+                    "masked_px": int(opts.mask.sum()) if opts.mask is not None else 0,
+                    "background_samples": opts.background_samples, "threshold_sigma": opts.threshold_sigma},
+        "frames": n, "frames_found": len(found_idx), "found_fraction": len(found_idx) / n,
+        "seconds": {"background": background_s, "total": elapsed},
+        "frames_per_second": n / elapsed if elapsed > 0 else math.nan,
+    }
+    return Track(frame=frames, t=t, found=found, nose=nose, mid=mid, tail=tail, p75=p75,
+                 orientation_confidence=np.where(found, conf, 0.0), length_px=length_px, area_px=area_px,
+                 problems=problems, info=info)
+
+
+def _run(stream: Any, model: BackgroundModel, opts: TrackerOptions, shape: tuple[int, int], total: int,
+         area0: float | None, length0: float | None, contrast0: float | None, base_threshold: float,
+         progress: Callable[[int, int], None] | None,
+         ) -> tuple[list[_Measurement | None], list[tuple[str, str] | None], list[float]]:
+    """The per-frame loop: crop, segment, measure, check the jump."""
+    h, w = shape
+    bg = model.image
+    sign = model.sign
+    mask = opts.mask
+    measurements: list[_Measurement | None] = []
+    reasons: list[tuple[str, str] | None] = []
+    contrasts: list[float] = []
+    length = length0
+    area = area0
+    contrast = contrast0
+    last_pos: np.ndarray | None = None
+    last_frame = -1
+    report_every = max(1, total // 200) if total else 25
+    for index, frame in stream:
+        threshold = base_threshold if contrast is None else max(base_threshold, 0.2 * contrast)
+        if area is not None:
+            area_range = (max(_MIN_AREA_PX, _AREA_BOUNDS[0] * area), _AREA_BOUNDS[1] * area)
+        else:
+            area_range = (_MIN_AREA_PX, 0.25 * h * w)
+        m: _Measurement | None = None
+        limit = math.inf
+        if last_pos is not None and length is not None:
+            limit = opts.max_jump_bl * length * (index - last_frame)
+        if opts.use_roi and last_pos is not None and length is not None and index - last_frame <= 2:
+            half = int(math.ceil(length * (0.5 + opts.max_jump_bl * (index - last_frame)))) + 8
+            cx, cy = int(round(last_pos[0])), int(round(last_pos[1]))
+            x0, y0 = max(cx - half, 0), max(cy - half, 0)
+            x1, y1 = min(cx + half + 1, w), min(cy + half + 1, h)
+            sig = _signal(frame, bg, sign, mask, x0, y0, x1, y1)
+            m = _measure(sig, (x0, y0), threshold, area_range, contrast, shape)
+            if m is not None and _cut_by_crop(m.bbox, x0, y0, x1, y1, w, h):
+                m = None  # cut by the crop: measure on the whole frame
+        if m is None:
+            sig = _signal(frame, bg, sign, mask, 0, 0, w, h)
+            m = _measure(sig, (0, 0), threshold, area_range, contrast, shape)
+        reason: tuple[str, str] | None = None
+        if m is None:
+            reason = ("not_found", "no plausible blob")
+        elif last_pos is not None and float(np.hypot(*(m.centre - last_pos))) > limit:
+            dist = float(np.hypot(*(m.centre - last_pos)))
+            reason = ("jump", f"blob {dist:.1f} px from the last position (limit {limit:.1f} px)")
+            m = None
+        measurements.append(m)
+        reasons.append(reason)
+        if m is not None:
+            last_pos = m.centre
+            last_frame = index
+            contrasts.append(m.contrast)
+            if len(contrasts) <= 50 or index % 10 == 0:
+                recent = contrasts[-51:]
+                contrast = float(np.median(recent))
+            if length is None or area is None:
+                found = [x for x in measurements if x is not None]
+                if len(found) >= 5:
+                    length = float(np.median([x.arc_length for x in found]))
+                    area = float(np.median([x.area for x in found]))
+        if progress is not None and (index + 1) % report_every == 0:
+            progress(index + 1, total)
+    if progress is not None:
+        progress(len(measurements), len(measurements))
+    return measurements, reasons, contrasts
+
+
+def _cut_by_crop(bbox: tuple[int, int, int, int], x0: int, y0: int, x1: int, y1: int, w: int, h: int) -> bool:
+    """True when the silhouette reaches an edge of the crop that is not an edge of the frame."""
+    bx0, by0, bx1, by1 = bbox
+    return bool((bx0 <= x0 and x0 > 0) or (by0 <= y0 and y0 > 0) or (bx1 >= x1 and x1 < w) or (by1 >= y1 and y1 < h))
