@@ -1,0 +1,182 @@
+"""``thunnus render``: draw a simulated run as the overhead tank camera would film it.
+
+Usage::
+
+    thunnus render SCENARIO.toml|RUN_DIR --out VIDEO.mp4|VIDEO.avi [--truth TRUTH.csv]
+        [--width 720 --height 480 --fps 29.97 --noise 4 --lighting 0.3 --light-on-dark --seed 0]
+        [--tank-corners "x1,y1,x2,y2,x3,y3,x4,y4"] [--tank-size 2.5,0.6] [--codec FFV1]
+
+A scenario file is simulated first; a directory is read as a run written by ``thunnus simulate``.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from thunnus.cli import app
+from thunnus.errors import InputFileError, ParameterError
+
+if TYPE_CHECKING:
+    from thunnus.simulation import SimulationResult
+
+__all__ = ["load_run", "parse_number_list", "render_command"]
+
+
+def parse_number_list(text: str, count: int, option: str) -> list[float]:
+    """Parse ``count`` comma-separated finite numbers; a ParameterError naming ``option`` if not."""
+    parts = [p.strip() for p in text.replace(";", ",").split(",") if p.strip()]
+    if len(parts) != count:
+        raise ParameterError(
+            f"{option}: expected {count} comma-separated numbers, got {len(parts)} in {text!r}"
+        )
+    values = []
+    for p in parts:
+        try:
+            v = float(p)
+        except ValueError:
+            raise ParameterError(f"{option}: {p!r} is not a number") from None
+        if not math.isfinite(v):
+            raise ParameterError(f"{option}: {p!r} is not a finite number")
+        values.append(v)
+    return values
+
+
+def load_run(source: Path) -> SimulationResult:
+    """Read a run directory, or read and simulate a scenario TOML file.
+
+    Raises
+    ------
+    InputFileError
+        The path does not exist or is neither a directory nor a ``.toml`` file (or cannot be read).
+    ScenarioError, ParameterError, SimulationError
+        From reading or simulating the scenario.
+    """
+    if not source.exists():
+        raise InputFileError(f"{source}: no such file or directory")
+    if source.is_dir():
+        from thunnus.io import read_run_dir
+
+        return read_run_dir(source)
+    if source.suffix.lower() != ".toml":
+        raise InputFileError(f"{source}: expected a scenario .toml file or a run directory")
+    from thunnus.io import read_scenario
+    from thunnus.simulation import simulate
+
+    scenario, parameters = read_scenario(source)
+    return simulate(scenario, parameters)
+
+
+# CameraSpec fields -> the options that set them, for error messages
+_OPTIONS = {
+    "width_px": "--width",
+    "height_px": "--height",
+    "fps": "--fps",
+    "tank_length_m": "--tank-size",
+    "tank_width_m": "--tank-size",
+    "tank_corners_px": "--tank-corners",
+    "noise_sigma": "--noise",
+    "lighting_gradient": "--lighting",
+    "seed": "--seed",
+}
+
+
+def _option_message(message: str) -> str:
+    for name, option in _OPTIONS.items():
+        prefix = f"CameraSpec.{name}:"
+        if message.startswith(prefix):
+            return f"{option}:{message[len(prefix):]}"
+    return message
+
+
+@app.command("render")
+def render_command(
+    source: Annotated[Path, typer.Argument(help="Scenario TOML file (simulated first) or run directory.")],
+    out: Annotated[Path, typer.Option("--out", "-o", help="Output video, .mp4 (mp4v) or .avi (MJPG).")],
+    truth: Annotated[Path | None, typer.Option("--truth", help="Write the per-frame truth CSV here.")] = None,
+    width: Annotated[int, typer.Option("--width", help="Image width in pixels.")] = 720,
+    height: Annotated[int, typer.Option("--height", help="Image height in pixels.")] = 480,
+    fps: Annotated[float, typer.Option("--fps", help="Frame rate in frames/s.")] = 29.97,
+    noise: Annotated[float, typer.Option("--noise", help="Sensor noise sigma in grey levels (0-255).")] = 4.0,
+    lighting: Annotated[float, typer.Option("--lighting", help="Fractional lighting variation.")] = 0.3,
+    light_on_dark: Annotated[
+        bool, typer.Option("--light-on-dark", help="Light fish on a dark floor.")
+    ] = False,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of noise and texture.")] = 0,
+    tank_corners: Annotated[
+        str | None,
+        typer.Option(
+            "--tank-corners", help="Pixel corners of the tank (0,0),(L,0),(L,W),(0,W): 'x1,y1,...,x4,y4'."
+        ),
+    ] = None,
+    tank_size: Annotated[str, typer.Option("--tank-size", help="Tank length,width in metres.")] = "2.5,0.6",
+    codec: Annotated[
+        str | None, typer.Option("--codec", help="FourCC, e.g. FFV1 (lossless) for .avi.")
+    ] = None,
+) -> None:
+    """Render a run as overhead tank video, with its truth (nose, mid-body, tail, heading) per frame."""
+    from thunnus.video.camera import CameraSpec
+    from thunnus.video.render import _resolve_codec, frame_times, render_video
+
+    # validate everything cheap before simulating or touching files
+    _resolve_codec(out, codec)
+    if truth is not None and truth.resolve() == out.resolve():
+        raise ParameterError(f"--truth: {truth} is the same file as --out")
+    length, breadth = parse_number_list(tank_size, 2, "--tank-size")
+    corners = None
+    if tank_corners is not None:
+        c = parse_number_list(tank_corners, 8, "--tank-corners")
+        corners = tuple((c[i], c[i + 1]) for i in range(0, 8, 2))
+    try:
+        spec = CameraSpec(
+            width_px=width,
+            height_px=height,
+            fps=fps,
+            tank_length_m=length,
+            tank_width_m=breadth,
+            tank_corners_px=corners,
+            noise_sigma=noise,
+            lighting_gradient=lighting,
+            fish_dark=not light_on_dark,
+            seed=seed,
+        )
+    except ParameterError as exc:
+        raise ParameterError(_option_message(str(exc))) from None
+    result = load_run(source)
+    total = len(frame_times(result, spec.fps))
+
+    from rich.console import Console
+
+    console = Console(stderr=True)
+    if console.is_terminal:
+        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+
+        with Progress(
+            TextColumn("rendering"),
+            BarColumn(),
+            MofNCompleteColumn(),
+            TimeRemainingColumn(),
+            console=console,
+            transient=True,
+        ) as bar:
+            task = bar.add_task("render", total=total)
+            table = render_video(
+                result,
+                out,
+                spec,
+                truth_path=truth,
+                codec=codec,
+                progress=lambda done, _n: bar.update(task, completed=done),
+            )
+    else:
+        table = render_video(result, out, spec, truth_path=truth, codec=codec)
+    n = len(table["frame"])
+    extra = f"; truth {truth}" if truth is not None else ""
+    print(
+        f"wrote {out}: {n} frames, {spec.width_px}x{spec.height_px} px at {spec.fps:g} frames/s{extra}",
+        file=sys.stdout,
+    )
