@@ -75,8 +75,7 @@ CODECS: dict[str, tuple[str, tuple[str, ...]]] = {
 _SUPERSAMPLE = 4  # fish mask supersampling factor (per axis): 17 coverage levels per pixel
 _SHIFT = 4  # fillPoly fractional bits of the supersampled vertices
 _SHADOW_BLUR_PX = 1.5  # Gaussian sigma of the shadow's penumbra [px]
-_NOISE_POOL = 3  # pre-generated noise frames
-_NOISE_PAD = 64  # extra rows/columns of each noise frame, for random offsets [px]
+_NOISE_POOL_FRAMES = 2  # the noise pool holds this many frames' worth of samples
 _WALL_THICKNESS_M = 0.012  # acrylic wall seen from above [m]
 
 # Albedos (BGR, 0-255 before lighting) of the two looks.
@@ -228,13 +227,15 @@ class _Renderer:
         self.background = np.clip(np.rint(self.background_f), 0, 255).astype(np.uint8)
         self.fish = np.asarray(_LOOKS[spec.fish_dark]["fish"], np.float32)
         self.rng = rng
+        # sensor noise: one flat pool of Gaussian samples; each frame takes a contiguous window at a random
+        # offset (cheap, and at any pixel the samples of successive frames are independent draws)
+        self.frame_samples = spec.height_px * spec.width_px * 3
+        self.noise_pool: np.ndarray | None = None
         if spec.noise_sigma > 0:
-            shape = (spec.height_px + _NOISE_PAD, spec.width_px + _NOISE_PAD, 3)
-            self.noise_pool = [
-                np.rint(rng.normal(0.0, spec.noise_sigma, shape)).astype(np.int16) for _ in range(_NOISE_POOL)
-            ]
-        else:
-            self.noise_pool = []
+            pool = rng.standard_normal(_NOISE_POOL_FRAMES * self.frame_samples, dtype=np.float32)
+            pool = np.rint(pool * np.float32(spec.noise_sigma))
+            small = spec.noise_sigma <= 25.0  # int8 holds +-5 sigma: the fastest cv2.add
+            self.noise_pool = np.clip(pool, -127, 127).astype(np.int8) if small else pool.astype(np.int16)
         dx, dy = spec.shadow_offset_px
         self.pad = int(math.ceil(max(abs(dx), abs(dy)) + 3 * _SHADOW_BLUR_PX)) + 2
 
@@ -284,11 +285,11 @@ class _Renderer:
         image[y0:y1, x0:x1] = np.clip(roi + 0.5, 0, 255).astype(np.uint8)
 
     def add_noise(self, image: np.ndarray) -> np.ndarray:
-        if not self.noise_pool:
+        if self.noise_pool is None:
             return image
-        k = int(self.rng.integers(len(self.noise_pool)))
-        oy, ox = (int(v) for v in self.rng.integers(0, _NOISE_PAD + 1, size=2))
-        view = self.noise_pool[k][oy : oy + self.spec.height_px, ox : ox + self.spec.width_px]
+        n = self.frame_samples
+        offset = int(self.rng.integers(0, self.noise_pool.size - n + 1))
+        view = self.noise_pool[offset : offset + n].reshape(image.shape)
         return cv2.add(image, view, dtype=cv2.CV_8U)
 
     def frames(self) -> Iterator[tuple[int, float, np.ndarray, dict[str, float]]]:
