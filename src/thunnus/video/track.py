@@ -64,7 +64,7 @@ TRACK_COLUMNS: tuple[str, ...] = (
     "found", "orientation_confidence", "mid_x_px", "mid_y_px", "length_px", "area_px",
 )
 
-_POLYLINE_POINTS = 41      # centreline samples stored per frame, uniform in arc length, end A to end B
+_POLYLINE_POINTS = 5       # centreline points stored per frame: arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
 _END_WIDTH_PX = 0.5        # the silhouette ends where its width along the centreline drops below this [px]
 _MIN_AREA_PX = 12.0        # smallest blob ever taken for a fish [px]
 _AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
@@ -101,7 +101,7 @@ class TrackerOptions:
     polarity: str = "auto"
     max_jump_bl: float = 0.5
     mask: np.ndarray | None = None
-    background_samples: int = 25
+    background_samples: int = 15
     threshold_sigma: float = 5.0
     min_found_fraction: float = 0.05
     body_length_px: float | None = None
@@ -208,19 +208,49 @@ class BackgroundModel:
                 "noise_sigma": self.noise_sigma, "repaired_px": self.repaired_px}
 
 
-def _noise_sigma(stack: np.ndarray, median: np.ndarray) -> float:
-    """Robust noise level [grey levels] from a few samples' deviations from the median."""
-    picks = np.linspace(0, stack.shape[0] - 1, min(5, stack.shape[0])).round().astype(int)
-    dev = (stack[picks].astype(np.float32) - median[None]).ravel()
-    if dev.size > 400_000:
-        dev = dev[:: dev.size // 400_000]
+def _sorting_network(n: int) -> list[tuple[int, int]]:
+    """Comparators (i, j), i < j, of Batcher's odd-even merge sort for ``n`` inputs."""
+    size = 1
+    while size < n:
+        size *= 2
+    pairs: list[tuple[int, int]] = []
+    p = 1
+    while p < size:
+        k = p
+        while k >= 1:
+            for j in range(k % p, size - k, 2 * k):
+                for i in range(min(k, size - j - k)):
+                    if (i + j) // (2 * p) == (i + j + k) // (2 * p):
+                        pairs.append((i + j, i + j + k))
+            k //= 2
+        p *= 2
+    return [(a, b) for a, b in pairs if b < n]
+
+
+def _sorted_samples(stack: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """The samples sorted per pixel (element-wise sorting network: fast for whole frames)."""
+    out = [np.array(frame, copy=True) for frame in stack]
+    for i, j in _sorting_network(len(out)):
+        lo = np.minimum(out[i], out[j])
+        np.maximum(out[i], out[j], out=out[j])
+        out[i] = lo
+    return out
+
+
+def _noise_sigma(samples: Sequence[np.ndarray], median: np.ndarray) -> float:
+    """Robust noise level [grey levels] from a few samples' deviations from the median (at least 1.5)."""
+    picks = np.linspace(0, len(samples) - 1, min(3, len(samples))).round().astype(int)
+    devs = []
+    for k in picks:
+        dev = (samples[int(k)].astype(np.float32) - median).ravel()
+        devs.append(dev[:: max(1, dev.size // 150_000)])
+    dev = np.concatenate(devs)
     mad = float(np.median(np.abs(dev - np.median(dev))))
     return max(1.4826 * mad, 1.5)
 
 
-def _largest_area(binary: np.ndarray) -> int:
-    n, _, stats, _ = cv2.connectedComponentsWithStats(binary, connectivity=8)
-    return int(stats[1:, cv2.CC_STAT_AREA].max()) if n > 1 else 0
+def _open_count(binary: np.ndarray) -> int:
+    return int(cv2.countNonZero(cv2.morphologyEx(binary, cv2.MORPH_OPEN, _OPEN_KERNEL)))
 
 
 def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask: np.ndarray | None = None,
@@ -241,45 +271,57 @@ def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask
     Returns
     -------
     BackgroundModel
+
+    Notes
+    -----
+    Polarity (auto): a moving dark fish leaves, over the samples, a large area where the darkest
+    sample is far below the median; a light fish, where the brightest is far above. Still fish: where
+    the fish sat in more than half of the samples, the median is the fish; there the samples on the
+    empty side (the 85th percentile for a dark fish) stand far above the median, and the background is
+    rebuilt as the median of the samples on the empty side of the mid-level.
     """
-    stack = np.stack([np.asarray(s) for s in samples])
-    if stack.shape[0] < 3:
-        raise TrackingError(f"background: need at least 3 frames, got {stack.shape[0]}")
-    median = np.median(stack, axis=0).astype(np.float32)
-    sigma = _noise_sigma(stack, median)
+    k = len(samples)
+    if k < 3:
+        raise TrackingError(f"background: need at least 3 frames, got {k}")
+    ordered = _sorted_samples(samples)
+    if k % 2:
+        median = ordered[k // 2].astype(np.float32)
+    else:
+        median = 0.5 * (ordered[k // 2 - 1].astype(np.float32) + ordered[k // 2].astype(np.float32))
+    sigma = _noise_sigma(samples, median)
     level = max(threshold_sigma * sigma, 2.0 * threshold_sigma)
+    lowest = ordered[0].astype(np.float32)
+    highest = ordered[-1].astype(np.float32)
     if polarity == "auto":
-        dark = light = 0
-        for frame in stack:
-            diff = median - frame.astype(np.float32)
-            if mask is not None:
-                diff[mask] = 0.0
-            dark += _largest_area(cv2.morphologyEx((diff > level).astype(np.uint8), cv2.MORPH_OPEN, _OPEN_KERNEL))
-            light += _largest_area(cv2.morphologyEx((-diff > level).astype(np.uint8), cv2.MORPH_OPEN, _OPEN_KERNEL))
+        dark_dev = median - lowest
+        light_dev = highest - median
+        if mask is not None:
+            dark_dev[mask] = 0.0
+            light_dev[mask] = 0.0
+        dark = _open_count(cv2.compare(dark_dev, level, cv2.CMP_GT))
+        light = _open_count(cv2.compare(light_dev, level, cv2.CMP_GT))
         chosen, source = ("dark" if dark >= light else "light"), "auto"
     else:
         chosen, source = polarity, "option"
-    # Still-fish repair: the empty side of the samples (high percentile for a dark fish).
-    q = 85 if chosen == "dark" else 15
-    empty = np.percentile(stack, q, axis=0).astype(np.float32)
+    q = int(round(0.85 * (k - 1))) if chosen == "dark" else int(round(0.15 * (k - 1)))
+    empty = ordered[q].astype(np.float32)
     excess = (empty - median) if chosen == "dark" else (median - empty)
-    suspect = (excess > max(2.0 * level, 6.0 * sigma)).astype(np.uint8)
-    suspect = cv2.morphologyEx(suspect, cv2.MORPH_OPEN, _OPEN_KERNEL)
+    suspect = cv2.morphologyEx(cv2.compare(excess, max(2.0 * level, 6.0 * sigma), cv2.CMP_GT), cv2.MORPH_OPEN,
+                               _OPEN_KERNEL)
     repaired = 0
-    if suspect.any():
-        suspect = cv2.dilate(suspect, _GROUP_KERNEL).astype(bool)
-        ys, xs = np.nonzero(suspect)
-        values = stack[:, ys, xs].astype(np.float32)
+    if cv2.countNonZero(suspect):
+        ys, xs = np.nonzero(cv2.dilate(suspect, _GROUP_KERNEL))
+        values = np.stack([np.asarray(f)[ys, xs] for f in samples]).astype(np.float32)
         cut = 0.5 * (median[ys, xs] + empty[ys, xs])
         keep = values >= cut if chosen == "dark" else values <= cut
+        masked = np.where(keep, values, np.nan)
         with np.errstate(invalid="ignore"):
-            masked = np.where(keep, values, np.nan)
-            fixed = np.nanmedian(masked, axis=0) if keep.any() else median[ys, xs]
-        fixed = np.where(np.isfinite(fixed), fixed, median[ys, xs])
+            counts = keep.sum(axis=0)
+            fixed = np.where(counts > 0, np.nanmedian(np.where(counts > 0, masked, 0.0), axis=0), median[ys, xs])
         median[ys, xs] = fixed
         repaired = int(ys.size)
     return BackgroundModel(image=median, polarity=chosen, polarity_source=source, noise_sigma=float(sigma),
-                           repaired_px=repaired, samples=int(stack.shape[0]))
+                           repaired_px=repaired, samples=k)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -289,7 +331,7 @@ def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask
 class _Measurement:
     """What one frame shows, before head and tail are told apart (pixels)."""
 
-    polyline: np.ndarray          # (K, 2) centreline, uniform in arc length, from end A to end B
+    polyline: np.ndarray          # (5, 2) centreline points at arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
     arc_length: float             # [px]
     width_evidence: float         # centroid of the width profile towards A, in body lengths (> 0: head at A)
     area: float                   # weighted area [px^2]
@@ -302,163 +344,169 @@ class _Measurement:
         return self.polyline[_POLYLINE_POINTS // 2]
 
 
-def _select_component(binary: np.ndarray, area_range: tuple[float, float], prefer: np.ndarray | None,
+def _select_component(binary: np.ndarray, area_range: tuple[float, float]
                       ) -> tuple[np.ndarray, tuple[int, int, int, int], float] | None:
-    """Largest plausible group of foreground pieces: (support mask of the bbox, bbox, area)."""
+    """Largest plausible group of foreground pieces: (support mask of its bbox, bbox, grouped area).
+
+    Pieces closer than about 2 px are grouped (a dilation before labelling), so a larva's eyes or a
+    faint tail stay with the body.
+    """
     group = cv2.dilate(binary, _GROUP_KERNEL)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(group, connectivity=8)
-    if n <= 1:
-        return None
-    areas = np.bincount(labels[binary > 0], minlength=n).astype(float)
-    areas[0] = 0.0
+    contours, _ = cv2.findContours(group, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     lo, hi = area_range
-    ok = (areas >= lo) & (areas <= hi)
-    if not ok.any():
+    best = None
+    best_area = -1.0
+    for contour in contours:
+        if contour.shape[0] < 3:
+            continue
+        area = cv2.contourArea(contour)
+        if lo <= area <= hi and area > best_area:
+            best, best_area = contour, area
+    if best is None:
         return None
-    best = int(np.argmax(np.where(ok, areas, -1.0)))
-    x, y, w, h = (int(v) for v in stats[best, :4])
-    support = labels[y:y + h, x:x + w] == best
-    return support, (x, y, w, h), float(areas[best])
+    x, y, w, h = cv2.boundingRect(best)
+    support = np.zeros((h, w), np.uint8)
+    cv2.drawContours(support, [best], -1, 1, thickness=cv2.FILLED, offset=(-x, -y))
+    return support.astype(bool), (x, y, w, h), float(best_area)
 
 
-def _fit_centreline(xs: np.ndarray, ys: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, ...] | None:
-    """Weighted principal axis and polynomial centreline of weighted pixels.
+def _outer_ends(width: np.ndarray) -> tuple[float, float] | None:
+    """Sub-pixel indices of the outermost samples of ``width`` at or above _END_WIDTH_PX (last, first).
 
-    Returns (centre, e1, e2, coefficients, scale, s) where the curve is
-    ``P(s) = centre + s e1 + poly(s / scale) e2``; None when degenerate.
+    Scanning from the outside in, so that a thin stretch inside the body (a narrow peduncle) does not
+    cut the body short; between the crossing sample and its outer neighbour the width is interpolated
+    linearly.
     """
-    sw = float(w.sum())
-    if sw <= 0:
+    above = np.flatnonzero(width >= _END_WIDTH_PX)
+    if above.size == 0:
         return None
-    cx = float(np.dot(w, xs)) / sw
-    cy = float(np.dot(w, ys)) / sw
-    dx = xs - cx
-    dy = ys - cy
-    cxx = float(np.dot(w, dx * dx)) / sw
-    cyy = float(np.dot(w, dy * dy)) / sw
-    cxy = float(np.dot(w, dx * dy)) / sw
-    theta = 0.5 * math.atan2(2.0 * cxy, cxx - cyy)
+    first, last = int(above[0]), int(above[-1])
+    ends = []
+    for j, k in ((last, last + 1), (first, first - 1)):
+        if 0 <= k < width.shape[0]:
+            w0, w1 = float(width[j]), float(width[k])
+            frac = (w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0
+            ends.append(j + (k - j) * frac)
+        else:
+            ends.append(float(j))
+    return ends[0], ends[1]
+
+
+def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
+    """Centreline of a weighted silhouette: five points at arc fractions 0, 1/4, 1/2, 3/4, 1 from end A.
+
+    The weights are rotated (bilinear) so that their principal axis runs along the columns; each
+    column's weight sum is the silhouette's width there [px] and its weighted mean row the centre
+    across. A polynomial (degree 5 for bodies of 30 px or more, weighted by the width) through the column
+    centres is the centreline;
+    the ends are the outermost columns where the width reaches :data:`_END_WIDTH_PX` (interpolated
+    between columns). End A is the end towards the principal axis' +direction.
+
+    Returns
+    -------
+    (points, arc_length, evidence) or None
+        Points (5, 2) in the weights' pixel coordinates; arc length [px]; width-centroid offset
+        towards end A in body lengths (> 0: the wide end, the head, is A).
+    """
+    mom = cv2.moments(weights, binaryImage=False)
+    m00 = mom["m00"]
+    if m00 <= 0:
+        return None
+    cx, cy = mom["m10"] / m00, mom["m01"] / m00
+    theta = 0.5 * math.atan2(2.0 * mom["mu11"], mom["mu20"] - mom["mu02"])
     c, s_ = math.cos(theta), math.sin(theta)
-    e1 = np.array([c, s_])
-    e2 = np.array([-s_, c])
-    s = dx * c + dy * s_
-    n = -dx * s_ + dy * c
-    scale = max(float(np.max(np.abs(s))), 1.0)
-    u = s / scale
-    degree = 3 if scale > 8 else 1
-    sq = np.sqrt(w)
-    vander = np.vander(u, degree + 1) * sq[:, None]
-    coef, *_ = np.linalg.lstsq(vander, n * sq, rcond=None)
-    return np.array([cx, cy]), e1, e2, coef, scale, s
+    h, w = weights.shape
+    reach = math.hypot(max(cx, w - 1 - cx), max(cy, h - 1 - cy))  # farthest corner from the centroid
+    size = 2 * int(math.ceil(reach)) + 7
+    half = 0.5 * (size - 1)
+    # rotated image (u, v) = R (x - cx, y - cy) + half:  u along the axis, v across it
+    fwd = np.array([[c, s_, half - (c * cx + s_ * cy)], [-s_, c, half - (-s_ * cx + c * cy)]])
+    rot = cv2.warpAffine(weights, fwd, (size, size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
+                         borderValue=0.0)
+    width = rot.sum(axis=0, dtype=np.float64)
+    ends = _outer_ends(width)
+    if ends is None:
+        return None
+    u_a, u_b = ends
+    if u_a - u_b < 2.0:
+        return None
+    lo, hi = int(math.floor(u_b)), int(math.ceil(u_a)) + 1
+    cols = np.arange(lo, hi, dtype=np.float64)
+    wcol = width[lo:hi]
+    ok = wcol > 1e-6
+    vcent = (np.arange(size, dtype=np.float64) @ rot[:, lo:hi]) / np.where(ok, wcol, 1.0)
+    uu = (cols - half) * (1.0 / max(half, 1.0))
+    fit_w = np.where(ok, wcol, 0.0)
+    span = u_a - u_b
+    degree = 5 if span >= 30 else (3 if span >= 12 else 1)
+    basis = np.vander(uu, degree + 1).T
+    bw = basis * fit_w
+    try:
+        coef = np.linalg.solve(bw @ basis.T, bw @ vcent)
+    except np.linalg.LinAlgError:
+        return None
+    dense_u = np.linspace(u_a, u_b, 81)
+    dense_v = np.polyval(coef, (dense_u - half) * (1.0 / max(half, 1.0)))
+    du = np.diff(dense_u)
+    dv = np.diff(dense_v)
+    cum = np.empty(81)
+    cum[0] = 0.0
+    np.cumsum(np.sqrt(du * du + dv * dv), out=cum[1:])
+    arc = float(cum[-1])
+    target = arc * np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+    pu = np.interp(target, cum, dense_u) - half
+    pv = np.interp(target, cum, dense_v) - half
+    # back to the weights' pixel coordinates: x = cx + c u - s v, y = cy + s u + c v
+    pts = np.stack([cx + c * pu - s_ * pv, cy + s_ * pu + c * pv], axis=1)
+    mask = width > 0
+    centroid_u = float(np.dot(np.flatnonzero(mask), width[mask])) / float(width[mask].sum())
+    evidence = (centroid_u - 0.5 * (u_a + u_b)) / (u_a - u_b)
+    return pts, arc, evidence
 
 
-def _curve_points(centre: np.ndarray, e1: np.ndarray, e2: np.ndarray, coef: np.ndarray, scale: float,
-                  s: np.ndarray) -> np.ndarray:
-    n = np.polyval(coef, s / scale)
-    return centre[None, :] + s[:, None] * e1[None, :] + n[:, None] * e2[None, :]
-
-
-def _curve_normals(e1: np.ndarray, e2: np.ndarray, coef: np.ndarray, scale: float, s: np.ndarray) -> np.ndarray:
-    slope = np.polyval(np.polyder(coef), s / scale) / scale
-    tangent = e1[None, :] + slope[:, None] * e2[None, :]
-    tangent /= np.hypot(tangent[:, 0], tangent[:, 1])[:, None]
-    return np.stack([-tangent[:, 1], tangent[:, 0]], axis=1)
-
-
-def _end_position(weights: np.ndarray, origin: np.ndarray, fit: tuple[np.ndarray, ...], s_start: float,
-                  direction: float, half_width: float) -> float:
-    """Axis coordinate where the silhouette's width along the centreline drops below _END_WIDTH_PX.
-
-    Scans outwards from ``s_start`` (inside the body) in ``direction`` (+1 or -1) at 0.25 px steps.
-    """
-    centre, e1, e2, coef, scale, _ = fit
-    step = 0.25
-    s_vals = s_start + direction * step * np.arange(int(14 / step) + 1)
-    offsets = np.arange(-half_width, half_width + 1e-9, 0.5)
-    pts = _curve_points(centre, e1, e2, coef, scale, s_vals) - origin[None, :]
-    normals = _curve_normals(e1, e2, coef, scale, s_vals)
-    mapx = (pts[:, 0:1] + offsets[None, :] * normals[:, 0:1]).astype(np.float32)
-    mapy = (pts[:, 1:2] + offsets[None, :] * normals[:, 1:2]).astype(np.float32)
-    samples = cv2.remap(weights, mapx, mapy, interpolation=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                        borderValue=0.0)
-    width = samples.sum(axis=1) * 0.5
-    below = np.flatnonzero(width < _END_WIDTH_PX)
-    if below.size == 0:
-        return float(s_vals[-1])
-    k = int(below[0])
-    if k == 0:
-        return float(s_vals[0])
-    w0, w1 = float(width[k - 1]), float(width[k])
-    frac = (w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0
-    return float(s_vals[k - 1] + direction * step * frac)
-
-
-def _resample_arc(points: np.ndarray, count: int) -> tuple[np.ndarray, float]:
-    seg = np.hypot(*np.diff(points, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    total = float(cum[-1])
-    if total <= 0:
-        return np.repeat(points[:1], count, axis=0), 0.0
-    target = np.linspace(0.0, total, count)
-    return np.stack([np.interp(target, cum, points[:, 0]), np.interp(target, cum, points[:, 1])], axis=1), total
+def _signal(frame: np.ndarray, background: np.ndarray, sign: float, mask: np.ndarray | None,
+            x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+    """The fish signal D (grey levels, positive on the fish) on the crop [y0:y1, x0:x1], float32."""
+    crop = frame[y0:y1, x0:x1]
+    bg = background[y0:y1, x0:x1]
+    if crop.dtype != np.uint8:
+        crop = crop.astype(np.float32)
+    out = cv2.subtract(bg, crop, dtype=cv2.CV_32F) if sign > 0 else cv2.subtract(crop, bg, dtype=cv2.CV_32F)
+    if mask is not None:
+        out[mask[y0:y1, x0:x1]] = 0.0
+    return out
 
 
 def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area_range: tuple[float, float],
              contrast_hint: float | None, frame_shape: tuple[int, int]) -> _Measurement | None:
     """Measure the fish in ``signal`` (a crop of the frame at ``offset`` = (x0, y0)); None if not found."""
-    binary = (signal > threshold).astype(np.uint8)
-    binary = cv2.morphologyEx(binary, cv2.MORPH_OPEN, _OPEN_KERNEL)
-    picked = _select_component(binary, area_range, None)
+    binary = cv2.morphologyEx(cv2.compare(signal, threshold, cv2.CMP_GT), cv2.MORPH_OPEN, _OPEN_KERNEL)
+    picked = _select_component(binary, area_range)
     if picked is None:
         return None
     support, (bx, by, bw, bh), _area = picked
-    pad = 3
-    x0, y0 = max(bx - pad, 0), max(by - pad, 0)
-    x1, y1 = min(bx + bw + pad, signal.shape[1]), min(by + bh + pad, signal.shape[0])
-    crop = signal[y0:y1, x0:x1]
-    sup = np.zeros(crop.shape, bool)
-    sup[by - y0:by - y0 + bh, bx - x0:bx - x0 + bw] = support
-    sup = cv2.dilate(sup.astype(np.uint8), _OPEN_KERNEL, iterations=2).astype(bool)
-    core = crop[sup & (crop > threshold)]
+    crop = signal[by:by + bh, bx:bx + bw]
+    core = crop[support & (binary[by:by + bh, bx:bx + bw] > 0)]
     if core.size < 3:
         return None
-    contrast = float(np.percentile(core, 75))
+    contrast = float(np.partition(core, (3 * core.size) // 4)[(3 * core.size) // 4])
     if contrast_hint is not None:
         contrast = max(contrast, 0.5 * contrast_hint)
     low = max(0.25 * contrast, 0.5 * threshold)
     high = max(0.75 * contrast, low + 1.0)
-    weights = np.clip((crop - low) * (1.0 / (high - low)), 0.0, 1.0).astype(np.float32)
-    weights[~sup] = 0.0
-    ys, xs = np.nonzero(weights)
-    if xs.size < 4:
+    weights = (crop - low) * (1.0 / (high - low))
+    np.clip(weights, 0.0, 1.0, out=weights)
+    weights[~support] = 0.0
+    line = _centreline(weights)
+    if line is None:
         return None
-    w = weights[ys, xs].astype(np.float64)
-    fit = _fit_centreline(xs.astype(np.float64), ys.astype(np.float64), w)
-    if fit is None:
-        return None
-    centre, e1, e2, coef, scale, s = fit
-    s_min, s_max = float(s.min()), float(s.max())
-    extent = s_max - s_min
-    if extent < 2.0:
-        return None
-    # width profile (weights per unit axis length) for head/tail and for the ends
-    half_width = float(min(max(4.0, 0.25 * extent), 12.0))
-    inner = min(6.0, 0.2 * extent)
-    origin = np.zeros(2)
-    s_a = _end_position(weights, origin, fit, s_max - inner, +1.0, half_width)
-    s_b = _end_position(weights, origin, fit, s_min + inner, -1.0, half_width)
-    if s_a - s_b < 2.0:
-        return None
-    dense = np.linspace(s_a, s_b, 4 * _POLYLINE_POINTS)
-    poly, arc = _resample_arc(_curve_points(centre, e1, e2, coef, scale, dense), _POLYLINE_POINTS)
-    # width centroid along the axis, relative to the middle of the ends, in body lengths
-    mid_s = 0.5 * (s_a + s_b)
-    evidence = float(np.dot(w, s - mid_s) / w.sum()) / (s_a - s_b)
-    poly = poly + np.array([offset[0] + x0, offset[1] + y0], dtype=float)[None, :]
+    poly, arc, evidence = line
+    gx, gy = offset[0] + bx, offset[1] + by
+    poly += np.array([gx, gy], dtype=float)[None, :]
     fh, fw = frame_shape
-    bbox = (offset[0] + bx, offset[1] + by, offset[0] + bx + bw, offset[1] + by + bh)
+    bbox = (gx, gy, gx + bw, gy + bh)
     touches = bool(bbox[0] <= 0 or bbox[1] <= 0 or bbox[2] >= fw or bbox[3] >= fh)
-    return _Measurement(polyline=poly, arc_length=arc, width_evidence=evidence, area=float(w.sum()),
+    return _Measurement(polyline=poly, arc_length=arc, width_evidence=evidence, area=float(weights.sum()),
                         contrast=contrast, bbox=bbox, touches_border=touches)
 
 
@@ -549,21 +597,13 @@ class Track:
         }
 
 
-def _signal(frame: np.ndarray, background: np.ndarray, sign: float, mask: np.ndarray | None,
-            x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
-    crop = frame[y0:y1, x0:x1].astype(np.float32)
-    bg = background[y0:y1, x0:x1]
-    out = bg - crop if sign > 0 else crop - bg
-    if mask is not None:
-        out[mask[y0:y1, x0:x1]] = 0.0
-    return out
-
-
 def _learn_size(samples: Sequence[np.ndarray], model: BackgroundModel, mask: np.ndarray | None,
                 threshold: float) -> tuple[float | None, float | None, float | None]:
     """Median (area, length, contrast) of the fish in the background samples (None when not seen)."""
     h, w = model.image.shape
     areas, lengths, contrasts = [], [], []
+    picks = np.unique(np.linspace(0, len(samples) - 1, min(8, len(samples))).round().astype(int))
+    samples = [samples[int(i)] for i in picks]
     for frame in samples:
         sig = _signal(frame, model.image, model.sign, mask, 0, 0, w, h)
         m = _measure(sig, (0, 0), threshold, (_MIN_AREA_PX, 0.25 * h * w), None, (h, w))
