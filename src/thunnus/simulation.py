@@ -112,6 +112,10 @@ class SolverOptions:
     max_step: float = 0.5
 
 
+def _divergence_limit() -> float:
+    return DIVERGENCE_LIMIT
+
+
 def _resolve_parameters(scenario, parameters):
     from thunnus.parameters import default_parameters, with_overrides
 
@@ -148,9 +152,15 @@ def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions)
     nfev = 0
 
     def diverged(t, y, *args):
-        return DIVERGENCE_LIMIT - np.max(np.abs(y.reshape(n, 6)[:, 3:]))
+        return _divergence_limit() - np.max(np.abs(y.reshape(n, 6)[:, 3:]))
 
     diverged.terminal = True
+    diverged.direction = -1
+    if diverged(0.0, y0) <= 0:
+        raise SimulationError(
+            f"{scenario.name}: initial velocities exceed the divergence limit of {DIVERGENCE_LIMIT:g} "
+            "(m/s or rad/s); check [initial]"
+        )
 
     for k, phase in enumerate(phases):
         last = k == len(phases) - 1

@@ -1,0 +1,80 @@
+"""The shipped parameter set, its documentation, overrides and validation."""
+
+import math
+
+import pytest
+
+from paper import paper_results
+from thunnus.errors import ParameterError
+from thunnus.parameters import (
+    RobotParameters,
+    default_parameters,
+    parameter_info,
+    parse_assignments,
+    with_overrides,
+)
+
+TABLE_I = {"m": "mass_kg", "m11": "m11_kg", "m22": "m22_kg", "m66": "m66_kg_m2", "m26": "m26_kg_m",
+           "Izz": "Izz_kg_m2", "Cdx": "Cdx_wetted_area", "Cdy": "Cdy_presented_area",
+           "Clift": "Clift_planform_area", "body_length": "body_length_m",
+           "tail_frequency": "tail_frequency_hz", "max_tail_deflection": "max_static_tail_deflection_deg"}
+
+
+def test_table_i_values_are_the_papers():
+    vehicle = paper_results()["vehicle"]
+    p = default_parameters()
+    for key, ref in TABLE_I.items():
+        assert getattr(p, key) == pytest.approx(vehicle[ref], rel=1e-12), key
+    assert p.k == vehicle["drag_correction_k_literature"]["lighthill"]
+
+
+def test_every_parameter_is_documented_with_unit_and_source():
+    infos = {i.key: i for i in parameter_info()}
+    assert set(infos) == set(RobotParameters.model_fields)
+    for info in infos.values():
+        assert info.unit, info.key
+        assert len(info.source) > 10, info.key
+
+
+def test_estimates_lie_in_their_stated_defensible_range():
+    for info in parameter_info():
+        if info.defensible_range is not None:
+            lo, hi = info.defensible_range
+            assert lo <= info.value <= hi, f"{info.key} = {info.value} outside [{lo}, {hi}]"
+        elif not info.source.startswith("paper"):
+            pytest.fail(f"estimate {info.key} has no defensible range")
+
+
+def test_overrides_accept_values_and_tables():
+    p = with_overrides(default_parameters(), {"k": 3.6, "m": {"value": 0.4, "unit": "kg"}})
+    assert (p.k, p.m) == (3.6, 0.4)
+    assert parse_assignments(["k=3.6", "Cdx = 0.2"]) == {"k": 3.6, "Cdx": 0.2}
+
+
+@pytest.mark.parametrize(
+    ("override", "words"),
+    [
+        ({"m": -0.36}, ["'m'", "greater than 0"]),
+        ({"m": math.nan}, ["'m'", "finite"]),
+        ({"Cdx": math.inf}, ["'Cdx'", "finite"]),
+        ({"spam": 1.0}, ["unknown parameter 'spam'"]),
+        ({"m": "heavy"}, ["'m'", "number"]),
+        ({"cg_from_nose": 0.5}, ["cg_from_nose"]),
+        ({"m26": 1.0}, ["m26", "positive definite"]),
+        ({"k": 0.5}, ["'k'"]),
+    ],
+)
+def test_bad_values_give_one_line_naming_the_key(override, words):
+    with pytest.raises(ParameterError) as info:
+        with_overrides(default_parameters(), override, origin="user.toml")
+    message = str(info.value)
+    assert "\n" not in message and message.startswith("user.toml")
+    for w in words:
+        assert w in message
+
+
+def test_bad_assignment_syntax():
+    with pytest.raises(ParameterError, match="key=value"):
+        parse_assignments(["k"])
+    with pytest.raises(ParameterError, match="not a number"):
+        parse_assignments(["k=four"])

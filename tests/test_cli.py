@@ -1,0 +1,115 @@
+"""The command line: outputs, and bad input ending with status 2, one line and no partial output."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from thunnus.cli import main
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "src" / "thunnus" / "data" / "scenarios"
+
+
+def run(argv, capsys):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_simulate_writes_trajectory_metrics_and_plots(tmp_path, capsys):
+    out = tmp_path / "run"
+    code, _, err = run(["simulate", SCENARIOS / "coasted.toml", "--out", out], capsys)
+    assert code == 0, err
+    header = [ln for ln in (out / "trajectory.csv").read_text().splitlines() if not ln.startswith("#")][0]
+    assert header.split(",")[:7] == ["t", "x", "y", "psi", "u", "v", "r"]
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in ("distance_m", "duration_s", "speed_BL_per_s", "heading_change_deg",
+                "average_turning_rate_deg_per_s", "peak_turning_rate_deg_per_s", "turning_radius_BL",
+                "turning_radius_circle_fit_BL"):
+        assert key in metrics
+    assert metrics["duration_s"] == pytest.approx(7.47, abs=0.011)
+    assert (out / "trajectory.png").stat().st_size > 1000 and (out / "heading.png").is_file()
+
+
+def test_simulate_set_overrides(tmp_path, capsys):
+    out = tmp_path / "run"
+    code, _, err = run(["simulate", SCENARIOS / "steady.toml", "--out", out, "--set", "k=3.6"], capsys)
+    assert code == 0, err
+    meta = json.loads((out / "run.json").read_text())
+    assert meta["metadata"]["parameters"]["k"] == 3.6
+
+
+def test_straight_run_writes_null_radius(tmp_path, capsys):
+    out = tmp_path / "run"
+    assert run(["simulate", SCENARIOS / "steady.toml", "--out", out, "--no-plots"], capsys)[0] == 0
+    assert json.loads((out / "metrics.json").read_text())["turning_radius_BL"] is None
+
+
+def test_reproduce_writes_summary_figures_report(tmp_path, capsys):
+    out = tmp_path / "repro"
+    code, _, err = run(["reproduce", "--out", out], capsys)
+    if code == 2 and "paper_results.json" in err:
+        pytest.skip("shared reference results not available")
+    assert code == 0, err
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["steady_speed_BL_per_s"] == pytest.approx(0.43, abs=0.02)
+    report = (out / "report.md").read_text()
+    for n in range(5, 11):
+        figure = next(out.glob(f"fig{n}_*.png"))
+        assert f"]({figure.name})" in report and figure.stat().st_size > 5000
+
+
+def test_hydro_json_keys(capsys, tmp_path):
+    csv = tmp_path / "plate.csv"
+    csv.write_text("x_m,depth_m,width_m\n0,0.1,0.01\n0.1,0.1,0.01\n0.2,0.1,0.01\n")
+    code, out, err = run(["hydro", "--outline", csv, "--cg-from-nose", "0.1", "--json"], capsys)
+    assert code == 0, err
+    values = json.loads(out)
+    for key in ("m11_kg", "m22_kg", "m26_kg_m", "m66_kg_m2", "volume_m3", "wetted_area_m2", "presented_area_m2"):
+        assert key in values
+    assert values["m22_kg"] == pytest.approx(1000 * 3.141592653589793 * 0.05**2 * 0.2, rel=1e-9)
+    assert values["m26_kg_m"] == pytest.approx(0.0, abs=1e-12)
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text)
+    return path
+
+
+BAD = {
+    "missing file": (lambda d: d / "nope.toml", ["nope.toml", "not found"]),
+    "malformed toml": (lambda d: _write(d / "bad.toml", "[scenario\nkind = "), ["bad.toml", "malformed TOML"]),
+    "unknown key": (lambda d: _write(d / "k.toml", '[scenario]\nkind = "steady"\nduration_s = 5\nspeed = 2\n'),
+                    ["k.toml", "scenario.speed"]),
+    "negative mass": (lambda d: _write(d / "m.toml", '[scenario]\nkind = "steady"\nduration_s = 5\n'
+                                                      "[parameters]\nm = -0.36\n"), ["m.toml", "'m'"]),
+    "nan": (lambda d: _write(d / "n.toml", '[scenario]\nkind = "steady"\nduration_s = 5\n[parameters]\nCdx = nan\n'),
+            ["n.toml", "'Cdx'"]),
+    "unknown kind": (lambda d: _write(d / "u.toml", '[scenario]\nkind = "loop"\nduration_s = 5\n'),
+                     ["u.toml", "scenario.kind"]),
+    "diverging": (lambda d: _write(d / "d.toml", '[scenario]\nkind = "glide"\nduration_s = 5\n[initial]\nu = 1e3\n'),
+                  ["diverge"]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_input_exit_2_one_line_no_output(case, tmp_path, capsys):
+    make, words = BAD[case]
+    path = make(tmp_path)
+    out = tmp_path / "out"
+    code, _, err = run(["simulate", path, "--out", out], capsys)
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    for w in words:
+        assert w in lines[0]
+    assert not out.exists()
+    assert not any(p.name.startswith(".out") for p in tmp_path.iterdir())
+
+
+def test_bad_set_and_params_file(tmp_path, capsys):
+    code, _, err = run(["simulate", SCENARIOS / "steady.toml", "--out", tmp_path / "o", "--set", "m=-1"], capsys)
+    assert code == 2 and "'m'" in err and not (tmp_path / "o").exists()
+    params = _write(tmp_path / "p.toml", "spam = 1\n")
+    code, _, err = run(["parameters", "--params", params], capsys)
+    assert code == 2 and "unknown parameter 'spam'" in err

@@ -1,0 +1,53 @@
+"""The paper's reproduction on the shipped defaults, against the issue's acceptance bands."""
+
+import math
+
+import numpy as np
+import pytest
+
+from paper import paper_results
+from thunnus.reproduce import reproduce_paper
+
+
+@pytest.fixture(scope="module")
+def rep():
+    return reproduce_paper()
+
+
+def test_steady_speed_matches_the_papers_model(rep):
+    predicted = paper_results()["model_predictions"]["steady_speed_BL_per_s"]
+    assert rep.steady_speed_BL_per_s == pytest.approx(predicted, abs=0.02)   # issue: within 0.02 BL/s
+
+
+def test_coasted_turn_matches_the_papers_model(rep):
+    predicted = paper_results()["model_predictions"]["coasted"]
+    c = rep.coasted_metrics
+    assert c.average_turning_rate_deg_per_s == pytest.approx(predicted["average_turning_rate_deg_per_s"], rel=0.10)
+    assert c.turning_radius_BL == pytest.approx(predicted["turning_radius_BL"], rel=0.10)
+    assert c.duration_s == pytest.approx(paper_results()["measured"]["coasted"]["duration_s"], abs=0.011)
+
+
+def test_biased_sweep_grows_and_lands_in_band(rep):
+    measured = paper_results()["measured"]["biased"]
+    lo, hi = measured["tail_angle_range_deg"]
+    angles = np.array(rep.biased_tail_angles_deg)
+    rates = np.array([m.average_turning_rate_deg_per_s for m in rep.biased_metrics])
+    sel = (angles >= lo) & (angles <= hi)
+    assert np.all(np.diff(rates[sel]) > 0)                       # grows with tail angle from 3 to 12.5
+    _, m = rep.biased_at(12.5)
+    assert 3.0 <= m.average_turning_rate_deg_per_s <= 12.0
+    assert 0.6 <= m.turning_radius_BL <= 3.0
+    # by the paper's method rate x radius is the mean speed
+    rate = math.radians(m.average_turning_rate_deg_per_s)
+    assert rate * m.turning_radius_BL == pytest.approx(m.speed_BL_per_s, rel=1e-9)
+    # a straight run has no net turn: radius infinite
+    _, m0 = rep.biased_at(0.0)
+    assert math.isinf(m0.turning_radius_BL) and m0.average_turning_rate_deg_per_s == 0.0
+
+
+def test_summary_keys(rep):
+    s = rep.summary()
+    assert set(s["coasted"]) >= {"average_turning_rate_deg_per_s", "turning_radius_BL",
+                                 "peak_turning_rate_deg_per_s", "heading_change_deg", "duration_s"}
+    assert {"tail_angle_deg", "turning_rate_deg_per_s", "turning_radius_BL", "speed_BL_per_s"} <= set(s["biased"][0])
+    assert [b["tail_angle_deg"] for b in s["biased"]][0] == 0.0 and s["biased"][-1]["tail_angle_deg"] == 15.0
