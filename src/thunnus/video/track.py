@@ -66,9 +66,20 @@ TRACK_COLUMNS: tuple[str, ...] = (
 
 _POLYLINE_POINTS = 5       # centreline points stored per frame: arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
 _END_WIDTH_PX = 0.5        # the silhouette ends where its width along the centreline drops below this [px]
-_MIN_AREA_PX = 12.0        # smallest blob ever taken for a fish [px]
+_MIN_AREA_PX = 40.0        # smallest grouped blob (after the 5 x 5 grouping dilation) taken for a fish [px]
 _AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
 _OPEN_KERNEL = np.ones((2, 2), np.uint8)
+
+
+def _open_isolated(binary: np.ndarray) -> np.ndarray:
+    """Remove isolated foreground pixels (0/255 ``uint8`` in, same out).
+
+    The union of the openings by the four two-pixel segments (horizontal, vertical, both diagonals):
+    a pixel survives if any of its 8 neighbours is foreground too. Unlike a 2 x 2 or 3 x 3 opening it
+    keeps one-pixel-wide structures such as a thin caudal fin seen edge-on.
+    """
+    count = cv2.boxFilter(binary, cv2.CV_16U, (3, 3), normalize=False, borderType=cv2.BORDER_CONSTANT)
+    return cv2.bitwise_and(binary, cv2.compare(count, 255, cv2.CMP_GT))  # itself (255) + a neighbour
 _GROUP_KERNEL = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
 
 
@@ -480,7 +491,7 @@ def _signal(frame: np.ndarray, background: np.ndarray, sign: float, mask: np.nda
 def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area_range: tuple[float, float],
              contrast_hint: float | None, frame_shape: tuple[int, int]) -> _Measurement | None:
     """Measure the fish in ``signal`` (a crop of the frame at ``offset`` = (x0, y0)); None if not found."""
-    binary = cv2.morphologyEx(cv2.compare(signal, threshold, cv2.CMP_GT), cv2.MORPH_OPEN, _OPEN_KERNEL)
+    binary = _open_isolated(cv2.compare(signal, threshold, cv2.CMP_GT))
     picked = _select_component(binary, area_range)
     if picked is None:
         return None
@@ -725,8 +736,11 @@ def track_source(source: FrameSource, options: TrackerOptions | None = None,
     n = len(measurements)
     found_idx = [i for i, m in enumerate(measurements) if m is not None]
     if n == 0 or len(found_idx) < max(1, opts.min_found_fraction * n):
-        raise TrackingError(f"{info_src.path}: no fish found in any frame (found in {len(found_idx)} of {n} "
-                            f"frames; polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels)")
+        detail = f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels"
+        if not found_idx:
+            raise TrackingError(f"{info_src.path}: no fish found in any frame ({n} frames; {detail})")
+        raise TrackingError(f"{info_src.path}: no fish found: a plausible fish in only {len(found_idx)} of {n} "
+                            f"frames (fewer than {100 * opts.min_found_fraction:g} %; {detail})")
     lengths = np.array([measurements[i].arc_length for i in found_idx])  # type: ignore[union-attr]
     body_length = float(np.median(lengths))
     orient, conf = _resolve_orientation(measurements, info_src.fps, body_length)
