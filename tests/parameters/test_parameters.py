@@ -78,3 +78,15 @@ def test_bad_assignment_syntax():
         parse_assignments(["k"])
     with pytest.raises(ParameterError, match="not a number"):
         parse_assignments(["k=four"])
+
+
+def test_parameters_doc_is_current():
+    import importlib.util
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[2]
+    spec = importlib.util.spec_from_file_location("make_parameters_doc", root / "tools" / "make_parameters_doc.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert (root / "docs" / "parameters.md").read_text(encoding="utf-8") == module.render(), (
+        "docs/parameters.md is stale: run python tools/make_parameters_doc.py")
