@@ -26,7 +26,8 @@ test: lint
 	$(BIN)/python -m pytest -q
 
 bench: $(STAMP)
-	$(BIN)/python bench/run_benchmarks.py --write docs/performance.md
+	$(BIN)/python bench/bench_simulation.py --write docs/performance.md
+	$(BIN)/python bench/bench_tracking.py --write docs/performance.md
 
 clean:
 	rm -rf $(VENV) reports build src/*.egg-info .pytest_cache .ruff_cache
