@@ -1,0 +1,190 @@
+"""``thunnus track``, ``analyze`` and ``compare`` end to end, and their handling of bad input.
+
+Bad input (issue 3): a missing file, an unreadable or truncated video, an empty folder, corners that do
+not form a convex quadrilateral, a video with no fish at all: exit status 2, one line on stderr, and
+no output directory.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from thunnus.cli import main
+from thunnus.io import read_csv_columns, write_run_dir
+from thunnus.video.camera import CameraSpec
+from thunnus.video.render import render_video, synthetic_result
+
+CORNERS = "9.5,155.5,709.5,155.5,709.5,323.5,9.5,323.5"  # the default camera's tank corners [px]
+
+
+@pytest.fixture(scope="module")
+def clip(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, dict[str, np.ndarray]]:
+    """A 3-second circling run (1 m radius, 0.1 m/s), its run directory and its rendered AVI."""
+    folder = tmp_path_factory.mktemp("clip")
+    run = synthetic_result(3.0, speed_m_s=0.1, turn_radius_m=0.6, start_xy_m=(0.9, 0.15))
+    write_run_dir(run, folder / "run")
+    truth = render_video(run, folder / "clip.avi", CameraSpec())
+    return folder / "clip.avi", folder / "run", truth
+
+
+def _one_error_line(capsys: pytest.CaptureFixture[str]) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err
+    assert err[0].startswith("thunnus: error: ")
+    return err[0]
+
+
+def test_track_writes_the_outputs(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    video, _, truth = clip
+    out = tmp_path / "trk"
+    assert main(["track", str(video), "--out", str(out), "--tank-corners", CORNERS, "--overlay", "png"]) == 0
+    assert "tracked" in capsys.readouterr().out
+    assert {p.name for p in out.iterdir()} == {"track.csv", "metrics.json", "problems.csv", "overlay.png",
+                                               "overlay_strip.png"}
+    cols = read_csv_columns(out / "track.csv")
+    for name in ("frame", "t", "nose_x", "nose_y", "mid_x", "mid_y", "tail_x", "tail_y", "heading", "tail_angle",
+                 "found", "orientation_confidence"):
+        assert name in cols
+    header = (out / "track.csv").read_text().splitlines()
+    assert "# units: m" in header
+    assert len(cols["frame"]) == len(truth["frame"])
+    np.testing.assert_allclose(cols["mid_x"], truth["mid_x_m"], atol=0.003)
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in ("distance_m", "duration_s", "speed_BL_per_s", "heading_change_deg", "average_turning_rate_deg_per_s",
+                "peak_turning_rate_deg_per_s", "turning_radius_BL", "turning_radius_circle_fit_BL"):
+        assert key in metrics
+    assert metrics["units"] == "m" and metrics["body_length"] == 0.267
+    assert metrics["tracking"]["found_fraction"] == 1.0
+    assert metrics["heading_change_deg"] == pytest.approx(np.degrees(3.0 * 0.1 / 0.6), rel=0.03)
+    assert (out / "problems.csv").read_text().startswith("frame,t,problem,detail")
+
+
+def test_track_uncalibrated_mp4_overlay(clip, tmp_path: Path) -> None:
+    video, _, _ = clip
+    out = tmp_path / "px"
+    assert main(["track", str(video), "--out", str(out)]) == 0
+    assert (out / "overlay.mp4").stat().st_size > 0
+    cap = cv2.VideoCapture(str(out / "overlay.mp4"))
+    assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == 90
+    cap.release()
+    assert "# units: px" in (out / "track.csv").read_text()
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["units"] == "px" and metrics["body_length_unit"] == "px"
+    assert metrics["body_length"] == pytest.approx(0.267 * 280, rel=0.03)
+    assert metrics["body_length_source"].startswith("measured")
+
+
+def test_track_with_px_per_m_and_analyze(clip, tmp_path: Path) -> None:
+    video, _, _ = clip
+    trk = tmp_path / "scale"
+    assert main(["track", str(video), "--out", str(trk), "--px-per-m", "280", "--overlay", "none",
+                 "--polarity", "dark", "--max-jump", "0.3"]) == 0
+    assert not (trk / "overlay.mp4").exists()
+    ana = tmp_path / "ana"
+    assert main(["analyze", str(trk / "track.csv"), "--out", str(ana), "--body-length", "0.267"]) == 0
+    assert {p.name for p in ana.iterdir()} == {"metrics.json", "trajectory.png", "heading.png"}
+    a = json.loads((ana / "metrics.json").read_text())
+    t = json.loads((trk / "metrics.json").read_text())
+    assert a["turning_radius_BL"] == pytest.approx(t["turning_radius_BL"], rel=1e-6)  # CSV keeps 9 digits
+    assert a["units"] == "m"
+
+
+def test_compare_model_and_measurement(clip, tmp_path: Path) -> None:
+    video, run, _ = clip
+    trk = tmp_path / "trk"
+    assert main(["track", str(video), "--out", str(trk), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
+    cmp_dir = tmp_path / "cmp"
+    assert main(["compare", str(run), str(trk), "--out", str(cmp_dir)]) == 0
+    assert {p.name for p in cmp_dir.iterdir()} == {"comparison.json", "comparison.md", "trajectories.png",
+                                                   "heading.png"}
+    result = json.loads((cmp_dir / "comparison.json").read_text())
+    table = result["metrics"]
+    for key in ("turning_radius_BL", "average_turning_rate_deg_per_s", "speed_BL_per_s"):
+        assert abs(table[key]["relative_error"]) < 0.03, (key, table[key])
+    md = (cmp_dir / "comparison.md").read_text()
+    assert "| turning_radius_BL |" in md and "relative error" in md
+
+
+def test_compare_refuses_a_pixel_track(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    video, run, _ = clip
+    trk = tmp_path / "px"
+    assert main(["track", str(video), "--out", str(trk), "--overlay", "none"]) == 0
+    capsys.readouterr()
+    assert main(["compare", str(run), str(trk), "--out", str(tmp_path / "cmp")]) == 2
+    assert "calibrated" in _one_error_line(capsys)
+    assert not (tmp_path / "cmp").exists()
+
+
+# ------------------------------------------------------------------------------------------------
+# bad input: exit 2, one line, no output directory
+# ------------------------------------------------------------------------------------------------
+def _no_fish_video(path: Path) -> None:
+    rng = np.random.default_rng(0)
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (160, 120))
+    floor = 190.0 - 20.0 * np.linspace(0, 1, 160)[None, :] * np.ones((120, 1))
+    for _ in range(40):
+        grey = np.clip(floor + rng.normal(0, 4, floor.shape), 0, 255).astype(np.uint8)
+        writer.write(cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR))
+    writer.release()
+
+
+def _bad_inputs(tmp_path: Path, clip_path: Path) -> dict[str, tuple[list[str], str]]:
+    garbage = tmp_path / "garbage.avi"
+    garbage.write_bytes(bytes(range(256)) * 40)
+    truncated = tmp_path / "truncated.avi"
+    truncated.write_bytes(clip_path.read_bytes()[: clip_path.stat().st_size // 2])
+    empty = tmp_path / "empty_folder"
+    empty.mkdir()
+    nofish = tmp_path / "nofish.avi"
+    _no_fish_video(nofish)
+    return {
+        "missing file": ([str(tmp_path / "missing.mp4")], "missing.mp4: file not found"),
+        "unreadable video": ([str(garbage)], "garbage.avi: cannot open as a video"),
+        "truncated video": ([str(truncated)], "truncated.avi: video is truncated or damaged"),
+        "empty folder": ([str(empty), "--fps", "30"], "empty_folder: folder holds no image files"),
+        "non-convex corners": ([str(clip_path), "--tank-corners", "0,0,700,0,0,400,700,400"],
+                               "tank corners do not form a convex quadrilateral"),
+        "no fish": ([str(nofish)], "nofish.avi: no fish found in any frame"),
+    }
+
+
+@pytest.mark.parametrize("case", ["missing file", "unreadable video", "truncated video", "empty folder",
+                                  "non-convex corners", "no fish"])
+def test_bad_input(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str) -> None:
+    args, message = _bad_inputs(tmp_path, clip[0])[case]
+    out = tmp_path / "out"
+    assert main(["track", *args, "--out", str(out), "--overlay", "png"]) == 2
+    line = _one_error_line(capsys)
+    assert message in line
+    assert not out.exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]  # no staging left behind
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--overlay", "gif"], "--overlay"),
+    (["--polarity", "grey"], "--polarity"),
+    (["--max-jump", "0"], "--max-jump"),
+    (["--px-per-m", "280", "--tank-corners", CORNERS], "not both"),
+    (["--body-length", "-1"], "--body-length"),
+])
+def test_bad_options(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str) -> None:
+    out = tmp_path / "out"
+    assert main(["track", str(clip[0]), "--out", str(out), *args]) == 2
+    assert message in _one_error_line(capsys)
+    assert not out.exists()
+
+
+def test_analyze_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "out"
+    assert main(["analyze", str(tmp_path / "none.csv"), "--out", str(out)]) == 2
+    assert "none.csv: file not found" in _one_error_line(capsys)
+    bad = tmp_path / "bad.csv"
+    bad.write_text("frame,t\n0,0\n")
+    assert main(["analyze", str(bad), "--out", str(out)]) == 2
+    assert "missing column" in _one_error_line(capsys)
+    assert not out.exists()
