@@ -180,6 +180,8 @@ def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
 def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, str]) -> str:
     rows = _comparison_rows(rep, paper)
     s = rep.settings
+    measured_peak = paper["measured"]["coasted"]["peak_turning_rate_deg_per_s"]
+    peak_word = "higher" if rep.coasted_metrics.peak_turning_rate_deg_per_s > measured_peak else "lower"
     lines = [
         "# thunnus: reproduction of 'Maneuverability of a Robotic Tuna with Compliant Body'",
         "",
@@ -206,7 +208,7 @@ def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, 
         "Reading the table: the steady speed and the coasted turn's average rate and radius are the "
         "paper's model predictions that thunnus reproduces; the measured coasted turn turned faster than "
         "either model. The model's peak turning rate in the coast comes from the thrust input as the tail "
-        "swings over and is higher than the measured peak. In biased turns the model, like the paper's, "
+        f"swings over and is {peak_word} than the measured peak. In biased turns the model, like the paper's, "
         "predicts a larger radius and a higher speed than measured: the measured turns were erratic at "
         "small tail angles (paper, section V). Signs: positive tail angles turn the robot to starboard.",
         "",
