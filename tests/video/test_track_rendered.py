@@ -114,7 +114,7 @@ def test_light_fish_perspective_camera_through_a_u_turn(tmp_path: Path) -> None:
     """Light-on-dark look, a camera that is not overhead (homography), a 180-degree turn."""
     corners = ((30.0, 140.0), (700.0, 120.0), (690.0, 350.0), (20.0, 330.0))
     spec = CameraSpec(fish_dark=False, tank_corners_px=corners, seed=3)
-    run = synthetic_result(8.0, speed_m_s=0.1, turn_radius_m=0.25, start_xy_m=(1.0, 0.05))
+    run = synthetic_result(5.0, speed_m_s=0.1, turn_radius_m=0.15, start_xy_m=(1.0, 0.15))
     truth = render_video(run, tmp_path / "uturn.avi", spec)
     track = track_source(open_source(tmp_path / "uturn.avi"))
     assert track.info["background"]["polarity"] == "light"

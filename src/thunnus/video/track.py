@@ -112,7 +112,7 @@ class TrackerOptions:
     polarity: str = "auto"
     max_jump_bl: float = 0.5
     mask: np.ndarray | None = None
-    background_samples: int = 15
+    background_samples: int = 9
     threshold_sigma: float = 5.0
     min_found_fraction: float = 0.05
     body_length_px: float | None = None
@@ -252,9 +252,10 @@ def _noise_sigma(samples: Sequence[np.ndarray], median: np.ndarray) -> float:
     """Robust noise level [grey levels] from a few samples' deviations from the median (at least 1.5)."""
     picks = np.linspace(0, len(samples) - 1, min(3, len(samples))).round().astype(int)
     devs = []
+    step = max(1, median.size // 40_000)
+    flat_median = median.ravel()[::step]
     for k in picks:
-        dev = (samples[int(k)].astype(np.float32) - median).ravel()
-        devs.append(dev[:: max(1, dev.size // 150_000)])
+        devs.append(np.asarray(samples[int(k)]).ravel()[::step].astype(np.float32) - flat_median)
     dev = np.concatenate(devs)
     mad = float(np.median(np.abs(dev - np.median(dev))))
     return max(1.4826 * mad, 1.5)
@@ -381,6 +382,11 @@ def _select_component(binary: np.ndarray, area_range: tuple[float, float]
     return support.astype(bool), (x, y, w, h), float(best_area)
 
 
+_INDEX = np.arange(8192, dtype=np.float64)          # column/row indices for weighted sums
+_DENSE = np.linspace(0.0, 1.0, 61)                   # fractions of the axis span for the arc length
+_FRACTIONS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # arc fractions of the stored centreline points
+
+
 def _outer_ends(width: np.ndarray) -> tuple[float, float] | None:
     """Sub-pixel indices of the outermost samples of ``width`` at or above _END_WIDTH_PX (last, first).
 
@@ -392,15 +398,18 @@ def _outer_ends(width: np.ndarray) -> tuple[float, float] | None:
     if above.size == 0:
         return None
     first, last = int(above[0]), int(above[-1])
-    ends = []
-    for j, k in ((last, last + 1), (first, first - 1)):
-        if 0 <= k < width.shape[0]:
-            w0, w1 = float(width[j]), float(width[k])
-            frac = (w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0
-            ends.append(j + (k - j) * frac)
-        else:
-            ends.append(float(j))
-    return ends[0], ends[1]
+    n = width.shape[0]
+    if last + 1 < n:
+        w0, w1 = float(width[last]), float(width[last + 1])
+        end_a = last + ((w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0)
+    else:
+        end_a = float(last)
+    if first > 0:
+        w0, w1 = float(width[first]), float(width[first - 1])
+        end_b = first - ((w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0)
+    else:
+        end_b = float(first)
+    return end_a, end_b
 
 
 def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
@@ -408,10 +417,10 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
 
     The weights are rotated (bilinear) so that their principal axis runs along the columns; each
     column's weight sum is the silhouette's width there [px] and its weighted mean row the centre
-    across. A polynomial (degree 5 for bodies of 30 px or more, weighted by the width) through the column
-    centres is the centreline;
-    the ends are the outermost columns where the width reaches :data:`_END_WIDTH_PX` (interpolated
-    between columns). End A is the end towards the principal axis' +direction.
+    across. A polynomial (degree 5 for bodies of 30 px or more, 3 from 12 px, else a line; least
+    squares weighted by the width) through the column centres is the centreline; the ends are the
+    outermost columns where the width reaches :data:`_END_WIDTH_PX` (interpolated between columns).
+    End A is the end towards the principal axis' + direction.
 
     Returns
     -------
@@ -429,6 +438,8 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     h, w = weights.shape
     reach = math.hypot(max(cx, w - 1 - cx), max(cy, h - 1 - cy))  # farthest corner from the centroid
     size = 2 * int(math.ceil(reach)) + 7
+    if size > _INDEX.size:
+        return None
     half = 0.5 * (size - 1)
     # rotated image (u, v) = R (x - cx, y - cy) + half:  u along the axis, v across it
     fwd = np.array([[c, s_, half - (c * cx + s_ * cy)], [-s_, c, half - (-s_ * cx + c * cy)]])
@@ -439,65 +450,70 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     if ends is None:
         return None
     u_a, u_b = ends
-    if u_a - u_b < 2.0:
+    span = u_a - u_b
+    if span < 2.0:
         return None
     lo, hi = int(math.floor(u_b)), int(math.ceil(u_a)) + 1
-    cols = np.arange(lo, hi, dtype=np.float64)
     wcol = width[lo:hi]
-    ok = wcol > 1e-6
-    vcent = (np.arange(size, dtype=np.float64) @ rot[:, lo:hi]) / np.where(ok, wcol, 1.0)
-    uu = (cols - half) * (1.0 / max(half, 1.0))
-    fit_w = np.where(ok, wcol, 0.0)
-    span = u_a - u_b
+    vcent = (_INDEX[:size] @ rot[:, lo:hi]) / np.maximum(wcol, 1e-9)
+    inv = 1.0 / half
     degree = 5 if span >= 30 else (3 if span >= 12 else 1)
-    basis = np.vander(uu, degree + 1).T
-    bw = basis * fit_w
+    powers = _INDEX[degree::-1, None] if degree else _INDEX[:1, None]
+    basis = ((_INDEX[lo:hi] - half) * inv) ** powers  # rows: u^degree ... u^0
+    bw = basis * wcol
     try:
         coef = np.linalg.solve(bw @ basis.T, bw @ vcent)
     except np.linalg.LinAlgError:
         return None
-    dense_u = np.linspace(u_a, u_b, 81)
-    dense_v = np.polyval(coef, (dense_u - half) * (1.0 / max(half, 1.0)))
-    du = np.diff(dense_u)
-    dv = np.diff(dense_v)
-    cum = np.empty(81)
-    cum[0] = 0.0
-    np.cumsum(np.sqrt(du * du + dv * dv), out=cum[1:])
+    dense = np.empty((2, _DENSE.size))
+    dense[0] = u_a - span * _DENSE
+    dense[1] = coef @ (((dense[0] - half) * inv) ** powers)
+    step = np.diff(dense, axis=1)
+    cum = np.zeros(_DENSE.size)
+    np.cumsum(np.sqrt((step * step).sum(axis=0)), out=cum[1:])
     arc = float(cum[-1])
-    target = arc * np.array([0.0, 0.25, 0.5, 0.75, 1.0])
-    pu = np.interp(target, cum, dense_u) - half
-    pv = np.interp(target, cum, dense_v) - half
+    target = arc * _FRACTIONS
+    pu = np.interp(target, cum, dense[0]) - half
+    pv = np.interp(target, cum, dense[1]) - half
     # back to the weights' pixel coordinates: x = cx + c u - s v, y = cy + s u + c v
     pts = np.stack([cx + c * pu - s_ * pv, cy + s_ * pu + c * pv], axis=1)
-    mask = width > 0
-    centroid_u = float(np.dot(np.flatnonzero(mask), width[mask])) / float(width[mask].sum())
-    evidence = (centroid_u - 0.5 * (u_a + u_b)) / (u_a - u_b)
+    centroid_u = float(_INDEX[:size] @ width) / float(width.sum())
+    evidence = (centroid_u - 0.5 * (u_a + u_b)) / span
     return pts, arc, evidence
 
 
 def _signal(frame: np.ndarray, background: np.ndarray, sign: float, mask: np.ndarray | None,
             x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
-    """The fish signal D (grey levels, positive on the fish) on the crop [y0:y1, x0:x1], float32."""
+    """The fish signal D (grey levels, positive on the fish) on the crop [y0:y1, x0:x1].
+
+    ``uint8`` (saturating at 0: only positive values matter) when frame and background are ``uint8``,
+    ``float32`` otherwise.
+    """
     crop = frame[y0:y1, x0:x1]
     bg = background[y0:y1, x0:x1]
-    if crop.dtype != np.uint8:
-        crop = crop.astype(np.float32)
-    out = cv2.subtract(bg, crop, dtype=cv2.CV_32F) if sign > 0 else cv2.subtract(crop, bg, dtype=cv2.CV_32F)
+    if crop.dtype == np.uint8 and bg.dtype == np.uint8:
+        out = cv2.subtract(bg, crop) if sign > 0 else cv2.subtract(crop, bg)
+    else:
+        if crop.dtype != np.uint8:
+            crop = crop.astype(np.float32)
+        out = cv2.subtract(bg, crop, dtype=cv2.CV_32F) if sign > 0 else cv2.subtract(crop, bg, dtype=cv2.CV_32F)
     if mask is not None:
-        out[mask[y0:y1, x0:x1]] = 0.0
+        out[mask[y0:y1, x0:x1]] = 0
     return out
 
 
 def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area_range: tuple[float, float],
              contrast_hint: float | None, frame_shape: tuple[int, int]) -> _Measurement | None:
     """Measure the fish in ``signal`` (a crop of the frame at ``offset`` = (x0, y0)); None if not found."""
-    binary = _open_isolated(cv2.compare(signal, threshold, cv2.CMP_GT))
+    level = float(math.floor(threshold)) if signal.dtype == np.uint8 else threshold
+    binary = _open_isolated(cv2.compare(signal, level, cv2.CMP_GT))
     picked = _select_component(binary, area_range)
     if picked is None:
         return None
     support, (bx, by, bw, bh), _area = picked
     crop = signal[by:by + bh, bx:bx + bw]
     core = crop[support & (binary[by:by + bh, bx:bx + bw] > 0)]
+    crop = crop.astype(np.float32)
     if core.size < 3:
         return None
     contrast = float(np.partition(core, (3 * core.size) // 4)[(3 * core.size) // 4])
@@ -608,21 +624,29 @@ class Track:
         }
 
 
-def _learn_size(samples: Sequence[np.ndarray], model: BackgroundModel, mask: np.ndarray | None,
-                threshold: float) -> tuple[float | None, float | None, float | None]:
-    """Median (area, length, contrast) of the fish in the background samples (None when not seen)."""
-    h, w = model.image.shape
+def _working_background(model: BackgroundModel, dtype: np.dtype) -> np.ndarray:
+    """The background in the frames' type: rounded to ``uint8`` for 8-bit frames (fast saturating
+    differences; the rounding, at most half a grey level, is far below the noise), float32 otherwise."""
+    if dtype == np.uint8:
+        return np.clip(np.rint(model.image), 0, 255).astype(np.uint8)
+    return model.image.astype(np.float32)
+
+
+def _learn_size(samples: Sequence[np.ndarray], model: BackgroundModel, background: np.ndarray,
+                mask: np.ndarray | None, threshold: float) -> tuple[float | None, float | None, float | None]:
+    """Median (area, length, contrast) of the fish in up to 5 of the samples (None when not seen)."""
+    h, w = background.shape
     areas, lengths, contrasts = [], [], []
-    picks = np.unique(np.linspace(0, len(samples) - 1, min(8, len(samples))).round().astype(int))
+    picks = np.unique(np.linspace(0, len(samples) - 1, min(5, len(samples))).round().astype(int))
     samples = [samples[int(i)] for i in picks]
     for frame in samples:
-        sig = _signal(frame, model.image, model.sign, mask, 0, 0, w, h)
+        sig = _signal(frame, background, model.sign, mask, 0, 0, w, h)
         m = _measure(sig, (0, 0), threshold, (_MIN_AREA_PX, 0.25 * h * w), None, (h, w))
         if m is not None:
             areas.append(m.area)
             lengths.append(m.arc_length)
             contrasts.append(m.contrast)
-    if len(areas) < max(2, len(samples) // 5):
+    if len(areas) < 2:
         return None, None, None
     return float(np.median(areas)), float(np.median(lengths)), float(np.median(contrasts))
 
@@ -723,12 +747,13 @@ def track_source(source: FrameSource, options: TrackerOptions | None = None,
         samples = source.sample(opts.background_samples)
         model = build_background(samples, opts.polarity, opts.mask, opts.threshold_sigma)
         base_threshold = max(opts.threshold_sigma * model.noise_sigma, 2.0 * opts.threshold_sigma)
-        area0, length0, contrast0 = _learn_size(samples, model, opts.mask, base_threshold)
+        background = _working_background(model, samples[0].dtype)
+        area0, length0, contrast0 = _learn_size(samples, model, background, opts.mask, base_threshold)
         del samples
         if opts.body_length_px is not None:
             length0 = float(opts.body_length_px)
         background_s = time.perf_counter() - started
-        measurements, reasons, contrasts = _run(stream, model, opts, (h, w), info_src.frame_count,
+        measurements, reasons, contrasts = _run(stream, background, model.sign, opts, (h, w), info_src.frame_count,
                                                 area0, length0, contrast0, base_threshold, progress)
     finally:
         stream.close()
@@ -791,14 +816,17 @@ def track_source(source: FrameSource, options: TrackerOptions | None = None,
                  problems=problems, info=info)
 
 
-def _run(stream: Any, model: BackgroundModel, opts: TrackerOptions, shape: tuple[int, int], total: int,
+def _run(stream: Any, bg: np.ndarray, sign: float, opts: TrackerOptions, shape: tuple[int, int], total: int,
          area0: float | None, length0: float | None, contrast0: float | None, base_threshold: float,
          progress: Callable[[int, int], None] | None,
          ) -> tuple[list[_Measurement | None], list[tuple[str, str] | None], list[float]]:
-    """The per-frame loop: crop, segment, measure, check the jump."""
+    """The per-frame loop: crop around the predicted position, segment, measure, check the jump.
+
+    Crops, in order, until one holds the whole fish: a tight one around the position predicted from
+    the last displacement (half a body length plus three times the last step plus 10 px around it), one
+    that covers the largest plausible jump, the whole frame.
+    """
     h, w = shape
-    bg = model.image
-    sign = model.sign
     mask = opts.mask
     measurements: list[_Measurement | None] = []
     reasons: list[tuple[str, str] | None] = []
@@ -807,6 +835,7 @@ def _run(stream: Any, model: BackgroundModel, opts: TrackerOptions, shape: tuple
     area = area0
     contrast = contrast0
     last_pos: np.ndarray | None = None
+    velocity = np.zeros(2)
     last_frame = -1
     report_every = max(1, total // 200) if total else 25
     for index, frame in stream:
@@ -817,17 +846,29 @@ def _run(stream: Any, model: BackgroundModel, opts: TrackerOptions, shape: tuple
             area_range = (_MIN_AREA_PX, 0.25 * h * w)
         m: _Measurement | None = None
         limit = math.inf
+        elapsed = index - last_frame
         if last_pos is not None and length is not None:
-            limit = opts.max_jump_bl * length * (index - last_frame)
-        if opts.use_roi and last_pos is not None and length is not None and index - last_frame <= 2:
-            half = int(math.ceil(length * (0.5 + opts.max_jump_bl * (index - last_frame)))) + 8
-            cx, cy = int(round(last_pos[0])), int(round(last_pos[1]))
-            x0, y0 = max(cx - half, 0), max(cy - half, 0)
-            x1, y1 = min(cx + half + 1, w), min(cy + half + 1, h)
-            sig = _signal(frame, bg, sign, mask, x0, y0, x1, y1)
-            m = _measure(sig, (x0, y0), threshold, area_range, contrast, shape)
-            if m is not None and _cut_by_crop(m.bbox, x0, y0, x1, y1, w, h):
-                m = None  # cut by the crop: measure on the whole frame
+            limit = opts.max_jump_bl * length * elapsed
+        if opts.use_roi and last_pos is not None and length is not None and elapsed <= 2:
+            predicted = last_pos + velocity * elapsed
+            step = float(np.hypot(velocity[0], velocity[1])) * elapsed
+            halves = [int(math.ceil(0.5 * length + 3.0 * step)) + 10,
+                      int(math.ceil(length * (0.5 + opts.max_jump_bl * elapsed))) + 8]
+            if halves[0] >= halves[1]:
+                halves = halves[1:]
+            for k, half in enumerate(halves):
+                centre = predicted if k == 0 else last_pos
+                cx, cy = int(round(centre[0])), int(round(centre[1]))
+                x0, y0 = max(cx - half, 0), max(cy - half, 0)
+                x1, y1 = min(cx + half + 1, w), min(cy + half + 1, h)
+                if x1 - x0 < 4 or y1 - y0 < 4:
+                    continue
+                sig = _signal(frame, bg, sign, mask, x0, y0, x1, y1)
+                m = _measure(sig, (x0, y0), threshold, area_range, contrast, shape)
+                if m is not None and _cut_by_crop(m.bbox, x0, y0, x1, y1, w, h):
+                    m = None  # cut by the crop: try a larger one
+                if m is not None:
+                    break
         if m is None:
             sig = _signal(frame, bg, sign, mask, 0, 0, w, h)
             m = _measure(sig, (0, 0), threshold, area_range, contrast, shape)
@@ -841,6 +882,8 @@ def _run(stream: Any, model: BackgroundModel, opts: TrackerOptions, shape: tuple
         measurements.append(m)
         reasons.append(reason)
         if m is not None:
+            if last_pos is not None:
+                velocity = (m.centre - last_pos) / (index - last_frame)
             last_pos = m.centre
             last_frame = index
             contrasts.append(m.contrast)

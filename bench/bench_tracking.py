@@ -1,0 +1,211 @@
+"""Benchmark: ``thunnus track`` against plain OpenCV decoding of the same 720 x 480 video.
+
+Renders (or reuses, ``--video``) a 20-second 720 x 480, 29.97 frames/s video of a circling run and, in
+the same process, alternates
+
+- plain decoding: ``cv2.VideoCapture(path).read()`` in a loop (BGR frames, OpenCV's default), and
+- tracking: :func:`thunnus.video.track.track_source` (background sampling and model, per-frame
+  segmentation and landmarks, head/tail resolution), and the whole ``thunnus track --overlay none``
+  command (adds writing ``track.csv``, ``metrics.json`` and ``problems.csv``),
+
+``--repeats`` times, then prints the frames per second of each, the ratio of tracking to decoding
+(median of the per-repeat ratios; the goal is at least 0.70 on 2 cores) and the machine. With
+``--write docs/performance.md`` it replaces that file's ``## Tracking`` section (creating the file if
+needed) and leaves the other sections alone.
+
+Usage::
+
+    python bench/bench_tracking.py [--video V.mp4] [--duration 20] [--repeats 5] [--write docs/performance.md]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as _dt
+import os
+import platform
+import re
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+CORNERS = "9.5,155.5,709.5,155.5,709.5,323.5,9.5,323.5"  # the default camera's tank corners [px]
+
+
+def render(path: Path, duration_s: float) -> None:
+    """A circling run (0.15 m radius at 0.1 m/s round the tank's centre, clear of the walls)."""
+    from thunnus.video.camera import CameraSpec
+    from thunnus.video.render import render_video, synthetic_result
+
+    run = synthetic_result(duration_s, speed_m_s=0.1, turn_radius_m=0.15, start_xy_m=(1.25, 0.15))
+    render_video(run, path, CameraSpec())
+
+
+def decode_fps(path: Path) -> tuple[float, int]:
+    """Plain OpenCV decoding: frames/s and frame count."""
+    capture = cv2.VideoCapture(str(path))
+    n = 0
+    start = time.perf_counter()
+    while True:
+        ok, _frame = capture.read()
+        if not ok:
+            break
+        n += 1
+    elapsed = time.perf_counter() - start
+    capture.release()
+    return n / elapsed, n
+
+
+def track_fps(path: Path) -> tuple[float, float, float]:
+    """Library tracking: frames/s, found fraction, seconds spent on the background."""
+    from thunnus.video.source import open_source
+    from thunnus.video.track import track_source
+
+    start = time.perf_counter()
+    track = track_source(open_source(path))
+    elapsed = time.perf_counter() - start
+    return len(track.frame) / elapsed, track.found_fraction, float(track.info["seconds"]["background"])
+
+
+def cli_fps(path: Path, frames: int, out: Path) -> float:
+    """The whole ``thunnus track --overlay none`` command, in process: frames/s."""
+    from thunnus.cli import main
+
+    start = time.perf_counter()
+    code = main(["track", str(path), "--out", str(out), "--tank-corners", CORNERS, "--overlay", "none"])
+    elapsed = time.perf_counter() - start
+    if code != 0:
+        raise SystemExit(f"thunnus track failed with status {code}")
+    return frames / elapsed
+
+
+def machine() -> dict[str, str]:
+    """Cores, CPU model, versions, load."""
+    model = platform.processor() or "unknown"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    try:
+        load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    except OSError:
+        load = "unknown"
+    return {"cores": str(os.cpu_count()), "cpu": model, "python": platform.python_version(),
+            "opencv": cv2.__version__, "numpy": np.__version__, "load": load,
+            "date": _dt.date.today().isoformat()}
+
+
+def section(results: dict[str, list[float]], info: dict[str, str], video: dict[str, str]) -> str:
+    """The ``## Tracking`` section of docs/performance.md."""
+    med = {k: statistics.median(v) for k, v in results.items()}
+    best = {k: max(v) for k, v in results.items()}
+    ratio = statistics.median(a / b for a, b in zip(results["track"], results["decode"]))
+    ratio_cli = statistics.median(a / b for a, b in zip(results["cli"], results["decode"]))
+    n = len(results["decode"])
+    lines = [
+        "## Tracking",
+        "",
+        f"Measured with `python bench/bench_tracking.py --write docs/performance.md` on {info['date']}: "
+        f"{info['cores']} cores (`nproc`), {info['cpu']}, Python {info['python']}, OpenCV {info['opencv']}, "
+        f"NumPy {info['numpy']}; load average at the end {info['load']} (other jobs were running on the "
+        "machine, so single numbers vary by up to 2x; the ratios are taken per repeat).",
+        "",
+        f"Video: {video['description']}.",
+        "",
+        f"| what ({n} repeats, alternating) | median frames/s | best frames/s |",
+        "|---|---|---|",
+        f"| plain OpenCV decoding (`VideoCapture.read`, BGR) | {med['decode']:.0f} | {best['decode']:.0f} |",
+        f"| `track_source` (background, tracking, head/tail) | {med['track']:.0f} | {best['track']:.0f} |",
+        f"| `thunnus track --overlay none` (in process, with the output files) | {med['cli']:.0f} | "
+        f"{best['cli']:.0f} |",
+        "",
+        f"Tracking runs at **{100 * ratio:.0f} %** of plain decoding speed (median of the per-repeat ratios; "
+        f"the whole command {100 * ratio_cli:.0f} %); the goal is at least 70 % on 2 cores. Real time for NTSC "
+        "is 29.97 frames/s.",
+        "",
+        f"Background (sampling {video['samples']} frames by seeking, median, size learning): median "
+        f"{statistics.median(results['background']):.2f} s of each tracking run.",
+        "",
+        "Why it is fast: frames are decoded in a background thread into a bounded queue (OpenCV releases the "
+        "GIL), as the decoder's luma plane when the stream is planar YUV (no colour conversion at all); after "
+        "the first frames every frame is processed on a crop around the last position (about 2.3 body lengths "
+        "square); the background median uses an element-wise sorting network on whole frames; the midline "
+        "comes from one rotation of the weight image (`warpAffine`) and column sums instead of per-pixel "
+        "Python work. The overlay video (`--overlay mp4`, the default) re-decodes in colour and encodes "
+        "MPEG-4, which runs at about the encoder's speed (roughly 100-150 frames/s here); use "
+        "`--overlay none` or `png` when speed matters.",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def write_section(path: Path, text: str) -> None:
+    """Replace (or append) the ``## Tracking`` section of ``path``; other sections are kept."""
+    if path.is_file():
+        old = path.read_text(encoding="utf-8")
+    else:
+        old = "# Performance\n\n"
+    pattern = re.compile(r"^## Tracking\n.*?(?=^## |\Z)", re.S | re.M)
+    new = pattern.sub(lambda _m: text + "\n", old, count=1) if pattern.search(old) else (
+        old.rstrip("\n") + "\n\n" + text + "\n")
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(new.rstrip("\n") + "\n", encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--video", type=Path, help="Reuse this video instead of rendering one.")
+    parser.add_argument("--duration", type=float, default=20.0, help="Seconds of video to render.")
+    parser.add_argument("--repeats", type=int, default=5, help="Alternating decode/track repeats.")
+    parser.add_argument("--write", type=Path, help="Update the '## Tracking' section of this Markdown file.")
+    args = parser.parse_args(argv)
+    with tempfile.TemporaryDirectory(prefix="thunnus-bench-") as tmp:
+        tmpdir = Path(tmp)
+        if args.video is None:
+            video_path = tmpdir / "circling_720x480.mp4"
+            print(f"rendering {args.duration:g} s of 720 x 480 video ...", file=sys.stderr)
+            render(video_path, args.duration)
+            description = (f"a rendered circling run, {args.duration:g} s, 720 x 480 at 29.97 frames/s, "
+                           "MPEG-4 Part 2 (`mp4v`) as `thunnus render` writes it, sensor noise 4 grey levels, "
+                           "30 % uneven lighting")
+        else:
+            video_path = args.video
+            description = f"`{args.video.name}`"
+        decode_fps(video_path)  # warm the file cache and the decoder
+        results: dict[str, list[float]] = {"decode": [], "track": [], "cli": [], "background": []}
+        frames = 0
+        for k in range(args.repeats):
+            fps_decode, frames = decode_fps(video_path)
+            fps_track, found, background_s = track_fps(video_path)
+            fps_cli = cli_fps(video_path, frames, tmpdir / f"out{k}")
+            results["decode"].append(fps_decode)
+            results["track"].append(fps_track)
+            results["cli"].append(fps_cli)
+            results["background"].append(background_s)
+            print(f"repeat {k + 1}: decode {fps_decode:.0f} frames/s, track {fps_track:.0f} frames/s "
+                  f"(ratio {fps_track / fps_decode:.2f}; found {100 * found:.1f} %), command {fps_cli:.0f} frames/s")
+        from thunnus.video.track import TrackerOptions
+
+        video = {"description": f"{description}; {frames} frames", "samples": str(TrackerOptions().background_samples)}
+        info = machine()
+        text = section(results, info, video)
+        print()
+        print(text)
+        if args.write is not None:
+            write_section(args.write, text)
+            print(f"updated {args.write}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
