@@ -17,7 +17,6 @@ $(STAMP): pyproject.toml
 
 reproduce: $(STAMP)
 	$(BIN)/thunnus reproduce --out $(OUT)
-	@echo "report: $(OUT)/report.md"
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests examples bench

@@ -105,9 +105,12 @@ def hydro_command(
     cg_from_nose: Annotated[float | None, typer.Option("--cg-from-nose", help="Centre of mass from the nose [m].")]
     = None,
     rho: Annotated[float, typer.Option("--rho", help="Water density [kg/m^3].")] = 1000.0,
+    strip_end: Annotated[float | None, typer.Option(
+        "--strip-end", help="End the added-mass strips here [m from the nose], e.g. at the caudal peduncle "
+        "(0.85 L reproduces Table I; see docs/hydro-geometry.md). Default: the whole outline.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
 ) -> None:
-    """Added mass (strip theory), volume and areas of a body outline."""
+    """Added mass (strip theory), volume and areas of a body outline (default: the shipped robot's)."""
     import json
 
     from thunnus.hydro.outline import default_body_outline
@@ -117,7 +120,7 @@ def hydro_command(
 
     body = read_body_outline(outline) if outline else default_body_outline()
     cg = default_parameters().cg_from_nose if cg_from_nose is None else cg_from_nose
-    values = derive_hydrodynamics(body, cg, rho=rho).to_dict()
+    values = derive_hydrodynamics(body, cg, rho=rho, strip_end_m=strip_end).to_dict()
     if as_json:
         typer.echo(json.dumps(json_ready(values), indent=2))
     else:
