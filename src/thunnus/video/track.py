@@ -112,7 +112,7 @@ class TrackerOptions:
     polarity: str = "auto"
     max_jump_bl: float = 0.5
     mask: np.ndarray | None = None
-    background_samples: int = 9
+    background_samples: int = 7
     threshold_sigma: float = 5.0
     min_found_fraction: float = 0.05
     body_length_px: float | None = None
@@ -383,6 +383,8 @@ def _select_component(binary: np.ndarray, area_range: tuple[float, float]
 
 
 _INDEX = np.arange(8192, dtype=np.float64)          # column/row indices for weighted sums
+_INDEX32 = _INDEX.astype(np.float32)
+_HANKEL = {d: np.add.outer(np.arange(d + 1), np.arange(d + 1)) for d in (1, 3, 5)}  # moment indices
 _DENSE = np.linspace(0.0, 1.0, 61)                   # fractions of the axis span for the arc length
 _FRACTIONS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # arc fractions of the stored centreline points
 
@@ -445,7 +447,7 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     fwd = np.array([[c, s_, half - (c * cx + s_ * cy)], [-s_, c, half - (-s_ * cx + c * cy)]])
     rot = cv2.warpAffine(weights, fwd, (size, size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
                          borderValue=0.0)
-    width = rot.sum(axis=0, dtype=np.float64)
+    width = rot.sum(axis=0)
     ends = _outer_ends(width)
     if ends is None:
         return None
@@ -454,20 +456,22 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     if span < 2.0:
         return None
     lo, hi = int(math.floor(u_b)), int(math.ceil(u_a)) + 1
-    wcol = width[lo:hi]
-    vcent = (_INDEX[:size] @ rot[:, lo:hi]) / np.maximum(wcol, 1e-9)
+    wcol = width[lo:hi].astype(np.float64)
+    vcent = (_INDEX32[:size] @ rot[:, lo:hi]) / np.maximum(wcol, 1e-9)
     inv = 1.0 / half
     degree = 5 if span >= 30 else (3 if span >= 12 else 1)
-    powers = _INDEX[degree::-1, None] if degree else _INDEX[:1, None]
-    basis = ((_INDEX[lo:hi] - half) * inv) ** powers  # rows: u^degree ... u^0
-    bw = basis * wcol
+    # weighted least squares for v(u) = sum_k coef_k u^k through the normal equations, whose matrix is
+    # the Hankel matrix of the weighted moments sum(w u^(i+j))
+    powers = np.vander((_INDEX[lo:hi] - half) * inv, 2 * degree + 1, increasing=True)
+    moments = wcol @ powers
+    rhs = (wcol * vcent) @ powers[:, :degree + 1]
     try:
-        coef = np.linalg.solve(bw @ basis.T, bw @ vcent)
+        coef = np.linalg.solve(moments[_HANKEL[degree]], rhs)
     except np.linalg.LinAlgError:
         return None
     dense = np.empty((2, _DENSE.size))
     dense[0] = u_a - span * _DENSE
-    dense[1] = coef @ (((dense[0] - half) * inv) ** powers)
+    dense[1] = np.polyval(coef[::-1], (dense[0] - half) * inv)
     step = np.diff(dense, axis=1)
     cum = np.zeros(_DENSE.size)
     np.cumsum(np.sqrt((step * step).sum(axis=0)), out=cum[1:])
@@ -477,7 +481,7 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     pv = np.interp(target, cum, dense[1]) - half
     # back to the weights' pixel coordinates: x = cx + c u - s v, y = cy + s u + c v
     pts = np.stack([cx + c * pu - s_ * pv, cy + s_ * pu + c * pv], axis=1)
-    centroid_u = float(_INDEX[:size] @ width) / float(width.sum())
+    centroid_u = float(_INDEX32[:size] @ width) / float(width.sum())
     evidence = (centroid_u - 0.5 * (u_a + u_b)) / span
     return pts, arc, evidence
 

@@ -142,7 +142,7 @@ def track_command(
                               "length in px).")] = None,
     overlay: Annotated[str, typer.Option("--overlay", help="mp4, png (strips) or none.")] = "mp4",
     background_samples: Annotated[int, typer.Option(
-        "--background-samples", help="Frames sampled for the median background.")] = 9,
+        "--background-samples", help="Frames sampled for the median background.")] = 7,
 ) -> None:
     """Track a fish in a video: track.csv, metrics.json, problems.csv and an overlay in OUT."""
     from thunnus.io import atomic_output_dir, write_csv_columns, write_json
