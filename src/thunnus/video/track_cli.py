@@ -398,7 +398,7 @@ def compare_command(
         save_figure(figure_headings(series, title="model vs measured"), staging / "heading.png")
     rel = table["turning_radius_BL"]["relative_error"]
     print(f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png"
-          + (f"; turning radius error {100 * rel:+.1f} %" if rel is not None else ""), file=sys.stdout)
+          + (f"; turning radius error {100 * rel:+.2f} %" if rel is not None else ""), file=sys.stdout)
 
 
 def _metrics_window(t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: float,
