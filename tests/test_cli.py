@@ -113,3 +113,23 @@ def test_bad_set_and_params_file(tmp_path, capsys):
     params = _write(tmp_path / "p.toml", "spam = 1\n")
     code, _, err = run(["parameters", "--params", params], capsys)
     assert code == 2 and "unknown parameter 'spam'" in err
+
+
+def test_usage_errors_exit_2_without_traceback(tmp_path, capsys):
+    code, _, err = run(["simulate", SCENARIOS / "steady.toml", "--out", tmp_path / "o", "--bogus"], capsys)
+    assert code == 2 and "Traceback" not in err and "--bogus" in err
+    code, _, err = run(["simulate"], capsys)
+    assert code == 2 and "Traceback" not in err
+    assert run(["--help"], capsys)[0] == 0
+
+
+def test_outputs_get_ordinary_permissions(tmp_path, capsys):
+    import os
+    import stat
+
+    out = tmp_path / "run"
+    assert run(["simulate", SCENARIOS / "steady.toml", "--out", out, "--no-plots"], capsys)[0] == 0
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~mask
+    assert stat.S_IMODE((out / "metrics.json").stat().st_mode) == 0o666 & ~mask

@@ -163,25 +163,22 @@ def _register_command_modules() -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line; user errors print one line to stderr and exit with status 2."""
+    """Run the command line and return its exit status.
+
+    User errors (:class:`~thunnus.errors.ThunnusError`) print one line to stderr and give status 2;
+    usage errors (unknown option, missing argument, a value of the wrong type) are reported by the
+    option parser, also with status 2.
+    """
     _register_command_modules()
     try:
-        app(args=argv, standalone_mode=False)
+        app(args=argv, prog_name="thunnus", standalone_mode=True)
     except ThunnusError as exc:
         print(f"thunnus: error: {exc}", file=sys.stderr)
         return 2
-    except typer.Exit as exc:
-        return int(exc.exit_code or 0)
-    except typer.Abort:
-        print("thunnus: aborted", file=sys.stderr)
-        return 130
-    except Exception as exc:  # click usage errors
-        import click
-
-        if isinstance(exc, click.exceptions.ClickException):
-            exc.show()
-            return 2
-        raise
+    except SystemExit as exc:
+        if exc.code is None:
+            return 0
+        return exc.code if isinstance(exc.code, int) else 1
     return 0
 
 

@@ -56,6 +56,7 @@ def atomic_output_dir(path: str | os.PathLike[str]) -> Iterator[Path]:
     final = Path(path).resolve()
     final.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent))
+    os.chmod(staging, 0o777 & ~_umask())  # mkdtemp creates 0700
     try:
         yield staging
     except BaseException:
@@ -70,6 +71,12 @@ def atomic_output_dir(path: str | os.PathLike[str]) -> Iterator[Path]:
         staging.rename(final)
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     """Write ``text`` to ``path`` through a temporary sibling and a rename."""
     final = Path(path)
@@ -78,6 +85,7 @@ def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
             handle.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the usual permissions
         os.replace(tmp, final)
     except BaseException:
         with contextlib.suppress(OSError):
