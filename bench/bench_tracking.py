@@ -25,6 +25,7 @@ import datetime as _dt
 import os
 import platform
 import re
+import resource
 import statistics
 import sys
 import tempfile
@@ -46,10 +47,17 @@ def render(path: Path, duration_s: float) -> None:
     render_video(run, path, CameraSpec())
 
 
-def decode_fps(path: Path) -> tuple[float, int]:
-    """Plain OpenCV decoding: frames/s and frame count."""
+def cpu_seconds() -> float:
+    """CPU time used by this process so far, all threads [s]."""
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return usage.ru_utime + usage.ru_stime
+
+
+def decode_fps(path: Path) -> tuple[float, int, float]:
+    """Plain OpenCV decoding: frames/s, frame count, CPU seconds."""
     capture = cv2.VideoCapture(str(path))
     n = 0
+    cpu = cpu_seconds()
     start = time.perf_counter()
     while True:
         ok, _frame = capture.read()
@@ -57,19 +65,22 @@ def decode_fps(path: Path) -> tuple[float, int]:
             break
         n += 1
     elapsed = time.perf_counter() - start
+    cpu = cpu_seconds() - cpu
     capture.release()
-    return n / elapsed, n
+    return n / elapsed, n, cpu
 
 
-def track_fps(path: Path) -> tuple[float, float, float]:
-    """Library tracking: frames/s, found fraction, seconds spent on the background."""
+def track_fps(path: Path) -> tuple[float, float, float, float]:
+    """Library tracking: frames/s, found fraction, seconds spent on the background, CPU seconds."""
     from thunnus.video.source import open_source
     from thunnus.video.track import track_source
 
+    cpu = cpu_seconds()
     start = time.perf_counter()
     track = track_source(open_source(path))
     elapsed = time.perf_counter() - start
-    return len(track.frame) / elapsed, track.found_fraction, float(track.info["seconds"]["background"])
+    cpu = cpu_seconds() - cpu
+    return len(track.frame) / elapsed, track.found_fraction, float(track.info["seconds"]["background"]), cpu
 
 
 def cli_fps(path: Path, frames: int, out: Path) -> float:
@@ -98,16 +109,23 @@ def machine() -> dict[str, str]:
         load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
     except OSError:
         load = "unknown"
-    return {"cores": str(os.cpu_count()), "cpu": model, "python": platform.python_version(),
-            "opencv": cv2.__version__, "numpy": np.__version__, "load": load,
-            "date": _dt.date.today().isoformat()}
+    return {
+        "cores": str(os.cpu_count()),
+        "cpu": model,
+        "python": platform.python_version(),
+        "opencv": cv2.__version__,
+        "numpy": np.__version__,
+        "load": load,
+        "date": _dt.date.today().isoformat(),
+    }
 
 
 def section(results: dict[str, list[float]], info: dict[str, str], video: dict[str, str]) -> str:
     """The ``## Tracking`` section of docs/performance.md."""
     med = {k: statistics.median(v) for k, v in results.items()}
     best = {k: max(v) for k, v in results.items()}
-    ratio = statistics.median(a / b for a, b in zip(results["track"], results["decode"]))
+    ratios = [a / b for a, b in zip(results["track"], results["decode"])]
+    ratio = statistics.median(ratios)
     ratio_cli = statistics.median(a / b for a, b in zip(results["cli"], results["decode"]))
     n = len(results["decode"])
     lines = [
@@ -127,20 +145,33 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         f"| `thunnus track --overlay none` (in process, with the output files) | {med['cli']:.0f} | "
         f"{best['cli']:.0f} |",
         "",
-        f"Tracking runs at **{100 * ratio:.0f} %** of plain decoding speed (median of the per-repeat ratios; "
-        f"the whole command {100 * ratio_cli:.0f} %); the goal is at least 70 % on 2 cores. Real time for NTSC "
-        "is 29.97 frames/s.",
+        f"Tracking runs at **{100 * ratio:.0f} %** of plain decoding speed (median of the per-repeat ratios, "
+        f"which ranged from {100 * min(ratios):.0f} % to {100 * max(ratios):.0f} %; the whole command "
+        f"{100 * ratio_cli:.0f} %); the goal is at least 70 % on 2 cores. Real time for NTSC is 29.97 "
+        "frames/s.",
+        "",
+        f"CPU time per frame (all threads of the process, median): decoding {med['cpu_decode']:.2f} ms, "
+        "tracking "
+        f"{med['cpu_track']:.2f} ms ({med['cpu_track'] / med['cpu_decode']:.1f} times as much). Tracking "
+        "keeps up "
+        "with decoding by running the decoder and the measurement in two threads on the two cores, so its "
+        "ratio "
+        "depends on the second core being free: it is lowest in the repeats where other jobs were running.",
         "",
         f"Background (sampling {video['samples']} frames by seeking, median, size learning): median "
         f"{statistics.median(results['background']):.2f} s of each tracking run.",
         "",
         "Why it is fast: frames are decoded in a background thread into a bounded queue (OpenCV releases the "
-        "GIL), as the decoder's luma plane when the stream is planar YUV (no colour conversion at all); after "
-        "the first frames every frame is processed on a crop around the last position (about 2.3 body lengths "
-        "square); the background median uses an element-wise sorting network on whole frames; the midline "
-        "comes from one rotation of the weight image (`warpAffine`) and column sums instead of per-pixel "
-        "Python work. The overlay video (`--overlay mp4`, the default) re-decodes in colour and encodes "
-        "MPEG-4, which runs at about the encoder's speed (roughly 100-150 frames/s here); use "
+        "GIL), as the decoder's luma plane when the stream is planar YUV (no colour conversion at all); "
+        "after "
+        "the first frames every frame is processed on a crop around the position predicted from the last "
+        "step "
+        "(about 1.5 body lengths square); the background median uses an element-wise sorting network on "
+        "whole "
+        "frames; the midline comes from one rotation of the weight image (`warpAffine`) and column sums "
+        "instead of per-pixel Python work. The overlay video (`--overlay mp4`, the default) re-decodes in "
+        "colour and encodes MPEG-4, which runs at about the encoder's speed (roughly 100-150 frames/s here); "
+        "use "
         "`--overlay none` or `png` when speed matters.",
         "",
     ]
@@ -154,8 +185,11 @@ def write_section(path: Path, text: str) -> None:
     else:
         old = "# Performance\n\n"
     pattern = re.compile(r"^## Tracking\n.*?(?=^## |\Z)", re.S | re.M)
-    new = pattern.sub(lambda _m: text + "\n", old, count=1) if pattern.search(old) else (
-        old.rstrip("\n") + "\n\n" + text + "\n")
+    new = (
+        pattern.sub(lambda _m: text + "\n", old, count=1)
+        if pattern.search(old)
+        else (old.rstrip("\n") + "\n\n" + text + "\n")
+    )
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp")
     tmp.write_text(new.rstrip("\n") + "\n", encoding="utf-8")
@@ -175,28 +209,48 @@ def main(argv: list[str] | None = None) -> int:
             video_path = tmpdir / "circling_720x480.mp4"
             print(f"rendering {args.duration:g} s of 720 x 480 video ...", file=sys.stderr)
             render(video_path, args.duration)
-            description = (f"a rendered circling run, {args.duration:g} s, 720 x 480 at 29.97 frames/s, "
-                           "MPEG-4 Part 2 (`mp4v`) as `thunnus render` writes it, sensor noise 4 grey levels, "
-                           "30 % uneven lighting")
+            description = (
+                f"a rendered circling run, {args.duration:g} s, 720 x 480 at 29.97 frames/s, "
+                "MPEG-4 Part 2 (`mp4v`) as `thunnus render` writes it, sensor noise 4 grey levels, "
+                "30 % uneven lighting"
+            )
         else:
             video_path = args.video
             description = f"`{args.video.name}`"
         decode_fps(video_path)  # warm the file cache and the decoder
-        results: dict[str, list[float]] = {"decode": [], "track": [], "cli": [], "background": []}
+        track_fps(video_path)  # and the imports of the first run
+        cli_fps(video_path, 1, tmpdir / "warm")
+        results: dict[str, list[float]] = {
+            "decode": [],
+            "track": [],
+            "cli": [],
+            "background": [],
+            "cpu_decode": [],
+            "cpu_track": [],
+        }
         frames = 0
         for k in range(args.repeats):
-            fps_decode, frames = decode_fps(video_path)
-            fps_track, found, background_s = track_fps(video_path)
+            fps_decode, frames, cpu_decode = decode_fps(video_path)
+            fps_track, found, background_s, cpu_track = track_fps(video_path)
             fps_cli = cli_fps(video_path, frames, tmpdir / f"out{k}")
             results["decode"].append(fps_decode)
             results["track"].append(fps_track)
             results["cli"].append(fps_cli)
             results["background"].append(background_s)
-            print(f"repeat {k + 1}: decode {fps_decode:.0f} frames/s, track {fps_track:.0f} frames/s "
-                  f"(ratio {fps_track / fps_decode:.2f}; found {100 * found:.1f} %), command {fps_cli:.0f} frames/s")
+            results["cpu_decode"].append(1000 * cpu_decode / frames)
+            results["cpu_track"].append(1000 * cpu_track / frames)
+            print(
+                f"repeat {k + 1}: decode {fps_decode:.0f} frames/s, track {fps_track:.0f} frames/s "
+                f"(ratio {fps_track / fps_decode:.2f}; found {100 * found:.1f} %), command {fps_cli:.0f} "
+                "frames/s; "
+                f"CPU {1000 * cpu_decode / frames:.2f} / {1000 * cpu_track / frames:.2f} ms per frame"
+            )
         from thunnus.video.track import TrackerOptions
 
-        video = {"description": f"{description}; {frames} frames", "samples": str(TrackerOptions().background_samples)}
+        video = {
+            "description": f"{description}; {frames} frames",
+            "samples": str(TrackerOptions().background_samples),
+        }
         info = machine()
         text = section(results, info, video)
         print()

@@ -12,15 +12,16 @@ from thunnus.errors import InputFileError, ParameterError
 from thunnus.video.source import open_source
 
 
-def _write_video(path: Path, frames: int = 20, size: tuple[int, int] = (96, 64), fps: float = 25.0,
-                 fourcc: str = "MJPG") -> list[np.ndarray]:
+def _write_video(
+    path: Path, frames: int = 20, size: tuple[int, int] = (96, 64), fps: float = 25.0, fourcc: str = "MJPG"
+) -> list[np.ndarray]:
     """A small video whose frame k has a bright square at x = 4 k (grey frames returned)."""
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*fourcc), fps, size)
     assert writer.isOpened()
     greys = []
     for k in range(frames):
         grey = np.full((size[1], size[0]), 60, np.uint8)
-        grey[20:30, 4 * k % (size[0] - 10):4 * k % (size[0] - 10) + 10] = 220
+        grey[20:30, 4 * k % (size[0] - 10) : 4 * k % (size[0] - 10) + 10] = 220
         writer.write(cv2.cvtColor(grey, cv2.COLOR_GRAY2BGR))
         greys.append(grey)
     writer.release()

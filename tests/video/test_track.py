@@ -32,8 +32,15 @@ W, H = 240, 160
 LENGTH = 60.0  # body length [px]
 
 
-def fish_polygon(x: float, y: float, psi: float, length: float = LENGTH, width: float = 13.0,
-                 bend: float = 0.0, symmetric: bool = False) -> np.ndarray:
+def fish_polygon(
+    x: float,
+    y: float,
+    psi: float,
+    length: float = LENGTH,
+    width: float = 13.0,
+    bend: float = 0.0,
+    symmetric: bool = False,
+) -> np.ndarray:
     """Outline (pixels) of a fish with its nose ahead of (x, y) = mid-body, heading psi [rad].
 
     ``bend``: lateral offset of the tail tip to starboard [px] (quadratic from mid-body).
@@ -56,8 +63,14 @@ def fish_polygon(x: float, y: float, psi: float, length: float = LENGTH, width: 
     return np.stack([x + c * pts[:, 0] - sn * pts[:, 1], y + sn * pts[:, 0] + c * pts[:, 1]], 1)
 
 
-def draw(poly: list[np.ndarray], *, dark: bool = True, noise: float = 3.0, seed: int = 0,
-         size: tuple[int, int] = (W, H)) -> np.ndarray:
+def draw(
+    poly: list[np.ndarray],
+    *,
+    dark: bool = True,
+    noise: float = 3.0,
+    seed: int = 0,
+    size: tuple[int, int] = (W, H),
+) -> np.ndarray:
     """A grey frame with the polygons drawn anti-aliased (4x supersampled)."""
     w, h = size
     rng = np.random.default_rng(seed)
@@ -80,15 +93,26 @@ class ArraySource(FrameSource):
     def __init__(self, frames: list[np.ndarray], fps: float = 30.0) -> None:
         self.frames = frames
         h, w = frames[0].shape[:2]
-        self.info = SourceInfo(path=Path("memory"), kind="images", width_px=w, height_px=h, fps=fps,
-                               fps_source="option", frame_count=len(frames), codec="array", grey_mode="bgr2gray")
+        self.info = SourceInfo(
+            path=Path("memory"),
+            kind="images",
+            width_px=w,
+            height_px=h,
+            fps=fps,
+            fps_source="option",
+            frame_count=len(frames),
+            codec="array",
+            grey_mode="bgr2gray",
+        )
 
     def _iterate(self, colour: bool) -> Iterator[tuple[int, np.ndarray]]:
         for i, f in enumerate(self.frames):
             yield i, (cv2.cvtColor(f, cv2.COLOR_GRAY2BGR) if colour else f)
 
     def sample(self, count: int) -> list[np.ndarray]:
-        idx = np.unique(np.linspace(0, len(self.frames) - 1, min(count, len(self.frames))).round().astype(int))
+        idx = np.unique(
+            np.linspace(0, len(self.frames) - 1, min(count, len(self.frames))).round().astype(int)
+        )
         return [self.frames[i] for i in idx]
 
     def read(self, index: int, *, colour: bool = False) -> np.ndarray:
@@ -96,8 +120,16 @@ class ArraySource(FrameSource):
         return cv2.cvtColor(f, cv2.COLOR_GRAY2BGR) if colour else f
 
 
-def swim(n: int = 40, *, x0: float = 50.0, vx: float = 3.0, y: float = 80.0, psi: float = 0.0, dark: bool = True,
-         **kw: float) -> tuple[list[np.ndarray], np.ndarray]:
+def swim(
+    n: int = 40,
+    *,
+    x0: float = 50.0,
+    vx: float = 3.0,
+    y: float = 80.0,
+    psi: float = 0.0,
+    dark: bool = True,
+    **kw: float,
+) -> tuple[list[np.ndarray], np.ndarray]:
     """Frames of a fish moving at vx px/frame along x with heading psi; and the true mid-body per frame."""
     frames, mids = [], []
     for k in range(n):
@@ -119,8 +151,8 @@ def test_sorting_network_sorts_per_pixel() -> None:
 
 def test_isolated_pixels_are_removed_but_thin_lines_kept() -> None:
     b = np.zeros((9, 9), np.uint8)
-    b[1, 1] = 255            # isolated
-    b[4, 1:8] = 255          # one-pixel-wide horizontal line
+    b[1, 1] = 255  # isolated
+    b[4, 1:8] = 255  # one-pixel-wide horizontal line
     b[np.arange(5, 9), np.arange(5, 9)] = 255  # one-pixel-wide diagonal line
     out = _open_isolated(b)
     assert out[1, 1] == 0
@@ -159,9 +191,9 @@ def test_landmarks_and_heading_of_a_straight_fish(psi: float) -> None:
     assert track.found.all()
     cols = track.columns()
     err = np.hypot(cols["mid_x"] - mids[:, 0], cols["mid_y"] - mids[:, 1])
-    assert np.sqrt(np.mean(err ** 2)) < 0.01 * LENGTH
+    assert np.sqrt(np.mean(err**2)) < 0.01 * LENGTH
     dh = (cols["heading"] - psi + math.pi) % (2 * math.pi) - math.pi
-    assert np.degrees(np.sqrt(np.mean(dh ** 2))) < 1.0
+    assert np.degrees(np.sqrt(np.mean(dh**2))) < 1.0
     nose_true = mids + 0.5 * LENGTH * np.array([math.cos(psi), math.sin(psi)])
     assert np.max(np.hypot(*(track.nose - nose_true).T)) < 1.5
     assert np.median(track.length_px) == pytest.approx(LENGTH, abs=1.5)

@@ -44,19 +44,44 @@ def test_track_writes_the_outputs(clip, tmp_path: Path, capsys: pytest.CaptureFi
     out = tmp_path / "trk"
     assert main(["track", str(video), "--out", str(out), "--tank-corners", CORNERS, "--overlay", "png"]) == 0
     assert "tracked" in capsys.readouterr().out
-    assert {p.name for p in out.iterdir()} == {"track.csv", "metrics.json", "problems.csv", "overlay.png",
-                                               "overlay_strip.png"}
+    assert {p.name for p in out.iterdir()} == {
+        "track.csv",
+        "metrics.json",
+        "problems.csv",
+        "overlay.png",
+        "overlay_strip.png",
+    }
     cols = read_csv_columns(out / "track.csv")
-    for name in ("frame", "t", "nose_x", "nose_y", "mid_x", "mid_y", "tail_x", "tail_y", "heading", "tail_angle",
-                 "found", "orientation_confidence"):
+    for name in (
+        "frame",
+        "t",
+        "nose_x",
+        "nose_y",
+        "mid_x",
+        "mid_y",
+        "tail_x",
+        "tail_y",
+        "heading",
+        "tail_angle",
+        "found",
+        "orientation_confidence",
+    ):
         assert name in cols
     header = (out / "track.csv").read_text().splitlines()
     assert "# units: m" in header
     assert len(cols["frame"]) == len(truth["frame"])
     np.testing.assert_allclose(cols["mid_x"], truth["mid_x_m"], atol=0.003)
     metrics = json.loads((out / "metrics.json").read_text())
-    for key in ("distance_m", "duration_s", "speed_BL_per_s", "heading_change_deg", "average_turning_rate_deg_per_s",
-                "peak_turning_rate_deg_per_s", "turning_radius_BL", "turning_radius_circle_fit_BL"):
+    for key in (
+        "distance_m",
+        "duration_s",
+        "speed_BL_per_s",
+        "heading_change_deg",
+        "average_turning_rate_deg_per_s",
+        "peak_turning_rate_deg_per_s",
+        "turning_radius_BL",
+        "turning_radius_circle_fit_BL",
+    ):
         assert key in metrics
     assert metrics["units"] == "m" and metrics["body_length"] == 0.267
     assert metrics["tracking"]["found_fraction"] == 1.0
@@ -82,8 +107,25 @@ def test_track_uncalibrated_mp4_overlay(clip, tmp_path: Path) -> None:
 def test_track_with_px_per_m_and_analyze(clip, tmp_path: Path) -> None:
     video, _, _ = clip
     trk = tmp_path / "scale"
-    assert main(["track", str(video), "--out", str(trk), "--px-per-m", "280", "--overlay", "none",
-                 "--polarity", "dark", "--max-jump", "0.3"]) == 0
+    assert (
+        main(
+            [
+                "track",
+                str(video),
+                "--out",
+                str(trk),
+                "--px-per-m",
+                "280",
+                "--overlay",
+                "none",
+                "--polarity",
+                "dark",
+                "--max-jump",
+                "0.3",
+            ]
+        )
+        == 0
+    )
     assert not (trk / "overlay.mp4").exists()
     ana = tmp_path / "ana"
     assert main(["analyze", str(trk / "track.csv"), "--out", str(ana), "--body-length", "0.267"]) == 0
@@ -100,8 +142,12 @@ def test_compare_model_and_measurement(clip, tmp_path: Path) -> None:
     assert main(["track", str(video), "--out", str(trk), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
     cmp_dir = tmp_path / "cmp"
     assert main(["compare", str(run), str(trk), "--out", str(cmp_dir)]) == 0
-    assert {p.name for p in cmp_dir.iterdir()} == {"comparison.json", "comparison.md", "trajectories.png",
-                                                   "heading.png"}
+    assert {p.name for p in cmp_dir.iterdir()} == {
+        "comparison.json",
+        "comparison.md",
+        "trajectories.png",
+        "heading.png",
+    }
     result = json.loads((cmp_dir / "comparison.json").read_text())
     table = result["metrics"]
     for key in ("turning_radius_BL", "average_turning_rate_deg_per_s", "speed_BL_per_s"):
@@ -147,14 +193,18 @@ def _bad_inputs(tmp_path: Path, clip_path: Path) -> dict[str, tuple[list[str], s
         "unreadable video": ([str(garbage)], "garbage.avi: cannot open as a video"),
         "truncated video": ([str(truncated)], "truncated.avi: video is truncated or damaged"),
         "empty folder": ([str(empty), "--fps", "30"], "empty_folder: folder holds no image files"),
-        "non-convex corners": ([str(clip_path), "--tank-corners", "0,0,700,0,0,400,700,400"],
-                               "tank corners do not form a convex quadrilateral"),
+        "non-convex corners": (
+            [str(clip_path), "--tank-corners", "0,0,700,0,0,400,700,400"],
+            "tank corners do not form a convex quadrilateral",
+        ),
         "no fish": ([str(nofish)], "nofish.avi: no fish found in any frame"),
     }
 
 
-@pytest.mark.parametrize("case", ["missing file", "unreadable video", "truncated video", "empty folder",
-                                  "non-convex corners", "no fish"])
+@pytest.mark.parametrize(
+    "case",
+    ["missing file", "unreadable video", "truncated video", "empty folder", "non-convex corners", "no fish"],
+)
 def test_bad_input(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str], case: str) -> None:
     args, message = _bad_inputs(tmp_path, clip[0])[case]
     out = tmp_path / "out"
@@ -165,14 +215,19 @@ def test_bad_input(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str], cas
     assert not [p for p in tmp_path.iterdir() if p.name.startswith(".out")]  # no staging left behind
 
 
-@pytest.mark.parametrize("args, message", [
-    (["--overlay", "gif"], "--overlay"),
-    (["--polarity", "grey"], "--polarity"),
-    (["--max-jump", "0"], "--max-jump"),
-    (["--px-per-m", "280", "--tank-corners", CORNERS], "not both"),
-    (["--body-length", "-1"], "--body-length"),
-])
-def test_bad_options(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str) -> None:
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["--overlay", "gif"], "--overlay"),
+        (["--polarity", "grey"], "--polarity"),
+        (["--max-jump", "0"], "--max-jump"),
+        (["--px-per-m", "280", "--tank-corners", CORNERS], "not both"),
+        (["--body-length", "-1"], "--body-length"),
+    ],
+)
+def test_bad_options(
+    clip, tmp_path: Path, capsys: pytest.CaptureFixture[str], args: list[str], message: str
+) -> None:
     out = tmp_path / "out"
     assert main(["track", str(clip[0]), "--out", str(out), *args]) == 2
     assert message in _one_error_line(capsys)

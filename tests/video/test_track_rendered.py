@@ -35,7 +35,9 @@ BODY_LENGTH_M = 0.267
 SCENARIOS = {
     "steady": steady_swimming(4.0, initial=InitialState(x=0.6, y=0.3, u=0.115)),
     "biased": biased_turn(20.0, 5.0, initial=InitialState(x=0.8, y=0.15, u=0.1)),
-    "coasted": coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=4.5, initial=InitialState(x=0.6, y=0.2, u=0.1)),
+    "coasted": coasted_turn(
+        23.0, turn_at_s=1.0, coast_duration_s=4.5, initial=InitialState(x=0.6, y=0.2, u=0.1)
+    ),
 }
 
 
@@ -55,8 +57,8 @@ def evaluate(track: Track, truth: dict[str, np.ndarray], cal: Calibration) -> di
     dh = np.degrees(dh[found])
     return {
         "found_fraction": float(found.mean()),
-        "mid_rms_percent_BL": float(100 * np.sqrt(np.mean(mid_err ** 2)) / length_px),
-        "heading_rms_deg": float(np.sqrt(np.mean(dh ** 2))),
+        "mid_rms_percent_BL": float(100 * np.sqrt(np.mean(mid_err**2)) / length_px),
+        "heading_rms_deg": float(np.sqrt(np.mean(dh**2))),
         "heading_max_deg": float(np.max(np.abs(dh))),
     }
 
@@ -64,10 +66,12 @@ def evaluate(track: Track, truth: dict[str, np.ndarray], cal: Calibration) -> di
 def metric_errors(track: Track, truth: dict[str, np.ndarray], cal: Calibration) -> dict[str, float]:
     """Relative errors [%] of speed, average turning rate and turning radius (tracked vs true)."""
     cols = track.columns(cal)
-    true = maneuver_metrics(truth["t"], truth["mid_x_m"], truth["mid_y_m"], truth["heading"],
-                            body_length_m=BODY_LENGTH_M).to_dict()
-    meas = maneuver_metrics(cols["t"], cols["mid_x"], cols["mid_y"], cols["heading"],
-                            body_length_m=BODY_LENGTH_M).to_dict()
+    true = maneuver_metrics(
+        truth["t"], truth["mid_x_m"], truth["mid_y_m"], truth["heading"], body_length_m=BODY_LENGTH_M
+    ).to_dict()
+    meas = maneuver_metrics(
+        cols["t"], cols["mid_x"], cols["mid_y"], cols["heading"], body_length_m=BODY_LENGTH_M
+    ).to_dict()
     out = {"heading_change_deg": true["heading_change_deg"]}
     for key in ("speed_BL_per_s", "average_turning_rate_deg_per_s", "turning_radius_BL"):
         a, b = true[key], meas[key]
@@ -124,7 +128,7 @@ def test_light_fish_perspective_camera_through_a_u_turn(tmp_path: Path) -> None:
     assert stats["heading_rms_deg"] < 1.5, stats
     cols = track.columns(cal)
     err_m = np.hypot(cols["mid_x"] - truth["mid_x_m"], cols["mid_y"] - truth["mid_y_m"])
-    assert np.sqrt(np.nanmean(err_m ** 2)) < 0.01 * BODY_LENGTH_M
+    assert np.sqrt(np.nanmean(err_m**2)) < 0.01 * BODY_LENGTH_M
     assert np.degrees(truth["heading"][-1] - truth["heading"][0]) > 170
 
 

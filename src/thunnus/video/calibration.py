@@ -56,7 +56,9 @@ def parse_numbers(text: str | Sequence[float], count: int, option: str) -> np.nd
     except (TypeError, ValueError):
         raise ParameterError(f"{option}: expected {count} comma-separated numbers, got {text!r}") from None
     if values.size != count:
-        raise ParameterError(f"{option}: expected {count} comma-separated numbers, got {values.size} in {text!r}")
+        raise ParameterError(
+            f"{option}: expected {count} comma-separated numbers, got {values.size} in {text!r}"
+        )
     if not np.all(np.isfinite(values)):
         raise ParameterError(f"{option}: values must be finite numbers, got {text!r}")
     return values
@@ -167,13 +169,18 @@ class Calibration:
         except (TypeError, ValueError):
             raise ParameterError(f"--px-per-m: {px_per_m!r} is not a number") from None
         if not math.isfinite(scale) or scale <= 0:
-            raise ParameterError(f"--px-per-m: must be a positive number of pixels per metre, got {px_per_m!r}")
+            raise ParameterError(
+                f"--px-per-m: must be a positive number of pixels per metre, got {px_per_m!r}"
+            )
         h = np.diag([1.0 / scale, 1.0 / scale, 1.0])
         return cls(kind="px-per-m", units="m", pixel_to_output=h, px_per_m=scale)
 
     @classmethod
-    def from_tank_corners(cls, corners_px: np.ndarray | Sequence[float] | str,
-                          tank_size_m: Sequence[float] | str = DEFAULT_TANK_SIZE_M) -> Calibration:
+    def from_tank_corners(
+        cls,
+        corners_px: np.ndarray | Sequence[float] | str,
+        tank_size_m: Sequence[float] | str = DEFAULT_TANK_SIZE_M,
+    ) -> Calibration:
         """The homography from the tank's four water-surface corners [px] and its size [m].
 
         Parameters
@@ -189,14 +196,21 @@ class Calibration:
             Wrong count of numbers, non-positive size, or corners that do not form a convex
             quadrilateral in the given order.
         """
-        corners = parse_numbers(corners_px if isinstance(corners_px, str) else np.ravel(corners_px),
-                                8, "--tank-corners").reshape(4, 2)
-        size = parse_numbers(tank_size_m if isinstance(tank_size_m, str) else list(tank_size_m), 2, "--tank-size")
+        corners = parse_numbers(
+            corners_px if isinstance(corners_px, str) else np.ravel(corners_px), 8, "--tank-corners"
+        ).reshape(4, 2)
+        size = parse_numbers(
+            tank_size_m if isinstance(tank_size_m, str) else list(tank_size_m), 2, "--tank-size"
+        )
         if np.any(size <= 0):
-            raise ParameterError(f"--tank-size: length and width must be positive metres, got {tank_size_m!r}")
+            raise ParameterError(
+                f"--tank-size: length and width must be positive metres, got {tank_size_m!r}"
+            )
         if not convex_in_order(corners):
-            raise ParameterError("--tank-corners: tank corners do not form a convex quadrilateral (give the pixel "
-                                 "points of tank (0,0), (L,0), (L,W), (0,W) in that order)")
+            raise ParameterError(
+                "--tank-corners: tank corners do not form a convex quadrilateral (give the pixel "
+                "points of tank (0,0), (L,0), (L,W), (0,W) in that order)"
+            )
         length, width = float(size[0]), float(size[1])
         tank = np.array([[0.0, 0.0], [length, 0.0], [length, width], [0.0, width]])
         h = homography_from_points(corners, tank)
@@ -205,8 +219,14 @@ class Calibration:
         p = _apply(h, np.array([centre_px, centre_px + [eps, 0.0], centre_px + [0.0, eps]]))
         sx = float(np.hypot(*(p[1] - p[0]))) / eps
         sy = float(np.hypot(*(p[2] - p[0]))) / eps
-        return cls(kind="tank-corners", units="m", pixel_to_output=h, tank_corners_px=corners,
-                   tank_size_m=(length, width), px_per_m=1.0 / math.sqrt(sx * sy))
+        return cls(
+            kind="tank-corners",
+            units="m",
+            pixel_to_output=h,
+            tank_corners_px=corners,
+            tank_size_m=(length, width),
+            px_per_m=1.0 / math.sqrt(sx * sy),
+        )
 
     @property
     def calibrated(self) -> bool:
@@ -226,12 +246,19 @@ class Calibration:
         if self.kind == "tank-corners":
             c = ", ".join(f"({x:g}, {y:g})" for x, y in self.tank_corners_px)  # type: ignore[union-attr]
             length, width = self.tank_size_m  # type: ignore[misc]
-            return (f"tank frame in metres from the tank corners {c} px = (0,0), ({length:g},0), "
-                    f"({length:g},{width:g}), (0,{width:g}) m (homography)")
+            return (
+                f"tank frame in metres from the tank corners {c} px = (0,0), ({length:g},0), "
+                f"({length:g},{width:g}), (0,{width:g}) m (homography)"
+            )
         if self.kind == "px-per-m":
-            return (f"metres at a uniform {self.px_per_m:g} px/m, origin at the top-left pixel's centre, "
-                    "x along image columns, y down the image rows")
-        return "pixels (uncalibrated): x = image column, y = image row (down), origin at the top-left pixel's centre"
+            return (
+                f"metres at a uniform {self.px_per_m:g} px/m, origin at the top-left pixel's centre, "
+                "x along image columns, y down the image rows"
+            )
+        return (
+            "pixels (uncalibrated): x = image column, y = image row (down), origin at the top-left pixel's "
+            "centre"
+        )
 
     def to_dict(self) -> dict[str, object]:
         """JSON-ready description."""
@@ -246,8 +273,9 @@ class Calibration:
         }
 
 
-def calibration_from_options(tank_corners: str | None = None, tank_size: str | None = None,
-                             px_per_m: float | None = None) -> Calibration:
+def calibration_from_options(
+    tank_corners: str | None = None, tank_size: str | None = None, px_per_m: float | None = None
+) -> Calibration:
     """Build the calibration the command-line options ask for.
 
     Raises
@@ -258,7 +286,9 @@ def calibration_from_options(tank_corners: str | None = None, tank_size: str | N
     if tank_corners is not None and px_per_m is not None:
         raise ParameterError("--tank-corners and --px-per-m: give one calibration, not both")
     if tank_corners is not None:
-        return Calibration.from_tank_corners(tank_corners, tank_size if tank_size is not None else DEFAULT_TANK_SIZE_M)
+        return Calibration.from_tank_corners(
+            tank_corners, tank_size if tank_size is not None else DEFAULT_TANK_SIZE_M
+        )
     if tank_size is not None:
         raise ParameterError("--tank-size: only meaningful with --tank-corners")
     if px_per_m is not None:

@@ -59,7 +59,9 @@ def _trail_indices(track: Track, every_s: float) -> np.ndarray:
     return found[(found - found[0]) % step == 0]
 
 
-def draw_frame(image: np.ndarray, track: Track, index: int, trail: np.ndarray, scale: float = 1.0) -> np.ndarray:
+def draw_frame(
+    image: np.ndarray, track: Track, index: int, trail: np.ndarray, scale: float = 1.0
+) -> np.ndarray:
     """Draw the trail (up to ``index``) and frame ``index``'s landmarks on a BGR image (in place).
 
     Parameters
@@ -88,8 +90,9 @@ def draw_frame(image: np.ndarray, track: Track, index: int, trail: np.ndarray, s
         pts = np.array([_pt(nose), _pt(mid), _pt(tail)], dtype=np.int32)
         cv2.polylines(image, [pts], False, _WHITE, 1, lineType=cv2.LINE_AA, shift=_SHIFT)
         for p, colour in ((tail, _TAIL), (mid, _MID), (nose, _NOSE)):
-            cv2.circle(image, _pt(p), int(round(r * (1 << _SHIFT))), colour, -1, lineType=cv2.LINE_AA,
-                       shift=_SHIFT)
+            cv2.circle(
+                image, _pt(p), int(round(r * (1 << _SHIFT))), colour, -1, lineType=cv2.LINE_AA, shift=_SHIFT
+            )
     return image
 
 
@@ -108,8 +111,14 @@ def _label(image: np.ndarray, track: Track, index: int, size: float = 0.5) -> No
     cv2.putText(image, text, (5, th + 4), cv2.FONT_HERSHEY_SIMPLEX, size, colour, 1, cv2.LINE_AA)
 
 
-def write_overlay_video(source: FrameSource, track: Track, path: str | Path, *, trail_every_s: float = 0.5,
-                        progress: Callable[[int, int], None] | None = None) -> Path:
+def write_overlay_video(
+    source: FrameSource,
+    track: Track,
+    path: str | Path,
+    *,
+    trail_every_s: float = 0.5,
+    progress: Callable[[int, int], None] | None = None,
+) -> Path:
     """Write ``path`` (MP4, FourCC ``mp4v``): every frame with the trail and its landmarks.
 
     Raises
@@ -119,8 +128,9 @@ def write_overlay_video(source: FrameSource, track: Track, path: str | Path, *, 
     """
     path = Path(path)
     info = source.info
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps),
-                             (info.width_px, info.height_px))
+    writer = cv2.VideoWriter(
+        str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), (info.width_px, info.height_px)
+    )
     if not writer.isOpened():
         raise InputFileError(f"{path}: cannot open an mp4v video writer")
     trail = _trail_indices(track, trail_every_s)
@@ -130,7 +140,9 @@ def write_overlay_video(source: FrameSource, track: Track, path: str | Path, *, 
             for index, frame in frames:
                 if index >= total:
                     break
-                image = np.ascontiguousarray(frame if frame.dtype == np.uint8 else (frame >> 8).astype(np.uint8))
+                image = np.ascontiguousarray(
+                    frame if frame.dtype == np.uint8 else (frame >> 8).astype(np.uint8)
+                )
                 draw_frame(image, track, index, trail)
                 _label(image, track, index)
                 writer.write(image)
@@ -141,8 +153,9 @@ def write_overlay_video(source: FrameSource, track: Track, path: str | Path, *, 
     return path
 
 
-def write_overlay_strips(source: FrameSource, track: Track, directory: str | Path, *, tiles: int = 12,
-                         trail_every_s: float = 0.5) -> list[Path]:
+def write_overlay_strips(
+    source: FrameSource, track: Track, directory: str | Path, *, tiles: int = 12, trail_every_s: float = 0.5
+) -> list[Path]:
     """Write ``overlay.png`` (the last found frame with the whole trail) and ``overlay_strip.png``.
 
     The strip is a grid of ``tiles`` crops around the fish (twice its length square, scaled to 160 px)
@@ -165,7 +178,9 @@ def write_overlay_strips(source: FrameSource, track: Track, directory: str | Pat
     out.append(full)
     problems = [int(p["frame"]) for p in track.problems if p["problem"] != "touches_border"]
     n_problem = min(len(problems), tiles // 3)
-    pick_problem = [problems[int(i)] for i in np.linspace(0, len(problems) - 1, n_problem).round()] if n_problem else []
+    pick_problem = (
+        [problems[int(i)] for i in np.linspace(0, len(problems) - 1, n_problem).round()] if n_problem else []
+    )
     n_good = tiles - len(pick_problem)
     pick_good = [int(found[int(i)]) for i in np.linspace(0, found.size - 1, min(n_good, found.size)).round()]
     picks = sorted(set(pick_good) | set(pick_problem))
@@ -180,9 +195,10 @@ def write_overlay_strips(source: FrameSource, track: Track, directory: str | Pat
         cx, cy = int(round(ref[0])), int(round(ref[1]))
         h, w = frame.shape[:2]
         padded = cv2.copyMakeBorder(frame, half, half, half, half, cv2.BORDER_CONSTANT, value=_BLACK)
-        crop = padded[cy:cy + 2 * half, cx:cx + 2 * half]
-        crop = cv2.resize(crop, (tile_px, tile_px), interpolation=cv2.INTER_AREA if 2 * half > tile_px
-                          else cv2.INTER_LINEAR)
+        crop = padded[cy : cy + 2 * half, cx : cx + 2 * half]
+        crop = cv2.resize(
+            crop, (tile_px, tile_px), interpolation=cv2.INTER_AREA if 2 * half > tile_px else cv2.INTER_LINEAR
+        )
         _label(crop, track, index, size=0.35)
         crops.append(crop)
     cols = 4
@@ -190,7 +206,7 @@ def write_overlay_strips(source: FrameSource, track: Track, directory: str | Pat
     grid = np.zeros((rows * tile_px, cols * tile_px, 3), np.uint8)
     for k, crop in enumerate(crops):
         r, c = divmod(k, cols)
-        grid[r * tile_px:(r + 1) * tile_px, c * tile_px:(c + 1) * tile_px] = crop
+        grid[r * tile_px : (r + 1) * tile_px, c * tile_px : (c + 1) * tile_px] = crop
     strip = directory / "overlay_strip.png"
     if not cv2.imwrite(str(strip), grid):
         raise InputFileError(f"{strip}: cannot write the overlay strip")

@@ -57,8 +57,25 @@ IMAGE_SUFFIXES: tuple[str, ...] = (".tif", ".tiff", ".png", ".jpg", ".jpeg")
 _INDEXED_CONTAINERS = (".avi", ".mp4", ".m4v", ".mov", ".mkv", ".webm")
 
 #: Pixel formats (FourCC as OpenCV reports them) whose first plane is the full-size luma plane.
-_LUMA_FOURCCS = frozenset({"I420", "IYUV", "YV12", "NV12", "NV21", "Y42B", "Y41B", "444P", "Y800", "GREY",
-                           "J420", "J422", "J444", "YUV9", "YVU9"})
+_LUMA_FOURCCS = frozenset(
+    {
+        "I420",
+        "IYUV",
+        "YV12",
+        "NV12",
+        "NV21",
+        "Y42B",
+        "Y41B",
+        "444P",
+        "Y800",
+        "GREY",
+        "J420",
+        "J422",
+        "J444",
+        "YUV9",
+        "YVU9",
+    }
+)
 
 #: Bytes of decoded frames the prefetch queue may hold.
 _PREFETCH_BYTES = 192 * 1024 * 1024
@@ -250,7 +267,9 @@ class VideoFileSource(FrameSource):
         capture = cv2.VideoCapture(str(path))
         try:
             if not capture.isOpened():
-                raise InputFileError(f"{path}: cannot open as a video (unreadable file or unsupported format)")
+                raise InputFileError(
+                    f"{path}: cannot open as a video (unreadable file or unsupported format)"
+                )
             ok, first = capture.read()
             if not ok or first is None or first.size == 0:
                 raise InputFileError(f"{path}: video has no decodable frames")
@@ -263,8 +282,9 @@ class VideoFileSource(FrameSource):
         height, width = first.shape[:2]
         if fps is None:
             if not math.isfinite(container_fps) or container_fps <= 0 or container_fps > 100000:
-                raise InputFileError(f"{path}: the video carries no usable frame rate "
-                                     f"({container_fps!r}); give --fps")
+                raise InputFileError(
+                    f"{path}: the video carries no usable frame rate ({container_fps!r}); give --fps"
+                )
             fps, fps_source = container_fps, "container"
         else:
             fps_source = "option"
@@ -272,9 +292,17 @@ class VideoFileSource(FrameSource):
         self._check_count = path.suffix.lower() in _INDEXED_CONTAINERS and frame_count > 0
         self._first_grey = cv2.cvtColor(first, cv2.COLOR_BGR2GRAY)
         grey_mode = "luma" if pixel_format in _LUMA_FOURCCS and self._luma_works() else "bgr2gray"
-        self.info = SourceInfo(path=path, kind="video", width_px=int(width), height_px=int(height),
-                               fps=float(fps), fps_source=fps_source, frame_count=frame_count, codec=codec,
-                               grey_mode=grey_mode)
+        self.info = SourceInfo(
+            path=path,
+            kind="video",
+            width_px=int(width),
+            height_px=int(height),
+            fps=float(fps),
+            fps_source=fps_source,
+            frame_count=frame_count,
+            codec=codec,
+            grey_mode=grey_mode,
+        )
 
     def _open(self, luma: bool) -> cv2.VideoCapture:
         if luma:
@@ -282,7 +310,9 @@ class VideoFileSource(FrameSource):
         else:
             capture = cv2.VideoCapture(str(self.path))
         if not capture.isOpened():
-            raise InputFileError(f"{self.path}: cannot open as a video (unreadable file or unsupported format)")
+            raise InputFileError(
+                f"{self.path}: cannot open as a video (unreadable file or unsupported format)"
+            )
         return capture
 
     def _luma_works(self) -> bool:
@@ -331,8 +361,10 @@ class VideoFileSource(FrameSource):
         if index == 0:
             raise InputFileError(f"{self.path}: video has no decodable frames")
         if self._check_count and index < expected - max(1, int(0.01 * expected)):
-            raise InputFileError(f"{self.path}: video is truncated or damaged: decoded {index} of the "
-                                 f"{expected} frames its container announces")
+            raise InputFileError(
+                f"{self.path}: video is truncated or damaged: decoded {index} of the "
+                f"{expected} frames its container announces"
+            )
 
     @contextlib.contextmanager
     def _grey_capture(self) -> Iterator[tuple[cv2.VideoCapture, bool]]:
@@ -416,8 +448,10 @@ class ImageFolderSource(FrameSource):
     def __init__(self, path: Path, fps: float | None = None) -> None:
         self.path = path
         fps = _check_fps(fps, str(path))
-        files = sorted((p for p in path.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES),
-                       key=_natural_key)
+        files = sorted(
+            (p for p in path.iterdir() if p.is_file() and p.suffix.lower() in IMAGE_SUFFIXES),
+            key=_natural_key,
+        )
         if not files:
             raise InputFileError(f"{path}: folder holds no image files ({', '.join(IMAGE_SUFFIXES)})")
         if fps is None:
@@ -425,9 +459,17 @@ class ImageFolderSource(FrameSource):
         self.files = files
         first = self._load(0, colour=False)
         height, width = first.shape[:2]
-        self.info = SourceInfo(path=path, kind="images", width_px=int(width), height_px=int(height),
-                               fps=float(fps), fps_source="option", frame_count=len(files), codec="images",
-                               grey_mode="bgr2gray")
+        self.info = SourceInfo(
+            path=path,
+            kind="images",
+            width_px=int(width),
+            height_px=int(height),
+            fps=float(fps),
+            fps_source="option",
+            frame_count=len(files),
+            codec="images",
+            grey_mode="bgr2gray",
+        )
 
     def _load(self, index: int, *, colour: bool) -> np.ndarray:
         file = self.files[index]
@@ -436,8 +478,10 @@ class ImageFolderSource(FrameSource):
         if image is None or image.size == 0:
             raise InputFileError(f"{file}: cannot read image file")
         if hasattr(self, "info") and image.shape[:2] != (self.info.height_px, self.info.width_px):
-            raise InputFileError(f"{file}: image is {image.shape[1]}x{image.shape[0]} px, but the first image "
-                                 f"of the folder is {self.info.width_px}x{self.info.height_px} px")
+            raise InputFileError(
+                f"{file}: image is {image.shape[1]}x{image.shape[0]} px, but the first image "
+                f"of the folder is {self.info.width_px}x{self.info.height_px} px"
+            )
         if image.dtype not in (np.uint8, np.uint16):
             raise InputFileError(f"{file}: unsupported pixel type {image.dtype} (expected 8 or 16 bits)")
         return image

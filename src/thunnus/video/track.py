@@ -60,13 +60,27 @@ __all__ = [
 
 #: Columns of ``track.csv`` in order (see :meth:`Track.columns` and ``docs/tracking.md``).
 TRACK_COLUMNS: tuple[str, ...] = (
-    "frame", "t", "nose_x", "nose_y", "mid_x", "mid_y", "tail_x", "tail_y", "heading", "tail_angle",
-    "found", "orientation_confidence", "mid_x_px", "mid_y_px", "length_px", "area_px",
+    "frame",
+    "t",
+    "nose_x",
+    "nose_y",
+    "mid_x",
+    "mid_y",
+    "tail_x",
+    "tail_y",
+    "heading",
+    "tail_angle",
+    "found",
+    "orientation_confidence",
+    "mid_x_px",
+    "mid_y_px",
+    "length_px",
+    "area_px",
 )
 
-_POLYLINE_POINTS = 5       # centreline points stored per frame: arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
-_END_WIDTH_PX = 0.5        # the silhouette ends where its width along the centreline drops below this [px]
-_MIN_AREA_PX = 40.0        # smallest grouped blob (after the 5 x 5 grouping dilation) taken for a fish [px]
+_POLYLINE_POINTS = 5  # centreline points stored per frame: arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
+_END_WIDTH_PX = 0.5  # the silhouette ends where its width along the centreline drops below this [px]
+_MIN_AREA_PX = 40.0  # smallest grouped blob (after the 5 x 5 grouping dilation) taken for a fish [px]
 _AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
 _OPEN_KERNEL = np.ones((2, 2), np.uint8)
 
@@ -80,6 +94,8 @@ def _open_isolated(binary: np.ndarray) -> np.ndarray:
     """
     count = cv2.boxFilter(binary, cv2.CV_16U, (3, 3), normalize=False, borderType=cv2.BORDER_CONSTANT)
     return cv2.bitwise_and(binary, cv2.compare(count, 255, cv2.CMP_GT))  # itself (255) + a neighbour
+
+
 _GROUP_KERNEL = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
 
 
@@ -122,18 +138,24 @@ class TrackerOptions:
         if self.polarity not in ("auto", "dark", "light"):
             raise ParameterError(f"--polarity: must be auto, dark or light, got {self.polarity!r}")
         if not (math.isfinite(self.max_jump_bl) and self.max_jump_bl > 0):
-            raise ParameterError(f"--max-jump: must be a positive number of body lengths, got {self.max_jump_bl!r}")
+            raise ParameterError(
+                f"--max-jump: must be a positive number of body lengths, got {self.max_jump_bl!r}"
+            )
         if int(self.background_samples) < 3:
             raise ParameterError(f"background_samples: need at least 3, got {self.background_samples!r}")
         if not (math.isfinite(self.threshold_sigma) and self.threshold_sigma > 0):
             raise ParameterError(f"threshold_sigma: must be positive, got {self.threshold_sigma!r}")
         if not 0 <= self.min_found_fraction < 1:
             raise ParameterError(f"min_found_fraction: must be in [0, 1), got {self.min_found_fraction!r}")
-        if self.body_length_px is not None and not (math.isfinite(self.body_length_px) and self.body_length_px > 2):
+        if self.body_length_px is not None and not (
+            math.isfinite(self.body_length_px) and self.body_length_px > 2
+        ):
             raise ParameterError(f"body_length_px: must be more than 2 px, got {self.body_length_px!r}")
 
 
-def load_mask(path: str | None, rectangles: Sequence[str] | None, shape: tuple[int, int]) -> np.ndarray | None:
+def load_mask(
+    path: str | None, rectangles: Sequence[str] | None, shape: tuple[int, int]
+) -> np.ndarray | None:
     """Build the ignore mask from a mask image (white = ignore) and/or rectangles.
 
     Parameters
@@ -164,14 +186,16 @@ def load_mask(path: str | None, rectangles: Sequence[str] | None, shape: tuple[i
                 raise InputFileError(f"{path}: mask file not found")
             raise InputFileError(f"{path}: cannot read the mask image")
         if image.shape != tuple(shape):
-            raise InputFileError(f"{path}: mask is {image.shape[1]}x{image.shape[0]} px but the frames are "
-                                 f"{shape[1]}x{shape[0]} px")
+            raise InputFileError(
+                f"{path}: mask is {image.shape[1]}x{image.shape[0]} px but the frames are "
+                f"{shape[1]}x{shape[0]} px"
+            )
         mask |= image > 127
     for text in rectangles or ():
         x0, y0, x1, y1 = parse_numbers(text, 4, "--ignore-rect")
         xa, xb = sorted((int(round(x0)), int(round(x1))))
         ya, yb = sorted((int(round(y0)), int(round(y1))))
-        mask[max(ya, 0):max(yb + 1, 0), max(xa, 0):max(xb + 1, 0)] = True
+        mask[max(ya, 0) : max(yb + 1, 0), max(xa, 0) : max(xb + 1, 0)] = True
     return mask if mask.any() else None
 
 
@@ -213,10 +237,15 @@ class BackgroundModel:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (without the image)."""
-        return {"method": "median of sampled frames" + (", repaired where the fish sat still"
-                                                          if self.repaired_px else ""),
-                "samples": self.samples, "polarity": self.polarity, "polarity_source": self.polarity_source,
-                "noise_sigma": self.noise_sigma, "repaired_px": self.repaired_px}
+        return {
+            "method": "median of sampled frames"
+            + (", repaired where the fish sat still" if self.repaired_px else ""),
+            "samples": self.samples,
+            "polarity": self.polarity,
+            "polarity_source": self.polarity_source,
+            "noise_sigma": self.noise_sigma,
+            "repaired_px": self.repaired_px,
+        }
 
 
 def _sorting_network(n: int) -> list[tuple[int, int]]:
@@ -265,8 +294,12 @@ def _open_count(binary: np.ndarray) -> int:
     return int(cv2.countNonZero(cv2.morphologyEx(binary, cv2.MORPH_OPEN, _OPEN_KERNEL)))
 
 
-def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask: np.ndarray | None = None,
-                     threshold_sigma: float = 5.0) -> BackgroundModel:
+def build_background(
+    samples: Sequence[np.ndarray],
+    polarity: str = "auto",
+    mask: np.ndarray | None = None,
+    threshold_sigma: float = 5.0,
+) -> BackgroundModel:
     """Median background of sampled frames, with polarity, noise level and still-fish repair.
 
     Parameters
@@ -318,8 +351,9 @@ def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask
     q = int(round(0.85 * (k - 1))) if chosen == "dark" else int(round(0.15 * (k - 1)))
     empty = ordered[q].astype(np.float32)
     excess = (empty - median) if chosen == "dark" else (median - empty)
-    suspect = cv2.morphologyEx(cv2.compare(excess, max(2.0 * level, 6.0 * sigma), cv2.CMP_GT), cv2.MORPH_OPEN,
-                               _OPEN_KERNEL)
+    suspect = cv2.morphologyEx(
+        cv2.compare(excess, max(2.0 * level, 6.0 * sigma), cv2.CMP_GT), cv2.MORPH_OPEN, _OPEN_KERNEL
+    )
     repaired = 0
     if cv2.countNonZero(suspect):
         ys, xs = np.nonzero(cv2.dilate(suspect, _GROUP_KERNEL))
@@ -329,11 +363,19 @@ def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask
         masked = np.where(keep, values, np.nan)
         with np.errstate(invalid="ignore"):
             counts = keep.sum(axis=0)
-            fixed = np.where(counts > 0, np.nanmedian(np.where(counts > 0, masked, 0.0), axis=0), median[ys, xs])
+            fixed = np.where(
+                counts > 0, np.nanmedian(np.where(counts > 0, masked, 0.0), axis=0), median[ys, xs]
+            )
         median[ys, xs] = fixed
         repaired = int(ys.size)
-    return BackgroundModel(image=median, polarity=chosen, polarity_source=source, noise_sigma=float(sigma),
-                           repaired_px=repaired, samples=k)
+    return BackgroundModel(
+        image=median,
+        polarity=chosen,
+        polarity_source=source,
+        noise_sigma=float(sigma),
+        repaired_px=repaired,
+        samples=k,
+    )
 
 
 # ------------------------------------------------------------------------------------------------
@@ -343,11 +385,11 @@ def build_background(samples: Sequence[np.ndarray], polarity: str = "auto", mask
 class _Measurement:
     """What one frame shows, before head and tail are told apart (pixels)."""
 
-    polyline: np.ndarray          # (5, 2) centreline points at arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
-    arc_length: float             # [px]
-    width_evidence: float         # centroid of the width profile towards A, in body lengths (> 0: head at A)
-    area: float                   # weighted area [px^2]
-    contrast: float               # fish contrast C [grey levels]
+    polyline: np.ndarray  # (5, 2) centreline points at arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
+    arc_length: float  # [px]
+    width_evidence: float  # centroid of the width profile towards A, in body lengths (> 0: head at A)
+    area: float  # weighted area [px^2]
+    contrast: float  # fish contrast C [grey levels]
     bbox: tuple[int, int, int, int]  # silhouette bounds in the frame, x0, y0, x1, y1 (exclusive) [px]
     touches_border: bool
 
@@ -356,9 +398,10 @@ class _Measurement:
         return self.polyline[_POLYLINE_POINTS // 2]
 
 
-def _select_component(binary: np.ndarray, area_range: tuple[float, float]
-                      ) -> tuple[np.ndarray, tuple[int, int, int, int], float] | None:
-    """Largest plausible group of foreground pieces: (support mask of its bbox, bbox, grouped area).
+def _select_component(
+    binary: np.ndarray, area_range: tuple[float, float]
+) -> tuple[np.ndarray, tuple[int, int, int, int], float] | None:
+    """Largest plausible group of foreground pieces: (0/1 support of its bbox, bbox, grouped area).
 
     Pieces closer than about 2 px are grouped (a dilation before labelling), so a larva's eyes or a
     faint tail stay with the body.
@@ -379,13 +422,13 @@ def _select_component(binary: np.ndarray, area_range: tuple[float, float]
     x, y, w, h = cv2.boundingRect(best)
     support = np.zeros((h, w), np.uint8)
     cv2.drawContours(support, [best], -1, 1, thickness=cv2.FILLED, offset=(-x, -y))
-    return support.astype(bool), (x, y, w, h), float(best_area)
+    return support, (x, y, w, h), float(best_area)
 
 
-_INDEX = np.arange(8192, dtype=np.float64)          # column/row indices for weighted sums
+_INDEX = np.arange(8192, dtype=np.float64)  # column/row indices for weighted sums
 _INDEX32 = _INDEX.astype(np.float32)
 _HANKEL = {d: np.add.outer(np.arange(d + 1), np.arange(d + 1)) for d in (1, 3, 5)}  # moment indices
-_DENSE = np.linspace(0.0, 1.0, 61)                   # fractions of the axis span for the arc length
+_DENSE = np.linspace(0.0, 1.0, 61)  # fractions of the axis span for the arc length
 _FRACTIONS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # arc fractions of the stored centreline points
 
 
@@ -445,8 +488,9 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     half = 0.5 * (size - 1)
     # rotated image (u, v) = R (x - cx, y - cy) + half:  u along the axis, v across it
     fwd = np.array([[c, s_, half - (c * cx + s_ * cy)], [-s_, c, half - (-s_ * cx + c * cy)]])
-    rot = cv2.warpAffine(weights, fwd, (size, size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT,
-                         borderValue=0.0)
+    rot = cv2.warpAffine(
+        weights, fwd, (size, size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0.0
+    )
     width = rot.sum(axis=0)
     ends = _outer_ends(width)
     if ends is None:
@@ -464,7 +508,7 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     # the Hankel matrix of the weighted moments sum(w u^(i+j))
     powers = np.vander((_INDEX[lo:hi] - half) * inv, 2 * degree + 1, increasing=True)
     moments = wcol @ powers
-    rhs = (wcol * vcent) @ powers[:, :degree + 1]
+    rhs = (wcol * vcent) @ powers[:, : degree + 1]
     try:
         coef = np.linalg.solve(moments[_HANKEL[degree]], rhs)
     except np.linalg.LinAlgError:
@@ -486,8 +530,16 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     return pts, arc, evidence
 
 
-def _signal(frame: np.ndarray, background: np.ndarray, sign: float, mask: np.ndarray | None,
-            x0: int, y0: int, x1: int, y1: int) -> np.ndarray:
+def _signal(
+    frame: np.ndarray,
+    background: np.ndarray,
+    sign: float,
+    mask: np.ndarray | None,
+    x0: int,
+    y0: int,
+    x1: int,
+    y1: int,
+) -> np.ndarray:
     """The fish signal D (grey levels, positive on the fish) on the crop [y0:y1, x0:x1].
 
     ``uint8`` (saturating at 0: only positive values matter) when frame and background are ``uint8``,
@@ -500,14 +552,22 @@ def _signal(frame: np.ndarray, background: np.ndarray, sign: float, mask: np.nda
     else:
         if crop.dtype != np.uint8:
             crop = crop.astype(np.float32)
-        out = cv2.subtract(bg, crop, dtype=cv2.CV_32F) if sign > 0 else cv2.subtract(crop, bg, dtype=cv2.CV_32F)
+        out = (
+            cv2.subtract(bg, crop, dtype=cv2.CV_32F) if sign > 0 else cv2.subtract(crop, bg, dtype=cv2.CV_32F)
+        )
     if mask is not None:
         out[mask[y0:y1, x0:x1]] = 0
     return out
 
 
-def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area_range: tuple[float, float],
-             contrast_hint: float | None, frame_shape: tuple[int, int]) -> _Measurement | None:
+def _measure(
+    signal: np.ndarray,
+    offset: tuple[int, int],
+    threshold: float,
+    area_range: tuple[float, float],
+    contrast_hint: float | None,
+    frame_shape: tuple[int, int],
+) -> _Measurement | None:
     """Measure the fish in ``signal`` (a crop of the frame at ``offset`` = (x0, y0)); None if not found."""
     level = float(math.floor(threshold)) if signal.dtype == np.uint8 else threshold
     binary = _open_isolated(cv2.compare(signal, level, cv2.CMP_GT))
@@ -515,9 +575,8 @@ def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area
     if picked is None:
         return None
     support, (bx, by, bw, bh), _area = picked
-    crop = signal[by:by + bh, bx:bx + bw]
-    core = crop[support & (binary[by:by + bh, bx:bx + bw] > 0)]
-    crop = crop.astype(np.float32)
+    crop = signal[by : by + bh, bx : bx + bw]
+    core = crop[binary[by : by + bh, bx : bx + bw] > 0]  # foreground in the group's box
     if core.size < 3:
         return None
     contrast = float(np.partition(core, (3 * core.size) // 4)[(3 * core.size) // 4])
@@ -525,9 +584,11 @@ def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area
         contrast = max(contrast, 0.5 * contrast_hint)
     low = max(0.25 * contrast, 0.5 * threshold)
     high = max(0.75 * contrast, low + 1.0)
-    weights = (crop - low) * (1.0 / (high - low))
+    weights = crop.astype(np.float32)
+    weights -= low
+    weights *= 1.0 / (high - low)
     np.clip(weights, 0.0, 1.0, out=weights)
-    weights[~support] = 0.0
+    weights *= support
     line = _centreline(weights)
     if line is None:
         return None
@@ -537,8 +598,15 @@ def _measure(signal: np.ndarray, offset: tuple[int, int], threshold: float, area
     fh, fw = frame_shape
     bbox = (gx, gy, gx + bw, gy + bh)
     touches = bool(bbox[0] <= 0 or bbox[1] <= 0 or bbox[2] >= fw or bbox[3] >= fh)
-    return _Measurement(polyline=poly, arc_length=arc, width_evidence=evidence, area=float(weights.sum()),
-                        contrast=contrast, bbox=bbox, touches_border=touches)
+    return _Measurement(
+        polyline=poly,
+        arc_length=arc,
+        width_evidence=evidence,
+        area=float(weights.sum()),
+        contrast=contrast,
+        bbox=bbox,
+        touches_border=touches,
+    )
 
 
 # ------------------------------------------------------------------------------------------------
@@ -615,14 +683,18 @@ class Track:
         return {
             "frame": self.frame.astype(np.int64),
             "t": self.t,
-            "nose_x": nose[:, 0], "nose_y": nose[:, 1],
-            "mid_x": mid[:, 0], "mid_y": mid[:, 1],
-            "tail_x": tail[:, 0], "tail_y": tail[:, 1],
+            "nose_x": nose[:, 0],
+            "nose_y": nose[:, 1],
+            "mid_x": mid[:, 0],
+            "mid_y": mid[:, 1],
+            "tail_x": tail[:, 0],
+            "tail_y": tail[:, 1],
             "heading": heading,
             "tail_angle": tail_angle,
             "found": self.found.astype(np.int64),
             "orientation_confidence": self.orientation_confidence,
-            "mid_x_px": self.mid[:, 0], "mid_y_px": self.mid[:, 1],
+            "mid_x_px": self.mid[:, 0],
+            "mid_y_px": self.mid[:, 1],
             "length_px": self.length_px,
             "area_px": self.area_px,
         }
@@ -636,8 +708,13 @@ def _working_background(model: BackgroundModel, dtype: np.dtype) -> np.ndarray:
     return model.image.astype(np.float32)
 
 
-def _learn_size(samples: Sequence[np.ndarray], model: BackgroundModel, background: np.ndarray,
-                mask: np.ndarray | None, threshold: float) -> tuple[float | None, float | None, float | None]:
+def _learn_size(
+    samples: Sequence[np.ndarray],
+    model: BackgroundModel,
+    background: np.ndarray,
+    mask: np.ndarray | None,
+    threshold: float,
+) -> tuple[float | None, float | None, float | None]:
     """Median (area, length, contrast) of the fish in up to 5 of the samples (None when not seen)."""
     h, w = background.shape
     areas, lengths, contrasts = [], [], []
@@ -668,8 +745,9 @@ def _link(prev: np.ndarray, cur: np.ndarray, length: float) -> tuple[int, float]
     return (1 if same <= swap else -1), strength
 
 
-def _resolve_orientation(measurements: list[_Measurement | None], fps: float, length: float
-                         ) -> tuple[np.ndarray, np.ndarray]:
+def _resolve_orientation(
+    measurements: list[_Measurement | None], fps: float, length: float
+) -> tuple[np.ndarray, np.ndarray]:
     """Choose per frame whether end A is the nose (+1) or end B (-1), and a confidence in [0, 1]."""
     n = len(measurements)
     orient = np.zeros(n, dtype=int)
@@ -697,8 +775,12 @@ def _resolve_orientation(measurements: list[_Measurement | None], fps: float, le
         total = float(ev.sum())
         # direction of travel: the head end leads (a weak cue; fish can drift or back up)
         centres = np.array([measurements[f].centre for f in frames])  # type: ignore[union-attr]
-        heads = np.array([measurements[f].polyline[0] if r > 0 else measurements[f].polyline[-1]  # type: ignore[union-attr]
-                          for f, r in zip(frames, rel)])
+        heads = np.array(
+            [
+                measurements[f].polyline[0] if r > 0 else measurements[f].polyline[-1]  # type: ignore[union-attr]
+                for f, r in zip(frames, rel)
+            ]
+        )
         motion = 0.0
         if len(frames) > 2:
             vel = np.gradient(centres, frames, axis=0)
@@ -715,8 +797,11 @@ def _resolve_orientation(measurements: list[_Measurement | None], fps: float, le
     return orient, conf
 
 
-def track_source(source: FrameSource, options: TrackerOptions | None = None,
-                 progress: Callable[[int, int], None] | None = None) -> Track:
+def track_source(
+    source: FrameSource,
+    options: TrackerOptions | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> Track:
     """Track the fish through every frame of ``source``.
 
     Parameters
@@ -757,8 +842,19 @@ def track_source(source: FrameSource, options: TrackerOptions | None = None,
         if opts.body_length_px is not None:
             length0 = float(opts.body_length_px)
         background_s = time.perf_counter() - started
-        measurements, reasons, contrasts = _run(stream, background, model.sign, opts, (h, w), info_src.frame_count,
-                                                area0, length0, contrast0, base_threshold, progress)
+        measurements, reasons, contrasts = _run(
+            stream,
+            background,
+            model.sign,
+            opts,
+            (h, w),
+            info_src.frame_count,
+            area0,
+            length0,
+            contrast0,
+            base_threshold,
+            progress,
+        )
     finally:
         stream.close()
     elapsed = time.perf_counter() - started
@@ -768,8 +864,10 @@ def track_source(source: FrameSource, options: TrackerOptions | None = None,
         detail = f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels"
         if not found_idx:
             raise TrackingError(f"{info_src.path}: no fish found in any frame ({n} frames; {detail})")
-        raise TrackingError(f"{info_src.path}: no fish found: a plausible fish in only {len(found_idx)} of {n} "
-                            f"frames (fewer than {100 * opts.min_found_fraction:g} %; {detail})")
+        raise TrackingError(
+            f"{info_src.path}: no fish found: a plausible fish in only {len(found_idx)} of {n} "
+            f"frames (fewer than {100 * opts.min_found_fraction:g} %; {detail})"
+        )
     lengths = np.array([measurements[i].arc_length for i in found_idx])  # type: ignore[union-attr]
     body_length = float(np.median(lengths))
     orient, conf = _resolve_orientation(measurements, info_src.fps, body_length)
@@ -795,35 +893,81 @@ def track_source(source: FrameSource, options: TrackerOptions | None = None,
         if reasons[i]:
             problems.append({"frame": i, "t": float(t[i]), "problem": reasons[i][0], "detail": reasons[i][1]})
         elif conf[i] < 0.5:
-            problems.append({"frame": i, "t": float(t[i]), "problem": "low_orientation_confidence",
-                             "detail": f"orientation confidence {conf[i]:.2f}"})
+            problems.append(
+                {
+                    "frame": i,
+                    "t": float(t[i]),
+                    "problem": "low_orientation_confidence",
+                    "detail": f"orientation confidence {conf[i]:.2f}",
+                }
+            )
         elif measurements[i].touches_border:  # type: ignore[union-attr]
-            problems.append({"frame": i, "t": float(t[i]), "problem": "touches_border",
-                             "detail": "the fish touches the image border; landmarks may be cut"})
+            problems.append(
+                {
+                    "frame": i,
+                    "t": float(t[i]),
+                    "problem": "touches_border",
+                    "detail": "the fish touches the image border; landmarks may be cut",
+                }
+            )
     info = {
-        "source": {"path": str(info_src.path), "kind": info_src.kind, "width_px": w, "height_px": h,
-                   "fps": info_src.fps, "fps_source": info_src.fps_source, "frame_count": n,
-                   "codec": info_src.codec, "grey": info_src.grey_mode},
+        "source": {
+            "path": str(info_src.path),
+            "kind": info_src.kind,
+            "width_px": w,
+            "height_px": h,
+            "fps": info_src.fps,
+            "fps_source": info_src.fps_source,
+            "frame_count": n,
+            "codec": info_src.codec,
+            "grey": info_src.grey_mode,
+        },
         "background": model.to_dict(),
         "threshold_grey_levels": base_threshold,
         "body_length_px": body_length,
         "contrast_grey_levels": float(np.median(contrasts)) if contrasts else math.nan,
-        "options": {"polarity": opts.polarity, "max_jump_bl": opts.max_jump_bl,
-                    "masked_px": int(opts.mask.sum()) if opts.mask is not None else 0,
-                    "background_samples": opts.background_samples, "threshold_sigma": opts.threshold_sigma},
-        "frames": n, "frames_found": len(found_idx), "found_fraction": len(found_idx) / n,
+        "options": {
+            "polarity": opts.polarity,
+            "max_jump_bl": opts.max_jump_bl,
+            "masked_px": int(opts.mask.sum()) if opts.mask is not None else 0,
+            "background_samples": opts.background_samples,
+            "threshold_sigma": opts.threshold_sigma,
+        },
+        "frames": n,
+        "frames_found": len(found_idx),
+        "found_fraction": len(found_idx) / n,
         "seconds": {"background": background_s, "total": elapsed},
         "frames_per_second": n / elapsed if elapsed > 0 else math.nan,
     }
-    return Track(frame=frames, t=t, found=found, nose=nose, mid=mid, tail=tail, p75=p75,
-                 orientation_confidence=np.where(found, conf, 0.0), length_px=length_px, area_px=area_px,
-                 problems=problems, info=info)
+    return Track(
+        frame=frames,
+        t=t,
+        found=found,
+        nose=nose,
+        mid=mid,
+        tail=tail,
+        p75=p75,
+        orientation_confidence=np.where(found, conf, 0.0),
+        length_px=length_px,
+        area_px=area_px,
+        problems=problems,
+        info=info,
+    )
 
 
-def _run(stream: Any, bg: np.ndarray, sign: float, opts: TrackerOptions, shape: tuple[int, int], total: int,
-         area0: float | None, length0: float | None, contrast0: float | None, base_threshold: float,
-         progress: Callable[[int, int], None] | None,
-         ) -> tuple[list[_Measurement | None], list[tuple[str, str] | None], list[float]]:
+def _run(
+    stream: Any,
+    bg: np.ndarray,
+    sign: float,
+    opts: TrackerOptions,
+    shape: tuple[int, int],
+    total: int,
+    area0: float | None,
+    length0: float | None,
+    contrast0: float | None,
+    base_threshold: float,
+    progress: Callable[[int, int], None] | None,
+) -> tuple[list[_Measurement | None], list[tuple[str, str] | None], list[float]]:
     """The per-frame loop: crop around the predicted position, segment, measure, check the jump.
 
     Crops, in order, until one holds the whole fish: a tight one around the position predicted from
@@ -856,8 +1000,10 @@ def _run(stream: Any, bg: np.ndarray, sign: float, opts: TrackerOptions, shape: 
         if opts.use_roi and last_pos is not None and length is not None and elapsed <= 2:
             predicted = last_pos + velocity * elapsed
             step = float(np.hypot(velocity[0], velocity[1])) * elapsed
-            halves = [int(math.ceil(0.5 * length + 3.0 * step)) + 10,
-                      int(math.ceil(length * (0.5 + opts.max_jump_bl * elapsed))) + 8]
+            halves = [
+                int(math.ceil(0.5 * length + 3.0 * step)) + 10,
+                int(math.ceil(length * (0.5 + opts.max_jump_bl * elapsed))) + 8,
+            ]
             if halves[0] >= halves[1]:
                 halves = halves[1:]
             for k, half in enumerate(halves):
@@ -909,4 +1055,6 @@ def _run(stream: Any, bg: np.ndarray, sign: float, opts: TrackerOptions, shape: 
 def _cut_by_crop(bbox: tuple[int, int, int, int], x0: int, y0: int, x1: int, y1: int, w: int, h: int) -> bool:
     """True when the silhouette reaches an edge of the crop that is not an edge of the frame."""
     bx0, by0, bx1, by1 = bbox
-    return bool((bx0 <= x0 and x0 > 0) or (by0 <= y0 and y0 > 0) or (bx1 >= x1 and x1 < w) or (by1 >= y1 and y1 < h))
+    return bool(
+        (bx0 <= x0 and x0 > 0) or (by0 <= y0 and y0 > 0) or (bx1 >= x1 and x1 < w) or (by1 >= y1 and y1 < h)
+    )

@@ -41,8 +41,14 @@ __all__ = [
 
 #: The core's metric keys (``thunnus.metrics.ManeuverMetrics.to_dict``) compared by ``compare``.
 METRIC_KEYS: tuple[str, ...] = (
-    "distance_m", "duration_s", "speed_BL_per_s", "heading_change_deg", "average_turning_rate_deg_per_s",
-    "peak_turning_rate_deg_per_s", "turning_radius_BL", "turning_radius_circle_fit_BL",
+    "distance_m",
+    "duration_s",
+    "speed_BL_per_s",
+    "heading_change_deg",
+    "average_turning_rate_deg_per_s",
+    "peak_turning_rate_deg_per_s",
+    "turning_radius_BL",
+    "turning_radius_circle_fit_BL",
 )
 
 #: Paper's body length [m] (the default of ``--body-length`` for calibrated tracks).
@@ -62,8 +68,14 @@ def _progress(label: str) -> Iterator[Callable[[int, int], None] | None]:
         return
     from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 
-    with Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(), console=console,
-                  transient=True) as bar:
+    with Progress(
+        TextColumn(label),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TimeRemainingColumn(),
+        console=console,
+        transient=True,
+    ) as bar:
         task = bar.add_task(label, total=None)
 
         def update(done: int, total: int) -> None:
@@ -84,10 +96,13 @@ def track_comments(track: Any, calibration: Any, input_path: Path) -> list[str]:
         f"nose_x,nose_y / mid_x,mid_y / tail_x,tail_y [{u}]: nose tip, mid-body (half the centreline's arc "
         "length), tail tip",
         "heading [rad]: angle of mid->nose from the +x axis towards +y, unwrapped over found frames; "
-        "tail_angle [rad]: body line minus the reversed tail line (0.75 arc -> tail tip), positive to starboard",
-        "found: 1 = fish measured, 0 = gap (empty fields, never interpolated); orientation_confidence: 0..1 that "
+        "tail_angle [rad]: body line minus the reversed tail line (0.75 arc -> tail tip), positive to "
+        "starboard",
+        "found: 1 = fish measured, 0 = gap (empty fields, never interpolated); orientation_confidence: 0..1 "
+        "that "
         "nose and tail are not swapped",
-        "mid_x_px,mid_y_px [px]: mid-body in image pixels (OpenCV: x = column, y = row down, centre of the top-left "
+        "mid_x_px,mid_y_px [px]: mid-body in image pixels (OpenCV: x = column, y = row down, centre of the "
+        "top-left "
         "pixel at 0,0); length_px [px]: centreline arc length; area_px [px^2]: weighted silhouette area",
     ]
 
@@ -103,8 +118,9 @@ def _write_problems(path: Path, problems: list[dict[str, Any]]) -> None:
     atomic_write_text(path, buf.getvalue())
 
 
-def _metrics(t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, body_length: float
-             ) -> tuple[dict[str, Any], str | None]:
+def _metrics(
+    t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, body_length: float
+) -> tuple[dict[str, Any], str | None]:
     """maneuver_metrics as a dict; on too few samples all keys None and the reason."""
     from thunnus.metrics import maneuver_metrics
 
@@ -123,26 +139,49 @@ def _problem_summary(problems: list[dict[str, Any]]) -> dict[str, Any]:
 
 @app.command("track")
 def track_command(
-    input_path: Annotated[Path, typer.Argument(help="Video file, or folder of TIFF/PNG/JPEG frames in name order.")],
-    out: Annotated[Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")],
-    fps: Annotated[float | None, typer.Option("--fps", help="Frame rate [frames/s]; overrides the file's.")] = None,
-    tank_corners: Annotated[str | None, typer.Option(
-        "--tank-corners", help="Pixel points of the tank corners (0,0),(L,0),(L,W),(0,W): 'x1,y1,...,x4,y4'.")] = None,
-    tank_size: Annotated[str | None, typer.Option(
-        "--tank-size", help="Tank length,width [m] for --tank-corners (default 2.5,0.6).")] = None,
+    input_path: Annotated[
+        Path, typer.Argument(help="Video file, or folder of TIFF/PNG/JPEG frames in name order.")
+    ],
+    out: Annotated[
+        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+    ],
+    fps: Annotated[
+        float | None, typer.Option("--fps", help="Frame rate [frames/s]; overrides the file's.")
+    ] = None,
+    tank_corners: Annotated[
+        str | None,
+        typer.Option(
+            "--tank-corners",
+            help="Pixel points of the tank corners (0,0),(L,0),(L,W),(0,W): 'x1,y1,...,x4,y4'.",
+        ),
+    ] = None,
+    tank_size: Annotated[
+        str | None,
+        typer.Option("--tank-size", help="Tank length,width [m] for --tank-corners (default 2.5,0.6)."),
+    ] = None,
     px_per_m: Annotated[float | None, typer.Option("--px-per-m", help="Uniform scale [px/m].")] = None,
     polarity: Annotated[str, typer.Option("--polarity", help="auto, dark (dark fish) or light.")] = "auto",
-    mask: Annotated[Path | None, typer.Option("--mask", help="Mask image, white = ignore (reflections).")] = None,
-    ignore_rect: Annotated[list[str] | None, typer.Option(
-        "--ignore-rect", help="Pixel rectangle to ignore, 'x0,y0,x1,y1' (repeatable).")] = None,
-    max_jump: Annotated[float, typer.Option(
-        "--max-jump", help="Largest plausible mid-body move per frame [body lengths].")] = 0.5,
-    body_length: Annotated[float | None, typer.Option(
-        "--body-length", help="Body length for the metrics [m] (default 0.267; uncalibrated: the measured "
-                              "length in px).")] = None,
+    mask: Annotated[
+        Path | None, typer.Option("--mask", help="Mask image, white = ignore (reflections).")
+    ] = None,
+    ignore_rect: Annotated[
+        list[str] | None,
+        typer.Option("--ignore-rect", help="Pixel rectangle to ignore, 'x0,y0,x1,y1' (repeatable)."),
+    ] = None,
+    max_jump: Annotated[
+        float, typer.Option("--max-jump", help="Largest plausible mid-body move per frame [body lengths].")
+    ] = 0.5,
+    body_length: Annotated[
+        float | None,
+        typer.Option(
+            "--body-length",
+            help="Body length for the metrics [m] (default 0.267; uncalibrated: the measured length in px).",
+        ),
+    ] = None,
     overlay: Annotated[str, typer.Option("--overlay", help="mp4, png (strips) or none.")] = "mp4",
-    background_samples: Annotated[int, typer.Option(
-        "--background-samples", help="Frames sampled for the median background.")] = 7,
+    background_samples: Annotated[
+        int, typer.Option("--background-samples", help="Frames sampled for the median background.")
+    ] = 7,
 ) -> None:
     """Track a fish in a video: track.csv, metrics.json, problems.csv and an overlay in OUT."""
     from thunnus.io import atomic_output_dir, write_csv_columns, write_json
@@ -159,8 +198,9 @@ def track_command(
     source = open_source(input_path, fps)
     info = source.info
     ignore = load_mask(str(mask) if mask else None, ignore_rect, (info.height_px, info.width_px))
-    options = TrackerOptions(polarity=polarity, max_jump_bl=max_jump, mask=ignore,
-                             background_samples=background_samples)
+    options = TrackerOptions(
+        polarity=polarity, max_jump_bl=max_jump, mask=ignore, background_samples=background_samples
+    )
     with _progress("tracking") as update:
         track = track_source(source, options, update)
     columns = track.columns(calibration)
@@ -170,8 +210,11 @@ def track_command(
         measured = track.body_length_px / calibration.px_per_m if calibration.px_per_m else math.nan
     else:
         length = track.body_length_px if body_length is None else float(body_length)
-        length_source = ("measured (median centreline length)" if body_length is None
-                         else "--body-length (taken in pixels: the track is uncalibrated)")
+        length_source = (
+            "measured (median centreline length)"
+            if body_length is None
+            else "--body-length (taken in pixels: the track is uncalibrated)"
+        )
         measured = track.body_length_px
     metrics, note = _metrics(columns["t"], columns["mid_x"], columns["mid_y"], columns["heading"], length)
     payload: dict[str, Any] = {
@@ -182,9 +225,18 @@ def track_command(
         "body_length_source": length_source,
         "measured_body_length": measured,
         "metrics_of": "mid-body position (mid_x, mid_y) and heading, all frames, gaps skipped",
-        "tracking": {key: track.info[key] for key in ("frames", "frames_found", "found_fraction",
-                                                      "body_length_px", "contrast_grey_levels",
-                                                      "threshold_grey_levels", "frames_per_second")},
+        "tracking": {
+            key: track.info[key]
+            for key in (
+                "frames",
+                "frames_found",
+                "found_fraction",
+                "body_length_px",
+                "contrast_grey_levels",
+                "threshold_grey_levels",
+                "frames_per_second",
+            )
+        },
         "source": track.info["source"],
         "background": track.info["background"],
         "options": track.info["options"],
@@ -194,7 +246,9 @@ def track_command(
     if note:
         payload["metrics_note"] = note
     with atomic_output_dir(out) as staging:
-        write_csv_columns(staging / "track.csv", columns, comments=track_comments(track, calibration, input_path))
+        write_csv_columns(
+            staging / "track.csv", columns, comments=track_comments(track, calibration, input_path)
+        )
         write_json(staging / "metrics.json", payload)
         _write_problems(staging / "problems.csv", track.problems)
         if overlay == "mp4":
@@ -207,8 +261,12 @@ def track_command(
 
             write_overlay_strips(source, track, staging)
     f = track.info
-    print(f"wrote {out}: {f['frames_found']} of {f['frames']} frames tracked ({100 * f['found_fraction']:.1f} %), "
-          f"{len(track.problems)} problem frames; units {calibration.units}", file=sys.stdout)
+    print(
+        f"wrote {out}: {f['frames_found']} of {f['frames']} frames tracked ({100 * f['found_fraction']:.1f} "
+        "%), "
+        f"{len(track.problems)} problem frames; units {calibration.units}",
+        file=sys.stdout,
+    )
 
 
 # ------------------------------------------------------------------------------------------------
@@ -247,17 +305,30 @@ def read_track_csv(path: Path) -> tuple[dict[str, np.ndarray], str]:
 def _series(label: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, style: str = "-"):
     from thunnus.plotting import TrackSeries
 
-    return TrackSeries(label, np.asarray(t, float), np.asarray(x, float), np.asarray(y, float),
-                       np.asarray(heading, float), style)
+    return TrackSeries(
+        label,
+        np.asarray(t, float),
+        np.asarray(x, float),
+        np.asarray(y, float),
+        np.asarray(heading, float),
+        style,
+    )
 
 
 @app.command("analyze")
 def analyze_command(
     track_csv: Annotated[Path, typer.Argument(help="track.csv written by 'thunnus track' (or its folder).")],
-    out: Annotated[Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")],
-    body_length: Annotated[float | None, typer.Option(
-        "--body-length", help="Body length in the track's units (m; px for an uncalibrated track). Default: "
-                              "0.267 m, or the measured length for px.")] = None,
+    out: Annotated[
+        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+    ],
+    body_length: Annotated[
+        float | None,
+        typer.Option(
+            "--body-length",
+            help="Body length in the track's units (m; px for an uncalibrated track). Default: "
+            "0.267 m, or the measured length for px.",
+        ),
+    ] = None,
     title: Annotated[str, typer.Option("--title", help="Figure title.")] = "",
 ) -> None:
     """Metrics and paper-style figures (trajectory in the tank, heading against time) of a track."""
@@ -274,25 +345,36 @@ def analyze_command(
     else:
         lengths = columns.get("length_px")
         if lengths is None or not np.isfinite(lengths).any():
-            raise ParameterError(f"--body-length: {track_csv} is in pixels and has no length_px column; "
-                                 "give the body length in pixels")
+            raise ParameterError(
+                f"--body-length: {track_csv} is in pixels and has no length_px column; "
+                "give the body length in pixels"
+            )
         length, source = float(np.nanmedian(lengths)), "measured (median length_px)"
     t, x, y, heading = columns["t"], columns["mid_x"], columns["mid_y"], columns["heading"]
     metrics, note = _metrics(t, x, y, heading, length)
     found = columns.get("found")
-    payload: dict[str, Any] = {**metrics, "units": units, "body_length": length, "body_length_unit": units,
-                               "body_length_source": source, "track": str(track_csv),
-                               "frames": int(t.size),
-                               "frames_found": int(np.nansum(found)) if found is not None else int(
-                                   np.isfinite(x).sum())}
+    payload: dict[str, Any] = {
+        **metrics,
+        "units": units,
+        "body_length": length,
+        "body_length_unit": units,
+        "body_length_source": source,
+        "track": str(track_csv),
+        "frames": int(t.size),
+        "frames_found": int(np.nansum(found)) if found is not None else int(np.isfinite(x).sum()),
+    }
     if note:
         payload["metrics_note"] = note
     series = [_series("tracked mid-body", t, x, y, heading)]
     with atomic_output_dir(out) as staging:
         write_json(staging / "metrics.json", payload)
         tank = (2.5, 0.6) if units == "m" else (None, None)
-        save_figure(figure_trajectories(series, tank_length_m=tank[0], tank_width_m=tank[1], units=units,
-                                        title=title), staging / "trajectory.png")
+        save_figure(
+            figure_trajectories(
+                series, tank_length_m=tank[0], tank_width_m=tank[1], units=units, title=title
+            ),
+            staging / "trajectory.png",
+        )
         save_figure(figure_headings(series, title=title), staging / "heading.png")
     print(f"wrote {out}: metrics.json, trajectory.png, heading.png", file=sys.stdout)
 
@@ -327,8 +409,10 @@ def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
 
     lines = header + ["", "| metric | model | measured | error | relative error |", "|---|---|---|---|---|"]
     for key, row in table.items():
-        lines.append(f"| {key} | {fmt(row['model'])} | {fmt(row['measured'])} | {fmt(row['error'])} | "
-                     f"{fmt(row['relative_error'], pct=True)} |")
+        lines.append(
+            f"| {key} | {fmt(row['model'])} | {fmt(row['measured'])} | {fmt(row['error'])} | "
+            f"{fmt(row['relative_error'], pct=True)} |"
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -336,14 +420,25 @@ def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
 def compare_command(
     run_dir: Annotated[Path, typer.Argument(help="Simulated run directory (trajectory.csv, run.json).")],
     track_dir: Annotated[Path, typer.Argument(help="Track directory (track.csv) or the track.csv itself.")],
-    out: Annotated[Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")],
-    time_offset: Annotated[float, typer.Option(
-        "--time-offset", help="Seconds added to the track's t to align it with the run's.")] = 0.0,
-    reference: Annotated[str, typer.Option(
-        "--reference", help="Model point compared with the tracked mid-body: mid (the body point at half "
-                            "the length, rigid-body) or cg (the centre of mass).")] = "mid",
-    body_length: Annotated[float | None, typer.Option(
-        "--body-length", help="Body length for the track's metrics [m] (default: the run's).")] = None,
+    out: Annotated[
+        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+    ],
+    time_offset: Annotated[
+        float,
+        typer.Option("--time-offset", help="Seconds added to the track's t to align it with the run's."),
+    ] = 0.0,
+    reference: Annotated[
+        str,
+        typer.Option(
+            "--reference",
+            help="Model point compared with the tracked mid-body: mid (the body point at half "
+            "the length, rigid-body) or cg (the centre of mass).",
+        ),
+    ] = "mid",
+    body_length: Annotated[
+        float | None,
+        typer.Option("--body-length", help="Body length for the track's metrics [m] (default: the run's)."),
+    ] = None,
 ) -> None:
     """Compare a simulated run with a tracked one: figures, metrics and each metric's error."""
     from thunnus.io import atomic_output_dir, atomic_write_text, read_run_dir, write_json
@@ -358,8 +453,10 @@ def compare_command(
     run = read_run_dir(run_dir)
     columns, units = read_track_csv(track_dir)
     if units != "m":
-        raise ParameterError(f"{track_dir}: the track is in pixels; compare needs a calibrated track "
-                             "(track it with --tank-corners or --px-per-m)")
+        raise ParameterError(
+            f"{track_dir}: the track is in pixels; compare needs a calibrated track "
+            "(track it with --tank-corners or --px-per-m)"
+        )
     length = float(run.body_length_m)
     psi = np.asarray(run.psi, float)
     mx, my = np.asarray(run.x, float), np.asarray(run.y, float)
@@ -371,38 +468,57 @@ def compare_command(
     t0 = max(float(run.t[0]), float(np.nanmin(t_track)))
     t1 = min(float(run.t[-1]), float(np.nanmax(t_track)))
     if not t1 > t0:
-        raise ParameterError(f"{track_dir}: the track's times ({np.nanmin(t_track):g}..{np.nanmax(t_track):g} s) "
-                             f"do not overlap the run's ({run.t[0]:g}..{run.t[-1]:g} s); use --time-offset")
+        raise ParameterError(
+            f"{track_dir}: the track's times ({np.nanmin(t_track):g}..{np.nanmax(t_track):g} s) "
+            f"do not overlap the run's ({run.t[0]:g}..{run.t[-1]:g} s); use --time-offset"
+        )
     from thunnus.metrics import maneuver_metrics
 
     model = maneuver_metrics(run.t, mx, my, psi, body_length_m=length, t_start=t0, t_end=t1).to_dict()
     track_length = length if body_length is None else float(body_length)
-    measured, note = _metrics_window(t_track, columns["mid_x"], columns["mid_y"], columns["heading"],
-                                     track_length, t0, t1)
+    measured, note = _metrics_window(
+        t_track, columns["mid_x"], columns["mid_y"], columns["heading"], track_length, t0, t1
+    )
     table = compare_runs(model, measured)
-    payload = {"run": str(run_dir), "track": str(track_dir), "reference": reference, "window_s": [t0, t1],
-               "time_offset_s": time_offset, "body_length_m": {"model": length, "track": track_length},
-               "metrics": table}
+    payload = {
+        "run": str(run_dir),
+        "track": str(track_dir),
+        "reference": reference,
+        "window_s": [t0, t1],
+        "time_offset_s": time_offset,
+        "body_length_m": {"model": length, "track": track_length},
+        "metrics": table,
+    }
     if note:
         payload["metrics_note"] = note
-    header = ["# Model versus measurement", "",
-              f"- run: `{run_dir}`", f"- track: `{track_dir}` (time offset {time_offset:g} s)",
-              f"- window: {t0:.3f} s to {t1:.3f} s; model point: {reference}; body length {length:g} m",
-              "- error = measured - model; relative error = error / |model|"]
-    series = [_series("model", run.t, mx, my, psi, "-"),
-              _series("measured", t_track, columns["mid_x"], columns["mid_y"], columns["heading"], "--")]
+    header = [
+        "# Model versus measurement",
+        "",
+        f"- run: `{run_dir}`",
+        f"- track: `{track_dir}` (time offset {time_offset:g} s)",
+        f"- window: {t0:.3f} s to {t1:.3f} s; model point: {reference}; body length {length:g} m",
+        "- error = measured - model; relative error = error / |model|",
+    ]
+    series = [
+        _series("model", run.t, mx, my, psi, "-"),
+        _series("measured", t_track, columns["mid_x"], columns["mid_y"], columns["heading"], "--"),
+    ]
     with atomic_output_dir(out) as staging:
         write_json(staging / "comparison.json", payload)
         atomic_write_text(staging / "comparison.md", _markdown(table, header))
         save_figure(figure_trajectories(series, title="model vs measured"), staging / "trajectories.png")
         save_figure(figure_headings(series, title="model vs measured"), staging / "heading.png")
     rel = table["turning_radius_BL"]["relative_error"]
-    print(f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png"
-          + (f"; turning radius error {100 * rel:+.2f} %" if rel is not None else ""), file=sys.stdout)
+    print(
+        f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png"
+        + (f"; turning radius error {100 * rel:+.2f} %" if rel is not None else ""),
+        file=sys.stdout,
+    )
 
 
-def _metrics_window(t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: float,
-                    t0: float, t1: float) -> tuple[dict[str, Any], str | None]:
+def _metrics_window(
+    t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: float, t0: float, t1: float
+) -> tuple[dict[str, Any], str | None]:
     from thunnus.metrics import maneuver_metrics
 
     try:
