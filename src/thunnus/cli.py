@@ -38,6 +38,24 @@ def _parameters(params_file: Path | None, assignments: list[str] | None):
     return params
 
 
+def _control_figures(scenario, result) -> dict:
+    """Closed-loop figures for metrics.json: heading step response or cross-track errors."""
+    import math
+
+    import numpy as np
+
+    from thunnus.control import cross_track_errors, heading_step_info
+    from thunnus.scenarios import ScenarioKind
+
+    if scenario.kind is ScenarioKind.HEADING:
+        return {"heading_step": heading_step_info(result.t, result.psi, math.radians(scenario.heading_deg))}
+    if scenario.kind is ScenarioKind.WAYPOINTS:
+        e = cross_track_errors(result.x, result.y, scenario.controller(None).guidance)
+        return {"cross_track_error_rms_m": float(np.sqrt(np.mean(e**2))),
+                "cross_track_error_max_m": float(np.max(np.abs(e)))}
+    return {}
+
+
 @app.command("simulate")
 def simulate_command(
     scenario_file: Annotated[Path, typer.Argument(help="Scenario TOML ([scenario], [initial], [parameters]).")],
@@ -64,7 +82,8 @@ def simulate_command(
         write_run_dir(result, staging)
         write_json(staging / "metrics.json", {**metrics.to_dict(), "units": "m",
                                               "body_length_m": params.body_length,
-                                              "window_s": list(scenario.metrics_window())})
+                                              "window_s": list(scenario.metrics_window()),
+                                              **_control_figures(scenario, result)})
         if plots:
             from thunnus.plotting import figure_headings, figure_trajectories, save_figure, series_from_result
 

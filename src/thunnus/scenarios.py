@@ -16,12 +16,18 @@ Kinds (paper sections III.E and IV.A):
     ``tail_angle_deg`` (no boundary-layer factor, tail drag, rudder lift) until ``duration_s``.
 ``glide``
     no tail motion at all, from the given initial state.
+``heading``
+    closed-loop heading control (the paper's future work): swim from the initial state while a
+    sampled PID autopilot sets the mean tail angle to reach ``heading_deg``.
+``waypoints``
+    closed-loop trajectory tracking: line-of-sight guidance along ``waypoints`` feeding the
+    autopilot.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from enum import StrEnum
 from types import MappingProxyType
@@ -39,9 +45,22 @@ __all__ = [
     "biased_turn",
     "coasted_turn",
     "glide",
+    "heading_change",
     "scenario_from_mapping",
     "steady_swimming",
+    "waypoint_tracking",
 ]
+
+#: Default settings of the closed-loop scenarios' controller (docs/control.md explains the tuning).
+CONTROL_DEFAULTS: dict[str, float] = {
+    "kp": 1.0,                 # rad of tail per rad of heading error
+    "ki": 0.02,                # 1/s
+    "kd": 1.0,                 # s
+    "sample_time_s": 0.05,     # a 20 Hz microcontroller loop
+    "max_tail_angle_deg": 15.0,
+    "lookahead_m": 0.5,        # about two body lengths: smooth at the robot's 0.7 m turning radius
+    "acceptance_radius_m": 0.1,
+}
 
 #: Coast duration the paper measured for its coasted turn (94 degrees in 7.47 s), section IV.D.2.
 PAPER_COAST_DURATION_S = 7.47
@@ -54,6 +73,12 @@ class ScenarioKind(StrEnum):
     BIASED = "biased"
     COASTED = "coasted"
     GLIDE = "glide"
+    HEADING = "heading"
+    WAYPOINTS = "waypoints"
+
+    @property
+    def closed_loop(self) -> bool:
+        return self in (ScenarioKind.HEADING, ScenarioKind.WAYPOINTS)
 
 
 @dataclass(frozen=True)
@@ -87,13 +112,17 @@ class Phase:
     start_s, end_s : float
         Interval [s].
     command : TailCommand
-        Tail mode and angle during the interval.
+        Tail mode and angle during the interval (the angle is the controller's initial output when
+        ``controller`` is set).
+    controller : TailController or None
+        A sampled controller that sets the tail angle every ``sample_time_s`` (zero-order hold).
     """
 
     name: str
     start_s: float
     end_s: float
     command: TailCommand
+    controller: Any = None
 
 
 @dataclass(frozen=True)
@@ -119,6 +148,14 @@ class Scenario:
         A label for reports and plots.
     output_rate_hz : float
         Sampling rate of the result [Hz].
+    heading_deg : float or None
+        Reference heading of a ``heading`` scenario [deg].
+    waypoints : tuple of (x, y) or None
+        Waypoints of a ``waypoints`` scenario, tank frame [m].
+    control : Mapping[str, float]
+        Controller settings (``kp``, ``ki``, ``kd``, ``sample_time_s``, ``max_tail_angle_deg``,
+        ``lookahead_m``, ``acceptance_radius_m``) of the closed-loop kinds; defaults in
+        :data:`CONTROL_DEFAULTS`.
     """
 
     kind: ScenarioKind
@@ -129,6 +166,9 @@ class Scenario:
     parameter_overrides: Mapping[str, float] = field(default_factory=dict)
     name: str = ""
     output_rate_hz: float = 100.0
+    heading_deg: float | None = None
+    waypoints: tuple[tuple[float, float], ...] | None = None
+    control: Mapping[str, float] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         try:
@@ -155,6 +195,34 @@ class Scenario:
                 )
         elif self.turn_at_s is not None:
             raise ScenarioError(f"scenario.turn_at_s: only a coasted scenario has a turn time ({kind.value})")
+        if kind is ScenarioKind.HEADING:
+            if self.heading_deg is None:
+                raise ScenarioError("scenario.heading_deg: required for a heading scenario")
+            _check_finite("scenario.heading_deg", self.heading_deg)
+        elif self.heading_deg is not None:
+            raise ScenarioError(f"scenario.heading_deg: only a heading scenario has one ({kind.value})")
+        if kind is ScenarioKind.WAYPOINTS:
+            if self.waypoints is None:
+                raise ScenarioError("scenario.waypoints: required for a waypoints scenario")
+            try:
+                points = tuple((float(p[0]), float(p[1])) for p in self.waypoints)
+                if any(len(p) != 2 for p in self.waypoints):
+                    raise TypeError
+            except (TypeError, ValueError, IndexError):
+                raise ScenarioError("scenario.waypoints: must be a list of [x, y] pairs") from None
+            object.__setattr__(self, "waypoints", points)
+        elif self.waypoints is not None:
+            raise ScenarioError(f"scenario.waypoints: only a waypoints scenario has them ({kind.value})")
+        unknown = [k for k in self.control if k not in CONTROL_DEFAULTS]
+        if unknown:
+            raise ScenarioError(f"control.{unknown[0]}: unknown key")
+        if self.control and not kind.closed_loop:
+            raise ScenarioError(f"[control]: only heading and waypoints scenarios are closed loop ({kind.value})")
+        for key, value in self.control.items():
+            _check_finite(f"control.{key}", value)
+        object.__setattr__(self, "control", MappingProxyType(dict(self.control)))
+        if kind.closed_loop:
+            self.controller()  # validate the settings now
         if not self.name:
             object.__setattr__(self, "name", _default_name(self))
 
@@ -181,6 +249,9 @@ class Scenario:
             return (Phase("swim", 0.0, T, TailCommand(TailMode.SWIM, th)),)
         if self.kind is ScenarioKind.GLIDE:
             return (Phase("glide", 0.0, T, TailCommand(TailMode.GLIDE, 0.0)),)
+        if self.kind.closed_loop:
+            controller = self.controller(parameters)
+            return (Phase("swim", 0.0, T, TailCommand(TailMode.SWIM, 0.0), controller=controller),)
         t0 = float(self.turn_at_s)  # coasted
         t1 = min(T, t0 + parameters.coast_impulse_duration)
         phases = []
@@ -191,6 +262,29 @@ class Scenario:
         if T > t1:
             phases.append(Phase("coast", t1, T, TailCommand(TailMode.COAST, th)))
         return tuple(phases)
+
+    def controller(self, parameters: RobotParameters | None = None):
+        """The closed-loop controller of a ``heading`` or ``waypoints`` scenario.
+
+        The tail-angle limit is ``control.max_tail_angle_deg``, capped by the robot's
+        ``max_tail_deflection`` when parameters are given.
+        """
+        from thunnus.control import HeadingAutopilot, LineOfSightGuidance, WaypointTracker
+
+        c = {**CONTROL_DEFAULTS, **self.control}
+        limit = c["max_tail_angle_deg"]
+        if parameters is not None:
+            limit = min(limit, parameters.max_tail_deflection)
+        ref = math.radians(self.heading_deg) if self.heading_deg is not None else 0.0
+        autopilot = HeadingAutopilot(heading_ref=ref, kp=c["kp"], ki=c["ki"], kd=c["kd"],
+                                     max_tail_angle=math.radians(limit), sample_time_s=c["sample_time_s"])
+        if self.kind is ScenarioKind.HEADING:
+            return autopilot
+        if self.kind is ScenarioKind.WAYPOINTS:
+            guidance = LineOfSightGuidance(self.waypoints, lookahead_m=c["lookahead_m"],
+                                           acceptance_radius_m=c["acceptance_radius_m"])
+            return WaypointTracker(guidance, autopilot)
+        raise ScenarioError(f"scenario.kind: {self.kind.value} is open loop")
 
     def metrics_window(self) -> tuple[float, float]:
         """Time window the maneuvering metrics measure [s]: the coast for a coasted turn (as the
@@ -209,13 +303,22 @@ class Scenario:
                               "tail_angle_deg": self.tail_angle_deg, "output_rate_hz": self.output_rate_hz}
         if self.turn_at_s is not None:
             sc["turn_at_s"] = self.turn_at_s
+        if self.heading_deg is not None:
+            sc["heading_deg"] = self.heading_deg
+        if self.waypoints is not None:
+            sc["waypoints"] = [list(p) for p in self.waypoints]
         ini = self.initial
-        return {"scenario": sc,
-                "initial": {"x": ini.x, "y": ini.y, "psi": ini.psi, "u": ini.u, "v": ini.v, "r": ini.r},
-                "parameters": dict(self.parameter_overrides)}
+        out = {"scenario": sc,
+               "initial": {"x": ini.x, "y": ini.y, "psi": ini.psi, "u": ini.u, "v": ini.v, "r": ini.r},
+               "parameters": dict(self.parameter_overrides)}
+        if self.control:
+            out["control"] = dict(self.control)
+        return out
 
 
 def _default_name(sc: Scenario) -> str:
+    if sc.kind is ScenarioKind.HEADING:
+        return f"heading to {sc.heading_deg:g} deg"
     if sc.kind is ScenarioKind.BIASED:
         return f"biased {sc.tail_angle_deg:g} deg"
     if sc.kind is ScenarioKind.COASTED:
@@ -254,7 +357,19 @@ def glide(initial: InitialState, duration_s: float = 10.0, **kwargs: Any) -> Sce
     return Scenario(ScenarioKind.GLIDE, duration_s, 0.0, initial=initial, **kwargs)
 
 
-_SCENARIO_KEYS = {"kind", "name", "duration_s", "tail_angle_deg", "turn_at_s", "output_rate_hz"}
+def heading_change(heading_deg: float, duration_s: float = 30.0, **kwargs: Any) -> Scenario:
+    """Closed-loop heading control to ``heading_deg`` [deg] (the paper's future work)."""
+    return Scenario(ScenarioKind.HEADING, duration_s, heading_deg=heading_deg, **kwargs)
+
+
+def waypoint_tracking(waypoints: Sequence[tuple[float, float]], duration_s: float = 40.0,
+                      **kwargs: Any) -> Scenario:
+    """Closed-loop trajectory tracking along tank-frame waypoints [m]."""
+    return Scenario(ScenarioKind.WAYPOINTS, duration_s, waypoints=tuple(waypoints), **kwargs)
+
+
+_SCENARIO_KEYS = {"kind", "name", "duration_s", "tail_angle_deg", "turn_at_s", "output_rate_hz", "heading_deg",
+                  "waypoints"}
 _INITIAL_KEYS = {"x", "y", "psi", "u", "v", "r"}
 
 
@@ -268,8 +383,9 @@ def scenario_from_mapping(table: Mapping[str, Any], origin: str = "scenario") ->
     """
     try:
         for top in table:
-            if top not in ("scenario", "initial", "parameters"):
-                raise ScenarioError(f"unknown table [{top}] (expected [scenario], [initial], [parameters])")
+            if top not in ("scenario", "initial", "parameters", "control"):
+                raise ScenarioError(
+                    f"unknown table [{top}] (expected [scenario], [initial], [parameters], [control])")
         sc = table.get("scenario")
         if not isinstance(sc, Mapping):
             raise ScenarioError("missing table [scenario]")
@@ -290,10 +406,14 @@ def scenario_from_mapping(table: Mapping[str, Any], origin: str = "scenario") ->
         overrides = table.get("parameters", {})
         if not isinstance(overrides, Mapping):
             raise ScenarioError("[parameters] must be a table")
-        kwargs = {k: sc[k] for k in ("tail_angle_deg", "turn_at_s", "name", "output_rate_hz") if k in sc}
+        control = table.get("control", {})
+        if not isinstance(control, Mapping):
+            raise ScenarioError("[control] must be a table")
+        kwargs = {k: sc[k] for k in ("tail_angle_deg", "turn_at_s", "name", "output_rate_hz", "heading_deg",
+                                     "waypoints") if k in sc}
         if "name" in kwargs and not isinstance(kwargs["name"], str):
             raise ScenarioError("scenario.name: must be a string")
         return Scenario(kind=sc["kind"], duration_s=sc["duration_s"], initial=InitialState(**ini),
-                        parameter_overrides=dict(overrides), **kwargs)
+                        parameter_overrides=dict(overrides), control=dict(control), **kwargs)
     except ScenarioError as exc:
         raise ScenarioError(f"{origin}: {exc}") from None

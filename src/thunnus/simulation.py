@@ -134,11 +134,42 @@ def _output_grid(duration_s: float, rate_hz: float) -> np.ndarray:
     return t
 
 
-def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions):
-    """Integrate ``len(tail_angles)`` copies of ``scenario`` that differ only in tail angle."""
+def _solve_segments(model, phase, segments, y0, t_out, mask, states, thetas, diverged, options, name, nfev):
+    """Integrate consecutive constant-command segments of one phase, filling the samples in ``mask``."""
     from scipy.integrate import solve_ivp
 
     from thunnus.dynamics import TailCommand, state_derivative
+    from thunnus.errors import SimulationError
+
+    n = states.shape[0]
+    for t0, t1, angles in segments:
+        command = TailCommand(phase.command.mode, angles)
+        sel = mask & (t_out >= t0 - 1e-12) & (t_out <= t1 + 1e-12)
+
+        def rhs(t, y, command=command):
+            return state_derivative(model, y.reshape(n, 6), command).ravel()
+
+        samples = np.clip(t_out[sel], t0, t1)
+        # the segment's end carries the state on to the next segment
+        t_eval = samples if samples.size and samples[-1] >= t1 else np.append(samples, t1)
+        sol = solve_ivp(rhs, (t0, t1), y0, method=options.method, t_eval=t_eval, rtol=options.rtol,
+                        atol=options.atol, max_step=options.max_step, events=diverged)
+        nfev += sol.nfev
+        if sol.status != 0 or sol.t.size != t_eval.size or not np.all(np.isfinite(sol.y)):
+            t_fail = sol.t[-1] if sol.t.size else t0
+            raise SimulationError(
+                f"{name}: the simulation diverged in phase {phase.name!r} near "
+                f"t = {t_fail:.3g} s (speed or yaw rate beyond {DIVERGENCE_LIMIT:g}, or "
+                f"{sol.message.strip().rstrip('.')}); check the parameters"
+            )
+        states[:, sel, :] = sol.y[:, : samples.size].reshape(n, 6, -1).transpose(0, 2, 1)
+        thetas[:, sel] = np.asarray(angles)[:, None]
+        y0 = sol.y[:, -1]
+    return y0, nfev
+
+
+def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions):
+    """Integrate ``len(tail_angles)`` copies of ``scenario`` that differ only in tail angle."""
     from thunnus.errors import SimulationError
 
     n = tail_angles.size
@@ -166,35 +197,33 @@ def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions)
         last = k == len(phases) - 1
         in_phase = (t_out >= phase.start_s - 1e-12) & (
             (t_out <= phase.end_s + 1e-12) if last else (t_out < phase.end_s - 1e-12))
-        # the angle of this batch member in this phase: the phase's angle is the scenario's angle
-        # (or zero for straight swimming before a coast), scaled per member
-        sign = 0.0 if scenario.tail_angle_rad == 0 else phase.command.tail_angle / scenario.tail_angle_rad
-        angles = tail_angles * sign if scenario.tail_angle_rad != 0 else np.full(n, phase.command.tail_angle)
-        command = TailCommand(phase.command.mode, angles)
-
-        def rhs(t, y, command=command):
-            return state_derivative(model, y.reshape(n, 6), command).ravel()
-
-        samples = np.clip(t_out[in_phase], phase.start_s, phase.end_s)
-        # the phase's end carries the state on to the next phase
-        t_eval = samples if samples.size and samples[-1] >= phase.end_s else np.append(samples, phase.end_s)
-        sol = solve_ivp(rhs, (phase.start_s, phase.end_s), y0, method=options.method,
-                        t_eval=t_eval, rtol=options.rtol, atol=options.atol,
-                        max_step=options.max_step, events=diverged)
-        nfev += sol.nfev
-        if sol.status != 0 or sol.t.size != t_eval.size or not np.all(np.isfinite(sol.y)):
-            t_fail = sol.t[-1] if sol.t.size else phase.start_s
-            raise SimulationError(
-                f"{scenario.name}: the simulation diverged in phase {phase.name!r} near "
-                f"t = {t_fail:.3g} s (speed or yaw rate beyond {DIVERGENCE_LIMIT:g}, or "
-                f"{sol.message.strip().rstrip('.')}); check the parameters"
-            )
-        states[:, in_phase, :] = sol.y[:, : samples.size].reshape(n, 6, -1).transpose(0, 2, 1)
         phase_index[in_phase] = k
-        thetas[:, in_phase] = angles[:, None]
         if phase.command.mode.thrust:
             amplitudes[in_phase] = model.tail.amplitude
-        y0 = sol.y[:, -1]
+        if phase.controller is None:
+            # the angle of each batch member in this phase: the phase's angle is the scenario's angle
+            # (or zero for straight swimming before a coast), scaled per member
+            if scenario.tail_angle_rad != 0:
+                angles = tail_angles * (phase.command.tail_angle / scenario.tail_angle_rad)
+            else:
+                angles = np.full(n, phase.command.tail_angle)
+            segments = [(phase.start_s, phase.end_s, angles)]
+            y0, nfev = _solve_segments(model, phase, segments, y0, t_out, in_phase, states, thetas,
+                                       diverged, options, scenario.name, nfev)
+            continue
+        if n != 1:
+            raise SimulationError(f"{scenario.name}: a closed-loop scenario cannot be swept in a batch")
+        # zero-order hold: the controller reads the state at each sample and holds its output
+        controller = phase.controller
+        memory = controller.initial_memory()
+        ticks = np.arange(phase.start_s, phase.end_s, controller.sample_time_s)
+        for i, t0 in enumerate(ticks):
+            t1 = min(ticks[i + 1], phase.end_s) if i + 1 < ticks.size else phase.end_s
+            theta, memory = controller.update(float(t0), y0.reshape(n, 6)[0], memory)
+            seg_mask = in_phase & (t_out >= t0 - 1e-12) & (
+                (t_out <= t1 + 1e-12) if (last and t1 >= phase.end_s) else (t_out < t1 - 1e-12))
+            y0, nfev = _solve_segments(model, phase, [(float(t0), float(t1), np.array([theta]))], y0, t_out,
+                                       seg_mask, states, thetas, diverged, options, scenario.name, nfev)
     return t_out, states, phase_index, thetas, amplitudes, phases, nfev
 
 
