@@ -136,6 +136,24 @@ def test_track_with_px_per_m_and_analyze(clip, tmp_path: Path) -> None:
     assert a["units"] == "m"
 
 
+def test_track_a_folder_of_png_frames(tmp_path: Path) -> None:
+    from thunnus.video.render import render_frames
+
+    folder = tmp_path / "frames"
+    folder.mkdir()
+    run = synthetic_result(1.5, speed_m_s=0.1, start_xy_m=(0.8, 0.3))
+    for k, _t, image, _row in render_frames(run, CameraSpec()):
+        cv2.imwrite(str(folder / f"img{k}.png"), image)
+    out = tmp_path / "trk"
+    assert main(["track", str(folder), "--fps", "29.97", "--out", str(out), "--px-per-m", "280"]) == 0
+    cols = read_csv_columns(out / "track.csv")
+    assert cols["found"].all() and len(cols["frame"]) == 45
+    assert (out / "overlay.mp4").stat().st_size > 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["source"]["kind"] == "images" and metrics["source"]["fps_source"] == "option"
+    assert metrics["speed_BL_per_s"] == pytest.approx(0.1 / 0.267, rel=0.03)
+
+
 def test_compare_model_and_measurement(clip, tmp_path: Path) -> None:
     video, run, _ = clip
     trk = tmp_path / "trk"

@@ -834,6 +834,10 @@ def track_source(
     stream = source.stream()  # decoding starts now, in parallel with the background sampling
     try:
         samples = source.sample(opts.background_samples)
+        if len(samples) < 3:
+            raise TrackingError(
+                f"{info_src.path}: {len(samples)} frames; a background model needs at least 3 frames"
+            )
         model = build_background(samples, opts.polarity, opts.mask, opts.threshold_sigma)
         base_threshold = max(opts.threshold_sigma * model.noise_sigma, 2.0 * opts.threshold_sigma)
         background = _working_background(model, samples[0].dtype)
@@ -861,7 +865,10 @@ def track_source(
     n = len(measurements)
     found_idx = [i for i, m in enumerate(measurements) if m is not None]
     if n == 0 or len(found_idx) < max(1, opts.min_found_fraction * n):
-        detail = f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels"
+        detail = (
+            f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels; a fish that never moves "
+            "is part of the background"
+        )
         if not found_idx:
             raise TrackingError(f"{info_src.path}: no fish found in any frame ({n} frames; {detail})")
         raise TrackingError(
