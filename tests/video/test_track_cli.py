@@ -141,7 +141,7 @@ def test_track_a_folder_of_png_frames(tmp_path: Path) -> None:
 
     folder = tmp_path / "frames"
     folder.mkdir()
-    run = synthetic_result(1.5, speed_m_s=0.1, start_xy_m=(0.8, 0.3))
+    run = synthetic_result(1.5, speed_m_s=0.25, start_xy_m=(0.8, 0.3))  # 1.4 body lengths in 1.5 s
     for k, _t, image, _row in render_frames(run, CameraSpec()):
         cv2.imwrite(str(folder / f"img{k}.png"), image)
     out = tmp_path / "trk"
@@ -151,7 +151,7 @@ def test_track_a_folder_of_png_frames(tmp_path: Path) -> None:
     assert (out / "overlay.mp4").stat().st_size > 0
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["source"]["kind"] == "images" and metrics["source"]["fps_source"] == "option"
-    assert metrics["speed_BL_per_s"] == pytest.approx(0.1 / 0.267, rel=0.03)
+    assert metrics["speed_BL_per_s"] == pytest.approx(0.25 / 0.267, rel=0.03)
 
 
 def test_compare_model_and_measurement(clip, tmp_path: Path) -> None:

@@ -321,9 +321,10 @@ def build_background(
     -----
     Polarity (auto): a moving dark fish leaves, over the samples, a large area where the darkest
     sample is far below the median; a light fish, where the brightest is far above. Still fish: where
-    the fish sat in more than half of the samples, the median is the fish; there the samples on the
-    empty side (the 85th percentile for a dark fish) stand far above the median, and the background is
-    rebuilt as the median of the samples on the empty side of the mid-level.
+    the fish sat in more than half of the samples, the median is the fish; there the sample on the
+    empty side (the brightest, for a dark fish) stands far (twice the detection level, at least 10
+    sigma) above the median, and the background is rebuilt as the median of the samples on the empty
+    side of the mid-level between the two.
     """
     k = len(samples)
     if k < 3:
@@ -348,8 +349,7 @@ def build_background(
         chosen, source = ("dark" if dark >= light else "light"), "auto"
     else:
         chosen, source = polarity, "option"
-    q = int(round(0.85 * (k - 1))) if chosen == "dark" else int(round(0.15 * (k - 1)))
-    empty = ordered[q].astype(np.float32)
+    empty = (highest if chosen == "dark" else lowest).astype(np.float32)
     excess = (empty - median) if chosen == "dark" else (median - empty)
     suspect = cv2.morphologyEx(
         cv2.compare(excess, max(2.0 * level, 6.0 * sigma), cv2.CMP_GT), cv2.MORPH_OPEN, _OPEN_KERNEL
