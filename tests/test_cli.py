@@ -133,3 +133,12 @@ def test_outputs_get_ordinary_permissions(tmp_path, capsys):
     os.umask(mask)
     assert stat.S_IMODE(out.stat().st_mode) == 0o777 & ~mask
     assert stat.S_IMODE((out / "metrics.json").stat().st_mode) == 0o666 & ~mask
+
+
+def test_gait_writes_pulse_table_and_header(tmp_path, capsys):
+    code, _, err = run(["gait", SCENARIOS / "biased.toml", "--out", tmp_path / "g.csv",
+                        "--c-header", tmp_path / "g.h"], capsys)
+    assert code == 0, err
+    assert "pulse_us" in (tmp_path / "g.csv").read_text() and "uint16_t" in (tmp_path / "g.h").read_text()
+    code, _, err = run(["gait", tmp_path / "missing.toml", "--out", tmp_path / "x.csv"], capsys)
+    assert code == 2 and "missing.toml" in err and not (tmp_path / "x.csv").exists()

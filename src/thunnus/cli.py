@@ -147,6 +147,45 @@ def hydro_command(
             typer.echo(f"{key:24s} {value:.6g}")
 
 
+@app.command("gait")
+def gait_command(
+    source: Annotated[Path, typer.Argument(help="A scenario TOML (simulated first) or a run directory.")],
+    out: Annotated[Path, typer.Option("--out", help="Pulse table CSV: t_s, servo_angle_deg, pulse_us.")],
+    c_header: Annotated[Path | None, typer.Option("--c-header", help="Also write the table as a C header.")]
+    = None,
+    params_file: ParamsOption = None,
+    assignments: SetOption = None,
+) -> None:
+    """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
+    from thunnus.errors import InputFileError
+    from thunnus.gaits import pulse_schedule, to_c_header
+    from thunnus.io import atomic_write_text, read_run_dir, read_scenario, write_csv_columns
+    from thunnus.parameters import with_overrides
+    from thunnus.simulation import simulate
+
+    params = _parameters(params_file, assignments)
+    if source.is_dir():
+        run = read_run_dir(source)
+    elif source.is_file():
+        scenario, params = read_scenario(source, params)
+        if assignments:
+            from thunnus.parameters import parse_assignments
+
+            params = with_overrides(params, parse_assignments(assignments), origin="--set")
+        run = simulate(scenario, params)
+    else:
+        raise InputFileError(f"{source}: not found")
+    schedule = pulse_schedule(run, params)
+    if c_header is not None:
+        atomic_write_text(c_header, to_c_header(schedule))
+    write_csv_columns(out, {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
+                            "pulse_us": schedule.pulse_us},
+                      comments=("servo pulses, one per PWM frame: t_s [s], servo_angle_deg [deg, positive "
+                                "deflects the tail to starboard], pulse_us [us]",))
+    typer.echo(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
+               f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us")
+
+
 @app.command("parameters")
 def parameters_command(
     params_file: ParamsOption = None,

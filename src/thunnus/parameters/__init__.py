@@ -89,6 +89,11 @@ class RobotParameters(BaseModel):
     servo_moment: float = Field(ge=0, description="amplitude of the servo moment M [N m]")
     tail_slope_factor: float = Field(ge=0, description="H'(l) = factor * H / (l - a) [-]")
     coast_impulse_duration: float = Field(ge=0, description="duration of the coast's thrust input [s]")
+    servo_neutral_pulse: float = _pos("servo pulse width with the tail straight [us]")
+    servo_pulse_per_degree: float = _pos("servo pulse width per degree of servo angle [us/deg]")
+    servo_max_angle: float = Field(gt=0, lt=90, description="servo travel that holds max_tail_deflection [deg]")
+    servo_beat_amplitude: float = Field(ge=0, lt=90, description="servo swing of the swimming gait [deg]")
+    pwm_frame_period: float = _pos("servo PWM frame period [s]")
 
     @model_validator(mode="after")
     def _geometry_is_consistent(self) -> RobotParameters:

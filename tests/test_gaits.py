@@ -1,0 +1,56 @@
+"""Servo PWM gaits derived from runs: symmetric, biased and coasting, and the C table."""
+
+import math
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+
+from thunnus.gaits import pulse_schedule, servo_angle_for_tail_angle, to_c_header
+from thunnus.parameters import default_parameters
+from thunnus.scenarios import biased_turn, coasted_turn, steady_swimming
+from thunnus.simulation import simulate
+
+P = default_parameters()
+
+
+def test_symmetric_gait_swings_about_neutral():
+    s = pulse_schedule(simulate(steady_swimming(2.0)), P)
+    np.testing.assert_allclose(np.diff(s.t), P.pwm_frame_period, atol=1e-12)
+    # whole beats (2 Hz, 20 ms frames: 25 frames a beat): the mean is neutral, the swing +-A
+    assert s.pulse_us[:100].mean() == pytest.approx(P.servo_neutral_pulse, abs=0.5)
+    assert s.pulse_us.max() == pytest.approx(P.servo_neutral_pulse + P.servo_pulse_per_degree * P.servo_beat_amplitude,
+                                             abs=1)
+    # the swing is at the tail-beat frequency: the dominant FFT bin is 2 Hz
+    spectrum = np.abs(np.fft.rfft(s.servo_angle_deg[:100]))
+    assert np.fft.rfftfreq(100, P.pwm_frame_period)[np.argmax(spectrum)] == pytest.approx(2.0)
+
+
+def test_biased_gait_mean_is_the_tail_angles_servo_bias():
+    s = pulse_schedule(simulate(biased_turn(10.0, 2.0)), P)
+    bias = 10.0 * P.servo_max_angle / P.max_tail_deflection
+    assert servo_angle_for_tail_angle(math.radians(10.0), P) == pytest.approx(bias)
+    assert s.servo_angle_deg[:100].mean() == pytest.approx(bias, abs=1e-9)
+
+
+def test_coast_holds_full_travel_after_the_command():
+    s = pulse_schedule(simulate(coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=2.0)), P)
+    after = s.t > 1.0 + P.coast_impulse_duration + 0.01
+    assert np.all(s.pulse_us[after] == round(P.servo_neutral_pulse + P.servo_pulse_per_degree * P.servo_max_angle))
+    assert np.all(np.abs(s.servo_angle_deg) <= P.servo_max_angle + 1e-12)   # clipped to the travel
+
+
+@pytest.mark.skipif(shutil.which("cc") is None, reason="no C compiler on this machine")
+def test_c_header_compiles_and_holds_the_same_table(tmp_path):
+    s = pulse_schedule(simulate(biased_turn(5.0, 1.0)), P)
+    (tmp_path / "gait.h").write_text(to_c_header(s))
+    (tmp_path / "main.c").write_text(
+        '#include <stdio.h>\n#include "gait.h"\nint main(void){unsigned long sum=0;'
+        "for(unsigned i=0;i<THUNNUS_GAIT_LENGTH;i++) sum+=thunnus_gait[i];"
+        'printf("%u %lu %u\\n", THUNNUS_GAIT_LENGTH, sum, THUNNUS_GAIT_FRAME_PERIOD_US);return 0;}\n')
+    subprocess.run(["cc", "-std=c99", "-Wall", "-Werror", "-o", str(tmp_path / "g"), str(tmp_path / "main.c")],
+                   check=True)
+    n, total, period = map(int, subprocess.run([str(tmp_path / "g")], capture_output=True, text=True,
+                                               check=True).stdout.split())
+    assert (n, total, period) == (s.pulse_us.size, int(s.pulse_us.sum()), 20000)
