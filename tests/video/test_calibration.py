@@ -75,3 +75,22 @@ def test_options() -> None:
         calibration_from_options(DEFAULT_CORNERS, tank_size="2.5,-1")
     d = calibration_from_options(DEFAULT_CORNERS).to_dict()
     assert d["units"] == "m" and len(d["tank_corners_px"]) == 4
+
+
+def test_jacobian_and_rectifier() -> None:
+    corners = np.array([[40.0, 100.0], [690.0, 140.0], [660.0, 330.0], [70.0, 300.0]])
+    cal = Calibration.from_tank_corners(corners.ravel(), (2.5, 0.6))
+    p = np.array([300.0, 220.0])
+    eps = 1e-3
+    numeric = np.column_stack(
+        [
+            (cal.to_output(p + [eps, 0]) - cal.to_output(p - [eps, 0])) / (2 * eps),
+            (cal.to_output(p + [0, eps]) - cal.to_output(p - [0, eps])) / (2 * eps),
+        ]
+    )
+    np.testing.assert_allclose(cal.jacobian(p), numeric, rtol=1e-6)
+    rect = cal.rectifier()
+    assert rect is not None
+    assert abs(np.linalg.det(rect(*p))) == pytest.approx(1.0)
+    assert Calibration.from_scale(100).rectifier() is None
+    assert Calibration.uncalibrated().rectifier() is None

@@ -46,18 +46,17 @@ def _calibration(spec: CameraSpec) -> Calibration:
 
 
 def evaluate(track: Track, truth: dict[str, np.ndarray], cal: Calibration) -> dict[str, float]:
-    """Errors of a track against the renderer's truth (pixels, degrees, % of body length)."""
+    """Errors of a track against the renderer's truth (tank metres as % of body length, degrees)."""
     n = len(truth["frame"])
     assert len(track.frame) == n
     cols = track.columns(cal)
     found = track.found
-    length_px = BODY_LENGTH_M * cal.px_per_m
-    mid_err = np.hypot(track.mid[:, 0] - truth["mid_x_px"], track.mid[:, 1] - truth["mid_y_px"])[found]
+    mid_err = np.hypot(cols["mid_x"] - truth["mid_x_m"], cols["mid_y"] - truth["mid_y_m"])[found]
     dh = (cols["heading"] - truth["heading"] + math.pi) % (2 * math.pi) - math.pi
     dh = np.degrees(dh[found])
     return {
         "found_fraction": float(found.mean()),
-        "mid_rms_percent_BL": float(100 * np.sqrt(np.mean(mid_err**2)) / length_px),
+        "mid_rms_percent_BL": float(100 * np.sqrt(np.mean(mid_err**2)) / BODY_LENGTH_M),
         "heading_rms_deg": float(np.sqrt(np.mean(dh**2))),
         "heading_max_deg": float(np.max(np.abs(dh))),
     }
@@ -115,21 +114,25 @@ def test_metrics_of_the_track_match_the_truth(rendered, name: str) -> None:
 
 
 def test_light_fish_perspective_camera_through_a_u_turn(tmp_path: Path) -> None:
-    """Light-on-dark look, a camera that is not overhead (homography), a 180-degree turn."""
+    """Light-on-dark look, a camera that is not overhead (homography), a 180-degree turn.
+
+    The scale changes by a third across this tank's picture: measuring each silhouette in the locally
+    rectified frame (the calibration given to the tracker) keeps the heading error as small as
+    overhead; measured in raw pixels the perspective shear alone costs about a degree.
+    """
     corners = ((30.0, 140.0), (700.0, 120.0), (690.0, 350.0), (20.0, 330.0))
     spec = CameraSpec(fish_dark=False, tank_corners_px=corners, seed=3)
     run = synthetic_result(5.0, speed_m_s=0.1, turn_radius_m=0.15, start_xy_m=(1.0, 0.15))
     truth = render_video(run, tmp_path / "uturn.avi", spec)
-    track = track_source(open_source(tmp_path / "uturn.avi"))
-    assert track.info["background"]["polarity"] == "light"
+    assert np.degrees(truth["heading"][-1] - truth["heading"][0]) > 170
     cal = _calibration(spec)
+    track = track_source(open_source(tmp_path / "uturn.avi"), calibration=cal)
+    assert track.info["background"]["polarity"] == "light"
     stats = evaluate(track, truth, cal)
     assert stats["found_fraction"] >= 0.99 and stats["heading_max_deg"] < 90.0, stats
-    assert stats["heading_rms_deg"] < 1.5, stats
-    cols = track.columns(cal)
-    err_m = np.hypot(cols["mid_x"] - truth["mid_x_m"], cols["mid_y"] - truth["mid_y_m"])
-    assert np.sqrt(np.nanmean(err_m**2)) < 0.01 * BODY_LENGTH_M
-    assert np.degrees(truth["heading"][-1] - truth["heading"][0]) > 170
+    assert stats["mid_rms_percent_BL"] < 1.0, stats
+    assert stats["heading_rms_deg"] < 0.5, stats
+    assert track.body_length(cal) == pytest.approx(BODY_LENGTH_M, rel=0.02)
 
 
 def test_folder_of_png_frames(tmp_path: Path) -> None:

@@ -19,7 +19,7 @@ mapping, so they are angles in the tank frame (``docs/architecture.md``).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -236,6 +236,36 @@ class Calibration:
     def to_output(self, points_px: np.ndarray) -> np.ndarray:
         """Map pixel points, shape (..., 2), to output coordinates (m, or px unchanged); NaN stays NaN."""
         return _apply(self.pixel_to_output, points_px)
+
+    def jacobian(self, point_px: np.ndarray | tuple[float, float]) -> np.ndarray:
+        """Local linear map d(output)/d(pixel) at a pixel point, shape (2, 2) [output units per px]."""
+        h = self.pixel_to_output
+        x, y = float(point_px[0]), float(point_px[1])
+        w = h[2, 0] * x + h[2, 1] * y + h[2, 2]
+        u = (h[0, 0] * x + h[0, 1] * y + h[0, 2]) / w
+        v = (h[1, 0] * x + h[1, 1] * y + h[1, 2]) / w
+        return (
+            np.array(
+                [
+                    [h[0, 0] - u * h[2, 0], h[0, 1] - u * h[2, 1]],
+                    [h[1, 0] - v * h[2, 0], h[1, 1] - v * h[2, 1]],
+                ]
+            )
+            / w
+        )
+
+    def rectifier(self) -> Callable[[float, float], np.ndarray] | None:
+        """For a perspective calibration, a function giving at a pixel point the local map to an
+        isotropic frame with unit determinant (the Jacobian scaled to keep areas in px^2); None when
+        the mapping is a uniform scale (nothing to rectify)."""
+        if self.kind != "tank-corners":
+            return None
+
+        def at(x: float, y: float) -> np.ndarray:
+            jac = self.jacobian((x, y))
+            return jac / math.sqrt(abs(float(np.linalg.det(jac))))
+
+        return at
 
     def to_pixels(self, points: np.ndarray) -> np.ndarray:
         """Map output coordinates, shape (..., 2), back to pixels."""

@@ -78,7 +78,7 @@ TRACK_COLUMNS: tuple[str, ...] = (
     "area_px",
 )
 
-_POLYLINE_POINTS = 5  # centreline points stored per frame: arc fractions 0, 1/4, 1/2, 3/4, 1 from end A
+_POLYLINE_POINTS = 21  # centreline points stored per frame, uniform in (pixel) arc length from end A
 _END_WIDTH_PX = 0.5  # the silhouette ends where its width along the centreline drops below this [px]
 _MIN_AREA_PX = 40.0  # smallest grouped blob (after the 5 x 5 grouping dilation) taken for a fish [px]
 _AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
@@ -429,7 +429,7 @@ _INDEX = np.arange(8192, dtype=np.float64)  # column/row indices for weighted su
 _INDEX32 = _INDEX.astype(np.float32)
 _HANKEL = {d: np.add.outer(np.arange(d + 1), np.arange(d + 1)) for d in (1, 3, 5)}  # moment indices
 _DENSE = np.linspace(0.0, 1.0, 61)  # fractions of the axis span for the arc length
-_FRACTIONS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])  # arc fractions of the stored centreline points
+_FRACTIONS = np.linspace(0.0, 1.0, _POLYLINE_POINTS)  # arc fractions of the stored centreline points
 
 
 def _outer_ends(width: np.ndarray) -> tuple[float, float] | None:
@@ -457,8 +457,10 @@ def _outer_ends(width: np.ndarray) -> tuple[float, float] | None:
     return end_a, end_b
 
 
-def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
-    """Centreline of a weighted silhouette: five points at arc fractions 0, 1/4, 1/2, 3/4, 1 from end A.
+def _centreline(
+    weights: np.ndarray, rectify: np.ndarray | None = None
+) -> tuple[np.ndarray, float, float] | None:
+    """Centreline of a weighted silhouette: points uniform in arc length from end A to end B.
 
     The weights are rotated (bilinear) so that their principal axis runs along the columns; each
     column's weight sum is the silhouette's width there [px] and its weighted mean row the centre
@@ -467,27 +469,46 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     outermost columns where the width reaches :data:`_END_WIDTH_PX` (interpolated between columns).
     End A is the end towards the principal axis' + direction.
 
+    Parameters
+    ----------
+    weights : ndarray, float32, shape (H, W)
+        Sub-pixel weights of the silhouette.
+    rectify : ndarray, shape (2, 2), or None
+        Local linear map from pixels to an isotropic (metric-shaped) frame with unit determinant, for
+        a perspective camera: the measurement is made in that frame, where the body's cross-sections
+        are square to its axis, and the points are mapped back to pixels.
+
     Returns
     -------
     (points, arc_length, evidence) or None
-        Points (5, 2) in the weights' pixel coordinates; arc length [px]; width-centroid offset
-        towards end A in body lengths (> 0: the wide end, the head, is A).
+        Points (_POLYLINE_POINTS, 2) in the weights' pixel coordinates; arc length [px, rectified];
+        width-centroid offset towards end A in body lengths (> 0: the wide end, the head, is A).
     """
     mom = cv2.moments(weights, binaryImage=False)
     m00 = mom["m00"]
     if m00 <= 0:
         return None
     cx, cy = mom["m10"] / m00, mom["m01"] / m00
-    theta = 0.5 * math.atan2(2.0 * mom["mu11"], mom["mu20"] - mom["mu02"])
-    c, s_ = math.cos(theta), math.sin(theta)
+    if rectify is None:
+        theta = 0.5 * math.atan2(2.0 * mom["mu11"], mom["mu20"] - mom["mu02"])
+        c, s_ = math.cos(theta), math.sin(theta)
+        lin = np.array([[c, s_], [-s_, c]])
+    else:
+        cov = rectify @ np.array([[mom["mu20"], mom["mu11"]], [mom["mu11"], mom["mu02"]]]) @ rectify.T
+        theta = 0.5 * math.atan2(2.0 * cov[0, 1], cov[0, 0] - cov[1, 1])
+        c, s_ = math.cos(theta), math.sin(theta)
+        lin = np.array([[c, s_], [-s_, c]]) @ rectify
     h, w = weights.shape
-    reach = math.hypot(max(cx, w - 1 - cx), max(cy, h - 1 - cy))  # farthest corner from the centroid
+    corners = np.array([[-cx, -cy], [w - 1 - cx, -cy], [-cx, h - 1 - cy], [w - 1 - cx, h - 1 - cy]]) @ lin.T
+    reach = float(np.sqrt((corners * corners).sum(axis=1).max()))  # farthest corner from the centroid
     size = 2 * int(math.ceil(reach)) + 7
     if size > _INDEX.size:
         return None
     half = 0.5 * (size - 1)
-    # rotated image (u, v) = R (x - cx, y - cy) + half:  u along the axis, v across it
-    fwd = np.array([[c, s_, half - (c * cx + s_ * cy)], [-s_, c, half - (-s_ * cx + c * cy)]])
+    # (u, v) = lin (x - cx, y - cy) + half: u along the axis, v across it
+    fwd = np.empty((2, 3))
+    fwd[:, :2] = lin
+    fwd[:, 2] = half - lin @ np.array([cx, cy])
     rot = cv2.warpAffine(
         weights, fwd, (size, size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0.0
     )
@@ -523,8 +544,9 @@ def _centreline(weights: np.ndarray) -> tuple[np.ndarray, float, float] | None:
     target = arc * _FRACTIONS
     pu = np.interp(target, cum, dense[0]) - half
     pv = np.interp(target, cum, dense[1]) - half
-    # back to the weights' pixel coordinates: x = cx + c u - s v, y = cy + s u + c v
-    pts = np.stack([cx + c * pu - s_ * pv, cy + s_ * pu + c * pv], axis=1)
+    # back to the weights' pixel coordinates: (x, y) = (cx, cy) + lin^-1 (u, v)
+    back = np.linalg.inv(lin) if rectify is not None else lin.T
+    pts = np.stack([cx + back[0, 0] * pu + back[0, 1] * pv, cy + back[1, 0] * pu + back[1, 1] * pv], axis=1)
     centroid_u = float(_INDEX32[:size] @ width) / float(width.sum())
     evidence = (centroid_u - 0.5 * (u_a + u_b)) / span
     return pts, arc, evidence
@@ -567,6 +589,7 @@ def _measure(
     area_range: tuple[float, float],
     contrast_hint: float | None,
     frame_shape: tuple[int, int],
+    rectifier: Callable[[float, float], np.ndarray] | None = None,
 ) -> _Measurement | None:
     """Measure the fish in ``signal`` (a crop of the frame at ``offset`` = (x0, y0)); None if not found."""
     level = float(math.floor(threshold)) if signal.dtype == np.uint8 else threshold
@@ -589,7 +612,10 @@ def _measure(
     weights *= 1.0 / (high - low)
     np.clip(weights, 0.0, 1.0, out=weights)
     weights *= support
-    line = _centreline(weights)
+    rectify = None
+    if rectifier is not None:
+        rectify = rectifier(offset[0] + bx + 0.5 * bw, offset[1] + by + 0.5 * bh)
+    line = _centreline(weights, rectify)
     if line is None:
         return None
     poly, arc, evidence = line
@@ -631,6 +657,8 @@ class Track:
         Confidence in [0, 1] that nose and tail are not swapped (0 in gaps).
     length_px, area_px : ndarray, shape (N,)
         Arc length of the centreline [px] and weighted silhouette area [px^2].
+    centreline : ndarray, shape (N, K, 2)
+        The centreline from nose to tail tip, K points uniform in pixel arc length [px] (NaN in gaps).
     problems : list of dict
         One entry per problem frame: ``frame``, ``t``, ``problem`` (``not_found``, ``jump``,
         ``low_orientation_confidence``, ``touches_border``) and ``detail``.
@@ -648,6 +676,7 @@ class Track:
     orientation_confidence: np.ndarray
     length_px: np.ndarray
     area_px: np.ndarray
+    centreline: np.ndarray
     problems: list[dict[str, Any]] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
 
@@ -661,19 +690,68 @@ class Track:
         """Median centreline length over the found frames [px]."""
         return float(self.info.get("body_length_px", math.nan))
 
+    def landmarks(self, calibration: Calibration | None = None) -> dict[str, np.ndarray]:
+        """Nose, mid-body, P75 and tail tip in the calibration's coordinates, with arc lengths there.
+
+        The arc-length fractions (1/2 for the mid-body, 3/4 for P75) are taken along the centreline
+        mapped to the output frame, so that under a perspective calibration the mid-body is the point
+        at half the body's length in metres (half the pixel arc is not, when the scale varies along the
+        body). Returns ``nose``, ``mid``, ``p75``, ``tail`` (N, 2), ``length`` (N,) in output units and
+        ``mid_px`` (N, 2), the mid-body in pixels.
+        """
+        cal = Calibration.uncalibrated() if calibration is None else calibration
+        if cal.kind != "tank-corners":  # uniform scale: pixel and output arc fractions agree
+            return {
+                "nose": cal.to_output(self.nose),
+                "mid": cal.to_output(self.mid),
+                "p75": cal.to_output(self.p75),
+                "tail": cal.to_output(self.tail),
+                "length": self.length_px * (1.0 / cal.px_per_m if cal.calibrated else 1.0),
+                "mid_px": self.mid,
+            }
+        line_px = self.centreline
+        line = cal.to_output(line_px)
+        step = np.diff(line, axis=1)
+        cum = np.zeros(line.shape[:2])
+        cum[:, 1:] = np.cumsum(np.hypot(step[..., 0], step[..., 1]), axis=1)
+        total = cum[:, -1]
+        out: dict[str, np.ndarray] = {"nose": line[:, 0], "tail": line[:, -1], "length": total}
+        n = line.shape[0]
+        rows = np.arange(n)
+        ok = np.isfinite(total) & (total > 0)
+        for name, fraction in (("mid", 0.5), ("p75", 0.75)):
+            target = fraction * np.where(ok, total, 0.0)
+            k = np.clip(
+                (np.where(ok[:, None], cum, np.inf) < target[:, None]).sum(axis=1) - 1, 0, line.shape[1] - 2
+            )
+            c0, c1 = cum[rows, k], cum[rows, k + 1]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                frac = np.where(c1 > c0, (target - c0) / (c1 - c0), 0.0)
+            frac = frac[:, None]
+            point = line[rows, k] + frac * (line[rows, k + 1] - line[rows, k])
+            point[~ok] = np.nan
+            out[name] = point
+            if name == "mid":
+                mid_px = line_px[rows, k] + frac * (line_px[rows, k + 1] - line_px[rows, k])
+                mid_px[~ok] = np.nan
+                out["mid_px"] = mid_px
+        return out
+
+    def body_length(self, calibration: Calibration | None = None) -> float:
+        """Median centreline length over the found frames, in the calibration's units."""
+        length = self.landmarks(calibration)["length"]
+        return float(np.nanmedian(length)) if np.isfinite(length).any() else math.nan
+
     def columns(self, calibration: Calibration | None = None) -> dict[str, np.ndarray]:
         """The ``track.csv`` columns (:data:`TRACK_COLUMNS`) in the calibration's units.
 
-        Positions are mapped point by point (m, or px when uncalibrated); ``heading`` is the angle of
+        Positions from :meth:`landmarks` (m, or px when uncalibrated); ``heading`` is the angle of
         mid -> nose in the mapped frame against its +x axis towards +y, unwrapped over the found frames
         [rad]; ``tail_angle`` is ``heading - angle(p75 - tail)`` wrapped to [-pi, pi) [rad]. ``mid_x_px``
         and ``mid_y_px`` keep the pixel mid-body for overlays.
         """
-        cal = Calibration.uncalibrated() if calibration is None else calibration
-        nose = cal.to_output(self.nose)
-        mid = cal.to_output(self.mid)
-        tail = cal.to_output(self.tail)
-        p75 = cal.to_output(self.p75)
+        marks = self.landmarks(calibration)
+        nose, mid, tail, p75 = marks["nose"], marks["mid"], marks["tail"], marks["p75"]
         heading = np.arctan2(nose[:, 1] - mid[:, 1], nose[:, 0] - mid[:, 0])
         ok = np.isfinite(heading)
         if ok.any():
@@ -693,8 +771,8 @@ class Track:
             "tail_angle": tail_angle,
             "found": self.found.astype(np.int64),
             "orientation_confidence": self.orientation_confidence,
-            "mid_x_px": self.mid[:, 0],
-            "mid_y_px": self.mid[:, 1],
+            "mid_x_px": marks["mid_px"][:, 0],
+            "mid_y_px": marks["mid_px"][:, 1],
             "length_px": self.length_px,
             "area_px": self.area_px,
         }
@@ -714,6 +792,7 @@ def _learn_size(
     background: np.ndarray,
     mask: np.ndarray | None,
     threshold: float,
+    rectifier: Callable[[float, float], np.ndarray] | None = None,
 ) -> tuple[float | None, float | None, float | None]:
     """Median (area, length, contrast) of the fish in up to 5 of the samples (None when not seen)."""
     h, w = background.shape
@@ -722,7 +801,7 @@ def _learn_size(
     samples = [samples[int(i)] for i in picks]
     for frame in samples:
         sig = _signal(frame, background, model.sign, mask, 0, 0, w, h)
-        m = _measure(sig, (0, 0), threshold, (_MIN_AREA_PX, 0.25 * h * w), None, (h, w))
+        m = _measure(sig, (0, 0), threshold, (_MIN_AREA_PX, 0.25 * h * w), None, (h, w), rectifier)
         if m is not None:
             areas.append(m.area)
             lengths.append(m.arc_length)
@@ -801,6 +880,7 @@ def track_source(
     source: FrameSource,
     options: TrackerOptions | None = None,
     progress: Callable[[int, int], None] | None = None,
+    calibration: Calibration | None = None,
 ) -> Track:
     """Track the fish through every frame of ``source``.
 
@@ -812,6 +892,10 @@ def track_source(
         Tracking options (defaults: automatic polarity, 0.5 BL/frame jump limit, no mask).
     progress : callable, optional
         Called as ``progress(frames_done, frames_total)`` every few frames.
+    calibration : Calibration, optional
+        With a perspective calibration (tank corners) each silhouette is measured in a locally
+        rectified frame (the homography's local linear map, scaled to keep pixel areas), so that its
+        cross-sections are square to its axis as in the tank; outputs stay in pixels.
 
     Returns
     -------
@@ -841,7 +925,10 @@ def track_source(
         model = build_background(samples, opts.polarity, opts.mask, opts.threshold_sigma)
         base_threshold = max(opts.threshold_sigma * model.noise_sigma, 2.0 * opts.threshold_sigma)
         background = _working_background(model, samples[0].dtype)
-        area0, length0, contrast0 = _learn_size(samples, model, background, opts.mask, base_threshold)
+        rectifier = calibration.rectifier() if calibration is not None else None
+        area0, length0, contrast0 = _learn_size(
+            samples, model, background, opts.mask, base_threshold, rectifier
+        )
         del samples
         if opts.body_length_px is not None:
             length0 = float(opts.body_length_px)
@@ -858,6 +945,7 @@ def track_source(
             contrast0,
             base_threshold,
             progress,
+            rectifier,
         )
     finally:
         stream.close()
@@ -882,6 +970,7 @@ def track_source(
     nose, mid, tail, p75 = nan2.copy(), nan2.copy(), nan2.copy(), nan2.copy()
     length_px = np.full(n, np.nan)
     area_px = np.full(n, np.nan)
+    centreline = np.full((n, _POLYLINE_POINTS, 2), np.nan)
     k75 = int(round(0.75 * (_POLYLINE_POINTS - 1)))
     for i in found_idx:
         m = measurements[i]
@@ -889,6 +978,7 @@ def track_source(
         nose[i], tail[i] = poly[0], poly[-1]
         mid[i] = poly[_POLYLINE_POINTS // 2]
         p75[i] = poly[k75]
+        centreline[i] = poly
         length_px[i] = m.arc_length  # type: ignore[union-attr]
         area_px[i] = m.area  # type: ignore[union-attr]
     found = np.zeros(n, bool)
@@ -957,6 +1047,7 @@ def track_source(
         orientation_confidence=np.where(found, conf, 0.0),
         length_px=length_px,
         area_px=area_px,
+        centreline=centreline,
         problems=problems,
         info=info,
     )
@@ -974,6 +1065,7 @@ def _run(
     contrast0: float | None,
     base_threshold: float,
     progress: Callable[[int, int], None] | None,
+    rectifier: Callable[[float, float], np.ndarray] | None = None,
 ) -> tuple[list[_Measurement | None], list[tuple[str, str] | None], list[float]]:
     """The per-frame loop: crop around the predicted position, segment, measure, check the jump.
 
@@ -1021,14 +1113,14 @@ def _run(
                 if x1 - x0 < 4 or y1 - y0 < 4:
                     continue
                 sig = _signal(frame, bg, sign, mask, x0, y0, x1, y1)
-                m = _measure(sig, (x0, y0), threshold, area_range, contrast, shape)
+                m = _measure(sig, (x0, y0), threshold, area_range, contrast, shape, rectifier)
                 if m is not None and _cut_by_crop(m.bbox, x0, y0, x1, y1, w, h):
                     m = None  # cut by the crop: try a larger one
                 if m is not None:
                     break
         if m is None:
             sig = _signal(frame, bg, sign, mask, 0, 0, w, h)
-            m = _measure(sig, (0, 0), threshold, area_range, contrast, shape)
+            m = _measure(sig, (0, 0), threshold, area_range, contrast, shape, rectifier)
         reason: tuple[str, str] | None = None
         if m is None:
             reason = ("not_found", "no plausible blob")

@@ -202,12 +202,12 @@ def track_command(
         polarity=polarity, max_jump_bl=max_jump, mask=ignore, background_samples=background_samples
     )
     with _progress("tracking") as update:
-        track = track_source(source, options, update)
+        track = track_source(source, options, update, calibration)
     columns = track.columns(calibration)
     if calibration.calibrated:
         length = PAPER_BODY_LENGTH_M if body_length is None else float(body_length)
         length_source = "--body-length" if body_length is not None else "default (the paper's 0.267 m)"
-        measured = track.body_length_px / calibration.px_per_m if calibration.px_per_m else math.nan
+        measured = track.body_length(calibration)
     else:
         length = track.body_length_px if body_length is None else float(body_length)
         length_source = (
