@@ -10,24 +10,27 @@ The pipeline (``docs/tracking.md`` has the full description):
 2. **Polarity**: dark fish on a light floor or the reverse, from which side of the background the
    samples deviate over a larger area (or given). The *signal* ``D`` is the background minus the frame
    (dark fish) or the frame minus the background (light fish), in grey levels.
-3. **Segmentation**, on a crop around the last position when the track is locked (the whole frame
-   otherwise): threshold ``D > max(k sigma, 0.2 C)`` (``C`` the fish's contrast, learnt on the way),
-   2 x 2 opening, grouping of nearby pieces (a larva's eyes, a thin tail), the largest plausible
-   component (area within bounds around the size learnt from the background samples), user masks.
+3. **Segmentation**, on a crop around the position predicted from the last step while the track is
+   locked (larger crops, then the whole frame, when needed): threshold ``D > max(5 sigma, 10, 0.2 C)``
+   (``C`` the fish's contrast, learnt on the way), removal of isolated pixels (an opening that keeps
+   one-pixel-wide tails), grouping of nearby pieces (a larva's eyes, a thin tail), the largest
+   plausible group (area within bounds around the size learnt from the background samples), masks.
 4. **Midline**: sub-pixel weights ``w = clip((D - 0.25 C) / (0.5 C), 0, 1)`` (grey-level partial
-   coverage, a faint shadow excluded), the weighted principal axis, then a weighted polynomial
-   centreline ``n(s)`` across that axis. The two ends are where the silhouette's width along the
-   centreline falls below half a pixel (interpolated to sub-pixel).
+   coverage, a faint shadow excluded); the weighted principal axis from the image moments; the weights
+   rotated onto that axis (and, under a perspective calibration, locally rectified); column sums give
+   the width profile and the centre across; a weighted polynomial through the centres is the
+   centreline. The two ends are the outermost places where the width reaches half a pixel
+   (interpolated to sub-pixel).
 5. **Head and tail** (after all frames are measured): ends are matched frame to frame (the cheaper of
    the two assignments), which links frames into segments of consistent orientation; each segment's
    orientation is decided by the width profile summed over its frames (the head end is the wide one:
    the width centroid lies towards the head), with the direction of travel as a weak tie-breaker. Each
    frame gets an ``orientation_confidence`` in [0, 1].
 6. **Landmarks** (``docs/architecture.md``): nose and tail tip are the ends, mid-body the point at half
-   the arc length along the centreline, the heading the angle of mid -> nose, the tail angle from the
-   point at 0.75 of the arc length to the tail tip. Frames without a plausible fish, or with one
-   further than ``max_jump_bl`` body lengths per elapsed frame from the last position, are gaps (NaN),
-   never invented.
+   the arc length along the centreline (measured in the output frame), the heading the angle of
+   mid -> nose, the tail angle from the point at 0.75 of the arc length to the tail tip. Frames
+   without a plausible fish, or with one further than ``max_jump_bl`` body lengths per elapsed frame
+   from the last position, are gaps (NaN), never invented.
 
 All positions here are pixels (OpenCV: ``(column, row)``, centre of the top-left pixel at ``(0, 0)``);
 :meth:`Track.columns` maps them through a :class:`~thunnus.video.calibration.Calibration`.
@@ -82,7 +85,7 @@ _POLYLINE_POINTS = 21  # centreline points stored per frame, uniform in (pixel) 
 _END_WIDTH_PX = 0.5  # the silhouette ends where its width along the centreline drops below this [px]
 _MIN_AREA_PX = 40.0  # smallest grouped blob (after the 5 x 5 grouping dilation) taken for a fish [px]
 _AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
-_OPEN_KERNEL = np.ones((2, 2), np.uint8)
+_OPEN_KERNEL = np.ones((2, 2), np.uint8)  # for the background's polarity and still-fish masks
 
 
 def _open_isolated(binary: np.ndarray) -> np.ndarray:
