@@ -133,8 +133,8 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "",
         f"Measured with `python bench/bench_tracking.py --write docs/performance.md` on {info['date']}: "
         f"{info['cores']} cores (`nproc`), {info['cpu']}, Python {info['python']}, OpenCV {info['opencv']}, "
-        f"NumPy {info['numpy']}; load average at the end {info['load']} (other jobs were running on the "
-        "machine, so single numbers vary by up to 2x; the ratios are taken per repeat).",
+        f"NumPy {info['numpy']}; load average at the end {info['load']} (the machine is shared: other jobs "
+        "may run at the same time, so single numbers vary by up to 2x; the ratios are taken per repeat).",
         "",
         f"Video: {video['description']}.",
         "",
@@ -156,7 +156,7 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "keeps up "
         "with decoding by running the decoder and the measurement in two threads on the two cores, so its "
         "ratio "
-        "depends on the second core being free: it is lowest in the repeats where other jobs were running.",
+        "depends on the second core being free: it is lowest in repeats where other jobs were running.",
         "",
         f"Background (sampling {video['samples']} frames by seeking, median, size learning): median "
         f"{statistics.median(results['background']):.2f} s of each tracking run.",
@@ -210,7 +210,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"rendering {args.duration:g} s of 720 x 480 video ...", file=sys.stderr)
             render(video_path, args.duration)
             description = (
-                f"a rendered circling run, {args.duration:g} s, 720 x 480 at 29.97 frames/s, "
+                f"a rendered circling run (0.15 m radius at 0.1 m/s), {args.duration:g} s, 720 x 480 at "
+                "29.97 frames/s, "
                 "MPEG-4 Part 2 (`mp4v`) as `thunnus render` writes it, sensor noise 4 grey levels, "
                 "30 % uneven lighting"
             )
