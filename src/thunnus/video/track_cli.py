@@ -91,6 +91,11 @@ def track_comments(track: Any, calibration: Any, input_path: Path) -> list[str]:
     return [
         f"thunnus track of {input_path} (docs/tracking.md); one row per frame",
         f"units: {u}",
+        *(
+            [f"tank_size_m: {calibration.tank_size_m[0]:g},{calibration.tank_size_m[1]:g}"]
+            if calibration.tank_size_m
+            else []
+        ),
         f"coordinates: {calibration.describe()}",
         f"t [s] = frame / fps; fps = {src['fps']:g} frames/s ({src['fps_source']})",
         f"nose_x,nose_y / mid_x,mid_y / tail_x,tail_y [{u}]: nose tip, mid-body (half the centreline's arc "
@@ -275,6 +280,9 @@ def track_command(
 def read_track_csv(path: Path) -> tuple[dict[str, np.ndarray], str]:
     """Read a ``track.csv``: its columns and its units (``m`` or ``px``, from the ``# units:`` line).
 
+    The tank size (``# tank_size_m:`` line, written with ``--tank-corners``) is read by
+    :func:`read_tank_size`.
+
     Raises
     ------
     InputFileError
@@ -300,6 +308,25 @@ def read_track_csv(path: Path) -> tuple[dict[str, np.ndarray], str]:
     if units not in ("m", "px"):
         raise InputFileError(f"{path}: unknown units {units!r} in the '# units:' line (expected m or px)")
     return columns, units
+
+
+def read_tank_size(path: Path) -> tuple[float, float] | None:
+    """The ``# tank_size_m: L,W`` comment of a ``track.csv`` [m], or None."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "track.csv"
+    try:
+        with path.open(encoding="utf-8") as handle:
+            for line in handle:
+                if not line.startswith("#"):
+                    break
+                text = line.lstrip("#").strip()
+                if text.startswith("tank_size_m:"):
+                    parts = text.split(":", 1)[1].split(",")
+                    return float(parts[0]), float(parts[1])
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
 
 
 def _series(label: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, style: str = "-"):
@@ -368,7 +395,7 @@ def analyze_command(
     series = [_series("tracked mid-body", t, x, y, heading)]
     with atomic_output_dir(out) as staging:
         write_json(staging / "metrics.json", payload)
-        tank = (2.5, 0.6) if units == "m" else (None, None)
+        tank = read_tank_size(track_csv) or (None, None)  # drawn only for a tank-corners calibration
         save_figure(
             figure_trajectories(
                 series, tank_length_m=tank[0], tank_width_m=tank[1], units=units, title=title
