@@ -151,7 +151,7 @@ def track_command(
         Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
     ],
     fps: Annotated[
-        float | None, typer.Option("--fps", help="Frame rate [frames/s]; overrides the file's.")
+        float | None, typer.Option("--fps", help="Frame rate in frames/s; overrides the file's.")
     ] = None,
     tank_corners: Annotated[
         str | None,
@@ -162,9 +162,11 @@ def track_command(
     ] = None,
     tank_size: Annotated[
         str | None,
-        typer.Option("--tank-size", help="Tank length,width [m] for --tank-corners (default 2.5,0.6)."),
+        typer.Option("--tank-size", help="Tank length,width in metres for --tank-corners (default 2.5,0.6)."),
     ] = None,
-    px_per_m: Annotated[float | None, typer.Option("--px-per-m", help="Uniform scale [px/m].")] = None,
+    px_per_m: Annotated[
+        float | None, typer.Option("--px-per-m", help="Uniform scale in px per metre.")
+    ] = None,
     polarity: Annotated[str, typer.Option("--polarity", help="auto, dark (dark fish) or light.")] = "auto",
     mask: Annotated[
         Path | None, typer.Option("--mask", help="Mask image, white = ignore (reflections).")
@@ -174,13 +176,14 @@ def track_command(
         typer.Option("--ignore-rect", help="Pixel rectangle to ignore, 'x0,y0,x1,y1' (repeatable)."),
     ] = None,
     max_jump: Annotated[
-        float, typer.Option("--max-jump", help="Largest plausible mid-body move per frame [body lengths].")
+        float, typer.Option("--max-jump", help="Largest plausible mid-body move per frame, in body lengths.")
     ] = 0.5,
     body_length: Annotated[
         float | None,
         typer.Option(
             "--body-length",
-            help="Body length for the metrics [m] (default 0.267; uncalibrated: the measured length in px).",
+            help="Body length for the metrics in metres (default 0.267; uncalibrated: the measured "
+            "length in px).",
         ),
     ] = None,
     overlay: Annotated[str, typer.Option("--overlay", help="mp4, png (strips) or none.")] = "mp4",
@@ -464,7 +467,9 @@ def compare_command(
     ] = "mid",
     body_length: Annotated[
         float | None,
-        typer.Option("--body-length", help="Body length for the track's metrics [m] (default: the run's)."),
+        typer.Option(
+            "--body-length", help="Body length for the track's metrics in metres (default: the run's)."
+        ),
     ] = None,
 ) -> None:
     """Compare a simulated run with a tracked one: figures, metrics and each metric's error."""
