@@ -27,6 +27,7 @@ from scipy.signal import savgol_filter
 from thunnus.errors import ParameterError
 
 __all__ = [
+    "METRIC_KEYS",
     "DEGREES_PER_SECOND",
     "MAX_POLYNOMIAL_DEGREE",
     "MIN_POLYNOMIAL_DEGREE",
@@ -72,6 +73,19 @@ _COLLINEAR_RATIO = 1e-9
 _LONG_GAP_STEPS = 3.0
 
 FloatArray = NDArray[np.float64]
+
+
+#: The metric keys of ``metrics.json``, in order (:meth:`ManeuverMetrics.to_dict`).
+METRIC_KEYS: tuple[str, ...] = (
+    "distance_m",
+    "duration_s",
+    "speed_BL_per_s",
+    "heading_change_deg",
+    "average_turning_rate_deg_per_s",
+    "peak_turning_rate_deg_per_s",
+    "turning_radius_BL",
+    "turning_radius_circle_fit_BL",
+)
 
 
 @dataclass(frozen=True)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from thunnus.errors import ParameterError
+from thunnus.video.camera import apply_homography, convex_in_order, homography_from_points
 
 __all__ = [
     "DEFAULT_TANK_SIZE_M",
@@ -62,65 +63,6 @@ def parse_numbers(text: str | Sequence[float], count: int, option: str) -> np.nd
     if not np.all(np.isfinite(values)):
         raise ParameterError(f"{option}: values must be finite numbers, got {text!r}")
     return values
-
-
-def convex_in_order(points: np.ndarray) -> bool:
-    """True when four points, taken in the given order, form a strictly convex quadrilateral."""
-    pts = np.asarray(points, dtype=float).reshape(4, 2)
-    edges = np.roll(pts, -1, axis=0) - pts
-    nxt = np.roll(edges, -1, axis=0)
-    crosses = edges[:, 0] * nxt[:, 1] - edges[:, 1] * nxt[:, 0]
-    scale = float(np.max(np.abs(pts - pts.mean(axis=0)))) ** 2
-    if scale == 0.0:
-        return False
-    tol = 1e-9 * scale
-    return bool(np.all(crosses > tol) or np.all(crosses < -tol))
-
-
-def homography_from_points(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """The 3 x 3 homography taking four points ``src`` exactly to ``dst`` (normalised DLT, float64).
-
-    Parameters
-    ----------
-    src, dst : ndarray, shape (4, 2)
-        Corresponding points.
-
-    Returns
-    -------
-    ndarray, shape (3, 3)
-        ``H`` with ``[u, v, w]^T = H [x, y, 1]^T``, the mapped point ``(u / w, v / w)``; ``H[2, 2] = 1``.
-    """
-    src = np.asarray(src, dtype=float).reshape(4, 2)
-    dst = np.asarray(dst, dtype=float).reshape(4, 2)
-
-    def normaliser(p: np.ndarray) -> np.ndarray:
-        c = p.mean(axis=0)
-        d = float(np.mean(np.hypot(*(p - c).T)))
-        s = math.sqrt(2.0) / d if d > 0 else 1.0
-        return np.array([[s, 0.0, -s * c[0]], [0.0, s, -s * c[1]], [0.0, 0.0, 1.0]])
-
-    ts, td = normaliser(src), normaliser(dst)
-    s = _apply(ts, src)
-    d = _apply(td, dst)
-    a = np.zeros((8, 8))
-    b = np.zeros(8)
-    for i, ((x, y), (u, v)) in enumerate(zip(s, d)):
-        a[2 * i] = [x, y, 1.0, 0.0, 0.0, 0.0, -u * x, -u * y]
-        a[2 * i + 1] = [0.0, 0.0, 0.0, x, y, 1.0, -v * x, -v * y]
-        b[2 * i], b[2 * i + 1] = u, v
-    h = np.append(np.linalg.solve(a, b), 1.0).reshape(3, 3)
-    full = np.linalg.inv(td) @ h @ ts
-    return full / full[2, 2]
-
-
-def _apply(h: np.ndarray, points: np.ndarray) -> np.ndarray:
-    pts = np.asarray(points, dtype=float)
-    x, y = pts[..., 0], pts[..., 1]
-    w = h[2, 0] * x + h[2, 1] * y + h[2, 2]
-    out = np.empty(pts.shape, dtype=float)
-    out[..., 0] = (h[0, 0] * x + h[0, 1] * y + h[0, 2]) / w
-    out[..., 1] = (h[1, 0] * x + h[1, 1] * y + h[1, 2]) / w
-    return out
 
 
 @dataclass(frozen=True)
@@ -214,9 +156,9 @@ class Calibration:
         length, width = float(size[0]), float(size[1])
         tank = np.array([[0.0, 0.0], [length, 0.0], [length, width], [0.0, width]])
         h = homography_from_points(corners, tank)
-        centre_px = _apply(np.linalg.inv(h), np.array([length / 2, width / 2]))
+        centre_px = apply_homography(np.linalg.inv(h), np.array([length / 2, width / 2]))
         eps = 0.5
-        p = _apply(h, np.array([centre_px, centre_px + [eps, 0.0], centre_px + [0.0, eps]]))
+        p = apply_homography(h, np.array([centre_px, centre_px + [eps, 0.0], centre_px + [0.0, eps]]))
         sx = float(np.hypot(*(p[1] - p[0]))) / eps
         sy = float(np.hypot(*(p[2] - p[0]))) / eps
         return cls(
@@ -235,7 +177,7 @@ class Calibration:
 
     def to_output(self, points_px: np.ndarray) -> np.ndarray:
         """Map pixel points, shape (..., 2), to output coordinates (m, or px unchanged); NaN stays NaN."""
-        return _apply(self.pixel_to_output, points_px)
+        return apply_homography(self.pixel_to_output, points_px)
 
     def jacobian(self, point_px: np.ndarray | tuple[float, float]) -> np.ndarray:
         """Local linear map d(output)/d(pixel) at a pixel point, shape (2, 2) [output units per px]."""
@@ -269,7 +211,7 @@ class Calibration:
 
     def to_pixels(self, points: np.ndarray) -> np.ndarray:
         """Map output coordinates, shape (..., 2), back to pixels."""
-        return _apply(np.linalg.inv(self.pixel_to_output), points)
+        return apply_homography(np.linalg.inv(self.pixel_to_output), points)
 
     def describe(self) -> str:
         """One line for file headers: what the coordinates are."""

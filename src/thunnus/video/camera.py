@@ -82,8 +82,9 @@ def _finite_float(
     return out
 
 
-def _convex_in_order(corners: np.ndarray) -> bool:
-    """True when the four points form a strictly convex quadrilateral in the given order."""
+def convex_in_order(corners: np.ndarray) -> bool:
+    """True when four points, taken in the given order, form a strictly convex quadrilateral."""
+    corners = np.asarray(corners, dtype=float).reshape(4, 2)
     crosses = []
     for i in range(4):
         p0, p1, p2 = corners[i], corners[(i + 1) % 4], corners[(i + 2) % 4]
@@ -197,7 +198,7 @@ class CameraSpec:
                 )
             if not np.all(np.isfinite(corners)):
                 raise _field_error("tank_corners_px", "must be finite numbers")
-            if not _convex_in_order(corners):
+            if not convex_in_order(corners):
                 raise _field_error(
                     "tank_corners_px",
                     "the four points, in the order (0,0), (L,0), (L,W), (0,W) "
@@ -261,8 +262,11 @@ def _normalising_transform(points: np.ndarray) -> np.ndarray:
     return np.array([[s, 0.0, -s * centre[0]], [0.0, s, -s * centre[1]], [0.0, 0.0, 1.0]])
 
 
-def _homography_from_points(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
-    """The 3 x 3 homography mapping four ``src`` points exactly onto four ``dst`` points (float64 DLT)."""
+def homography_from_points(src: np.ndarray, dst: np.ndarray) -> np.ndarray:
+    """The 3 x 3 homography mapping four ``src`` points exactly onto four ``dst`` points (normalised
+    DLT in float64): ``[u, v, w]^T = H [x, y, 1]^T``, mapped point ``(u/w, v/w)``, ``H[2, 2] = 1``."""
+    src = np.asarray(src, dtype=float).reshape(4, 2)
+    dst = np.asarray(dst, dtype=float).reshape(4, 2)
     t_src, t_dst = _normalising_transform(src), _normalising_transform(dst)
     s = apply_homography(t_src, src)
     d = apply_homography(t_dst, dst)
@@ -286,7 +290,7 @@ def tank_to_pixel_homography(spec: CameraSpec) -> np.ndarray:
         ``H`` with ``[u, v, w]^T = H [x, y, 1]^T`` and pixel ``(u / w, v / w)``; normalised so
         ``H[2, 2] == 1``. Computed in float64 (exact for the four corners to ~1e-12 px).
     """
-    return _homography_from_points(tank_corners_m(spec), spec.corners_px)
+    return homography_from_points(tank_corners_m(spec), spec.corners_px)
 
 
 def apply_homography(h: np.ndarray, points: np.ndarray) -> np.ndarray:

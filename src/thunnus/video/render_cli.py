@@ -120,7 +120,7 @@ def render_command(
 ) -> None:
     """Render a run as overhead tank video, with its truth (nose, mid-body, tail, heading) per frame."""
     from thunnus.video.camera import CameraSpec
-    from thunnus.video.render import _resolve_codec, frame_times, render_video
+    from thunnus.video.render import _resolve_codec, render_video
 
     # validate everything cheap before simulating or touching files
     _resolve_codec(out, codec)
@@ -147,33 +147,10 @@ def render_command(
     except ParameterError as exc:
         raise ParameterError(_option_message(str(exc))) from None
     result = load_run(source)
-    total = len(frame_times(result, spec.fps))
+    from thunnus.progress import progress_bar
 
-    from rich.console import Console
-
-    console = Console(stderr=True)
-    if console.is_terminal:
-        from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-        with Progress(
-            TextColumn("rendering"),
-            BarColumn(),
-            MofNCompleteColumn(),
-            TimeRemainingColumn(),
-            console=console,
-            transient=True,
-        ) as bar:
-            task = bar.add_task("render", total=total)
-            table = render_video(
-                result,
-                out,
-                spec,
-                truth_path=truth,
-                codec=codec,
-                progress=lambda done, _n: bar.update(task, completed=done),
-            )
-    else:
-        table = render_video(result, out, spec, truth_path=truth, codec=codec)
+    with progress_bar("rendering") as update:
+        table = render_video(result, out, spec, truth_path=truth, codec=codec, progress=update)
     n = len(table["frame"])
     extra = f"; truth {truth}" if truth is not None else ""
     print(

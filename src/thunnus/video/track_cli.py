@@ -18,8 +18,6 @@ import csv
 import io
 import math
 import sys
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -28,6 +26,8 @@ import typer
 
 from thunnus.cli import app
 from thunnus.errors import InputFileError, ParameterError
+from thunnus.metrics import METRIC_KEYS
+from thunnus.progress import progress_bar
 
 __all__ = [
     "METRIC_KEYS",
@@ -39,49 +39,10 @@ __all__ = [
     "track_comments",
 ]
 
-#: The core's metric keys (``thunnus.metrics.ManeuverMetrics.to_dict``) compared by ``compare``.
-METRIC_KEYS: tuple[str, ...] = (
-    "distance_m",
-    "duration_s",
-    "speed_BL_per_s",
-    "heading_change_deg",
-    "average_turning_rate_deg_per_s",
-    "peak_turning_rate_deg_per_s",
-    "turning_radius_BL",
-    "turning_radius_circle_fit_BL",
-)
-
 #: Paper's body length [m] (the default of ``--body-length`` for calibrated tracks).
 PAPER_BODY_LENGTH_M = 0.267
 
 _OVERLAYS = ("mp4", "png", "none")
-
-
-@contextmanager
-def _progress(label: str) -> Iterator[Callable[[int, int], None] | None]:
-    """A rich progress bar on stderr when stderr is a terminal; yields the update callback or None."""
-    from rich.console import Console
-
-    console = Console(stderr=True)
-    if not console.is_terminal:
-        yield None
-        return
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
-
-    with Progress(
-        TextColumn(label),
-        BarColumn(),
-        MofNCompleteColumn(),
-        TimeRemainingColumn(),
-        console=console,
-        transient=True,
-    ) as bar:
-        task = bar.add_task(label, total=None)
-
-        def update(done: int, total: int) -> None:
-            bar.update(task, completed=done, total=total or None)
-
-        yield update
 
 
 def track_comments(track: Any, calibration: Any, input_path: Path) -> list[str]:
@@ -209,7 +170,7 @@ def track_command(
     options = TrackerOptions(
         polarity=polarity, max_jump_bl=max_jump, mask=ignore, background_samples=background_samples
     )
-    with _progress("tracking") as update:
+    with progress_bar("tracking") as update:
         track = track_source(source, options, update, calibration)
     columns = track.columns(calibration)
     if calibration.calibrated:
@@ -262,7 +223,7 @@ def track_command(
         if overlay == "mp4":
             from thunnus.video.overlay import write_overlay_video
 
-            with _progress("overlay") as update:
+            with progress_bar("overlay") as update:
                 write_overlay_video(source, track, staging / "overlay.mp4", progress=update)
         elif overlay == "png":
             from thunnus.video.overlay import write_overlay_strips
