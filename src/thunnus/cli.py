@@ -38,6 +38,51 @@ def _parameters(params_file: Path | None, assignments: list[str] | None):
     return params
 
 
+def scenario_and_parameters(scenario_file: Path, params_file: Path | None = None,
+                            assignments: list[str] | None = None):
+    """A scenario file's scenario and the parameters it runs with.
+
+    Precedence, lowest first: the shipped defaults, ``--params``, the file's ``[parameters]``,
+    ``--set``.
+    """
+    from thunnus.io import read_scenario
+    from thunnus.parameters import parse_assignments, with_overrides
+
+    scenario, params = read_scenario(scenario_file, _parameters(params_file, None))
+    if assignments:
+        params = with_overrides(params, parse_assignments(assignments), origin="--set")
+    return scenario, params
+
+
+def load_run(source: Path, params_file: Path | None = None, assignments: list[str] | None = None):
+    """A run for a command: a run directory is read, a scenario ``.toml`` file is simulated.
+
+    Returns ``(result, parameters)``; for a run directory the parameters are the defaults with
+    ``--params`` and ``--set`` applied.
+
+    Raises
+    ------
+    InputFileError
+        The path does not exist or is neither a directory nor a ``.toml`` file (or cannot be read).
+    ScenarioError, ParameterError, SimulationError
+        From reading or simulating the scenario.
+    """
+    from thunnus.errors import InputFileError
+
+    if not source.exists():
+        raise InputFileError(f"{source}: no such file or directory")
+    if source.is_dir():
+        from thunnus.io import read_run_dir
+
+        return read_run_dir(source), _parameters(params_file, assignments)
+    if source.suffix.lower() != ".toml":
+        raise InputFileError(f"{source}: expected a scenario .toml file or a run directory")
+    from thunnus.simulation import simulate
+
+    scenario, params = scenario_and_parameters(source, params_file, assignments)
+    return simulate(scenario, params), params
+
+
 def _control_figures(scenario, result) -> dict:
     """Closed-loop figures for metrics.json: heading step response or cross-track errors."""
     import math
@@ -65,17 +110,11 @@ def simulate_command(
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
 ) -> None:
     """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
-    from thunnus.io import atomic_output_dir, read_scenario, write_json, write_run_dir
-    from thunnus.parameters import with_overrides
+    from thunnus.io import atomic_output_dir, write_json, write_run_dir
     from thunnus.reproduce import measure
     from thunnus.simulation import simulate
 
-    base = _parameters(params_file, None)
-    scenario, params = read_scenario(scenario_file, base)
-    if assignments:
-        from thunnus.parameters import parse_assignments
-
-        params = with_overrides(params, parse_assignments(assignments), origin="--set")
+    scenario, params = scenario_and_parameters(scenario_file, params_file, assignments)
     result = simulate(scenario, params)
     metrics = measure(result, scenario)
     with atomic_output_dir(out) as staging:
@@ -157,24 +196,10 @@ def gait_command(
     assignments: SetOption = None,
 ) -> None:
     """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
-    from thunnus.errors import InputFileError
     from thunnus.gaits import pulse_schedule, to_c_header
-    from thunnus.io import atomic_write_text, read_run_dir, read_scenario, write_csv_columns
-    from thunnus.parameters import with_overrides
-    from thunnus.simulation import simulate
+    from thunnus.io import atomic_write_text, write_csv_columns
 
-    params = _parameters(params_file, assignments)
-    if source.is_dir():
-        run = read_run_dir(source)
-    elif source.is_file():
-        scenario, params = read_scenario(source, params)
-        if assignments:
-            from thunnus.parameters import parse_assignments
-
-            params = with_overrides(params, parse_assignments(assignments), origin="--set")
-        run = simulate(scenario, params)
-    else:
-        raise InputFileError(f"{source}: not found")
+    run, params = load_run(source, params_file, assignments)
     schedule = pulse_schedule(run, params)
     if c_header is not None:
         atomic_write_text(c_header, to_c_header(schedule))

@@ -112,10 +112,6 @@ class SolverOptions:
     max_step: float = 0.5
 
 
-def _divergence_limit() -> float:
-    return DIVERGENCE_LIMIT
-
-
 def _resolve_parameters(scenario, parameters):
     from thunnus.parameters import default_parameters, with_overrides
 
@@ -183,7 +179,7 @@ def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions)
     nfev = 0
 
     def diverged(t, y, *args):
-        return _divergence_limit() - np.max(np.abs(y.reshape(n, 6)[:, 3:]))
+        return DIVERGENCE_LIMIT - np.max(np.abs(y.reshape(n, 6)[:, 3:]))
 
     diverged.terminal = True
     diverged.direction = -1

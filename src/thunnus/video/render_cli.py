@@ -14,17 +14,14 @@ from __future__ import annotations
 import math
 import sys
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import Annotated
 
 import typer
 
-from thunnus.cli import app
-from thunnus.errors import InputFileError, ParameterError
+from thunnus.cli import app, load_run
+from thunnus.errors import ParameterError
 
-if TYPE_CHECKING:
-    from thunnus.simulation import SimulationResult
-
-__all__ = ["load_run", "parse_number_list", "render_command"]
+__all__ = ["parse_number_list", "render_command"]
 
 
 def parse_number_list(text: str, count: int, option: str) -> list[float]:
@@ -44,31 +41,6 @@ def parse_number_list(text: str, count: int, option: str) -> list[float]:
             raise ParameterError(f"{option}: {p!r} is not a finite number")
         values.append(v)
     return values
-
-
-def load_run(source: Path) -> SimulationResult:
-    """Read a run directory, or read and simulate a scenario TOML file.
-
-    Raises
-    ------
-    InputFileError
-        The path does not exist or is neither a directory nor a ``.toml`` file (or cannot be read).
-    ScenarioError, ParameterError, SimulationError
-        From reading or simulating the scenario.
-    """
-    if not source.exists():
-        raise InputFileError(f"{source}: no such file or directory")
-    if source.is_dir():
-        from thunnus.io import read_run_dir
-
-        return read_run_dir(source)
-    if source.suffix.lower() != ".toml":
-        raise InputFileError(f"{source}: expected a scenario .toml file or a run directory")
-    from thunnus.io import read_scenario
-    from thunnus.simulation import simulate
-
-    scenario, parameters = read_scenario(source)
-    return simulate(scenario, parameters)
 
 
 # CameraSpec fields -> the options that set them, for error messages
@@ -146,7 +118,7 @@ def render_command(
         )
     except ParameterError as exc:
         raise ParameterError(_option_message(str(exc))) from None
-    result = load_run(source)
+    result, _ = load_run(source)
     from thunnus.progress import progress_bar
 
     with progress_bar("rendering") as update:
