@@ -1,13 +1,15 @@
 # thunnus: the two commands a newcomer needs.
 #   make reproduce   create .venv, install, run the paper reproduction, write reports/reproduction
 #   make test        create .venv, install, lint with ruff, run the whole test suite
+#   make mutation    mutation testing of the core with mutmut (slow; not part of `make test` or CI);
+#                    scope it with MODULE=thunnus/gaits.py or MODULE=thunnus/hydro (docs/testing.md)
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= reports/reproduction
 
-.PHONY: reproduce test lint bench clean
+.PHONY: reproduce test lint bench clean mutation mutation-results
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -28,5 +30,17 @@ bench: $(STAMP)
 	$(BIN)/python bench/bench_simulation.py --write docs/performance.md
 	$(BIN)/python bench/bench_tracking.py --write docs/performance.md
 
+# mutmut names mutants after the dotted module: thunnus/gaits.py -> thunnus.gaits.*
+MODULE         ?=
+MUTATION_JOBS  ?= 1
+MUTANT_PATTERN := $(if $(MODULE),'$(subst /,.,$(patsubst src/%,%,$(patsubst %/,%,$(patsubst %.py,%,$(MODULE))))).*')
+
+mutation: $(STAMP)
+	THUNNUS_SHARED=$(abspath ../shared) $(BIN)/mutmut run --max-children $(MUTATION_JOBS) $(MUTANT_PATTERN)
+	$(BIN)/mutmut export-cicd-stats
+
+mutation-results: $(STAMP)
+	$(BIN)/mutmut results
+
 clean:
-	rm -rf $(VENV) reports build src/*.egg-info .pytest_cache .ruff_cache
+	rm -rf $(VENV) reports build src/*.egg-info .pytest_cache .ruff_cache mutants
