@@ -173,6 +173,12 @@ def test_c_header_text_holds_the_table_guard_and_period():
     assert "#define THUNNUS_GAIT_FRAME_PERIOD_US 20000u" in default.splitlines()
 
 
+def test_c_header_period_is_rounded_to_whole_microseconds():
+    slow = with_overrides(P, {"pwm_frame_period": 0.75})
+    text = to_c_header(pulse_schedule(_run(np.zeros(3)), slow), name="slow")
+    assert "#define SLOW_FRAME_PERIOD_US 750000u" in text.splitlines()
+
+
 def test_c_header_rejects_a_name_that_is_not_an_identifier():
     schedule = pulse_schedule(_run(np.zeros(3)), P)
     with pytest.raises(ValueError, match="C identifier expected, got '2fast'"):

@@ -309,7 +309,9 @@ def test_coasted_turn(phase: float) -> None:
     assert m.distance_m == pytest.approx(case["distance"], rel=1e-3)
     assert m.heading_change_deg == pytest.approx(case["heading_change_deg"], abs=1.0)
     assert m.peak_turning_rate_deg_per_s == pytest.approx(case["peak_rate_deg_per_s"], rel=0.02)
-    assert m.average_turning_rate_deg_per_s == pytest.approx(m.heading_change_deg / m.duration_s, rel=1e-12)
+    # the average rate against the synthetic truth: its heading change over the sampled span
+    true_rate = case["heading_change_deg"] / (case["t"][-1] - case["t"][0])
+    assert m.average_turning_rate_deg_per_s == pytest.approx(true_rate, abs=1.0 / 7.47)
 
 
 def test_simulated_coast_without_oscillation_is_not_mistaken_for_a_tail_beat() -> None:

@@ -34,12 +34,16 @@ def test_biased_sweep_grows_and_lands_in_band(rep):
     rates = np.array([m.average_turning_rate_deg_per_s for m in rep.biased_metrics])
     sel = (angles >= lo) & (angles <= hi)
     assert np.all(np.diff(rates[sel]) > 0)                       # grows with tail angle from 3 to 12.5
-    _, m = rep.biased_at(12.5)
+    run, m = rep.biased_at(12.5)
     assert 3.0 <= m.average_turning_rate_deg_per_s <= 12.0
     assert 0.6 <= m.turning_radius_BL <= 3.0
-    # by the paper's method rate x radius is the mean speed
-    rate = math.radians(m.average_turning_rate_deg_per_s)
-    assert rate * m.turning_radius_BL == pytest.approx(m.speed_BL_per_s, rel=1e-9)
+    # the paper's radius (path length over net heading change) against the same quantity computed
+    # exactly from the dense simulated run: chord lengths of its 100 Hz positions, heading from the state
+    # (the metrics fit polynomials instead; measured: radius 0.18 %, rate 0.26 % apart)
+    path = np.sum(np.hypot(np.diff(run.x), np.diff(run.y)))
+    turn = run.psi[-1] - run.psi[0]
+    assert m.turning_radius_BL == pytest.approx(path / turn / run.body_length_m, rel=5e-3)
+    assert m.average_turning_rate_deg_per_s == pytest.approx(math.degrees(turn) / (run.t[-1] - run.t[0]), rel=5e-3)
     # a straight run has no net turn: radius infinite
     _, m0 = rep.biased_at(0.0)
     assert math.isinf(m0.turning_radius_BL) and m0.average_turning_rate_deg_per_s == 0.0
