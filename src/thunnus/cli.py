@@ -26,6 +26,9 @@ SetOption = Annotated[
 ParamsOption = Annotated[
     Path | None, typer.Option("--params", help="A parameter TOML file overriding the shipped defaults."),
 ]
+OverwriteOption = Annotated[
+    bool, typer.Option("--overwrite", help="Replace the output if it is a previous thunnus output.")
+]
 
 
 def _parameters(params_file: Path | None, assignments: list[str] | None):
@@ -104,20 +107,23 @@ def _control_figures(scenario, result) -> dict:
 @app.command("simulate")
 def simulate_command(
     scenario_file: Annotated[Path, typer.Argument(help="Scenario TOML ([scenario], [initial], [parameters]).")],
-    out: Annotated[Path, typer.Option("--out", help="Output directory (created; replaced if present).")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory (created; never replaces what thunnus "
+                                                    "did not write).")],
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
     from thunnus.io import atomic_output_dir, write_json, write_run_dir
     from thunnus.reproduce import measure
     from thunnus.simulation import simulate
 
-    scenario, params = scenario_and_parameters(scenario_file, params_file, assignments)
-    result = simulate(scenario, params)
-    metrics = measure(result, scenario)
-    with atomic_output_dir(out) as staging:
+    inputs = (scenario_file, params_file)
+    with atomic_output_dir(out, command="simulate", inputs=inputs, overwrite=overwrite) as staging:
+        scenario, params = scenario_and_parameters(scenario_file, params_file, assignments)
+        result = simulate(scenario, params)
+        metrics = measure(result, scenario)
         write_run_dir(result, staging)
         write_json(staging / "metrics.json", {**metrics.to_dict(), "units": "m",
                                               "body_length_m": params.body_length,
@@ -142,15 +148,19 @@ def reproduce_command(
     assignments: SetOption = None,
     paper_results: Annotated[Path | None, typer.Option(
         "--paper-results", help="paper_results.json (default: ../shared/reference/).")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Run the paper's experiments and write summary.json, the figures and report.md."""
+    from thunnus.io import check_output_dir
     from thunnus.report import load_paper_results, write_reproduction
     from thunnus.reproduce import reproduce_paper
 
+    inputs = (params_file, paper_results)
+    check_output_dir(out, inputs=inputs, overwrite=overwrite)
     params = _parameters(params_file, assignments)
     paper = load_paper_results(paper_results)
     rep = reproduce_paper(params)
-    write_reproduction(rep, out, paper)
+    write_reproduction(rep, out, paper, inputs=inputs, overwrite=overwrite)
     c = rep.coasted_metrics
     typer.echo(f"steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
                f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")
@@ -194,19 +204,23 @@ def gait_command(
     = None,
     params_file: ParamsOption = None,
     assignments: SetOption = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
     from thunnus.gaits import pulse_schedule, to_c_header
-    from thunnus.io import atomic_write_text, write_csv_columns
+    from thunnus.io import atomic_output_files, atomic_write_text, write_csv_columns
 
-    run, params = load_run(source, params_file, assignments)
-    schedule = pulse_schedule(run, params)
-    if c_header is not None:
-        atomic_write_text(c_header, to_c_header(schedule))
-    write_csv_columns(out, {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
-                            "pulse_us": schedule.pulse_us},
-                      comments=("servo pulses, one per PWM frame: t_s [s], servo_angle_deg [deg, positive "
-                                "deflects the tail to starboard], pulse_us [us]",))
+    paths = [out] + ([c_header] if c_header is not None else [])
+    options = ["--out", "--c-header"][:len(paths)]
+    with atomic_output_files(paths, inputs=(source, params_file), overwrite=overwrite, options=options) as staged:
+        run, params = load_run(source, params_file, assignments)
+        schedule = pulse_schedule(run, params)
+        if c_header is not None:
+            atomic_write_text(staged[1], to_c_header(schedule))
+        write_csv_columns(staged[0], {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
+                                      "pulse_us": schedule.pulse_us},
+                          comments=("servo pulses, one per PWM frame: t_s [s], servo_angle_deg [deg, positive "
+                                    "deflects the tail to starboard], pulse_us [us]",))
     typer.echo(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
                f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us")
 

@@ -33,3 +33,11 @@ class SimulationError(ThunnusError, RuntimeError):
 
 class TrackingError(ThunnusError, RuntimeError):
     """A video could not be tracked (no fish, bad calibration, unreadable frames)."""
+
+
+class OutputError(ThunnusError, OSError):
+    """An output path is refused (it would destroy something thunnus did not write) or cannot be written."""
+
+
+class LimitError(ThunnusError, ValueError):
+    """A scenario or render asks for more samples, frames or bytes than the documented limits."""

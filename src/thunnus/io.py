@@ -1,7 +1,10 @@
 """File input and output: TOML, CSV and JSON, written atomically.
 
 This is an edge module: the core never imports it. Every writer goes through a temporary sibling that
-is renamed into place only when complete, so a failure never leaves a partial output behind.
+is renamed into place only when complete, so a failure never leaves a partial output behind. User
+output paths go through :func:`atomic_output_dir` and :func:`atomic_output_file` (from
+:mod:`thunnus.outputs`), which refuse anything that would destroy what thunnus did not write; tables
+are written by :func:`write_table` and read by :func:`read_table` (from :mod:`thunnus.tables`).
 """
 
 from __future__ import annotations
@@ -10,25 +13,43 @@ import contextlib
 import json
 import math
 import os
-import shutil
 import tempfile
 import tomllib
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from thunnus.errors import InputFileError
+from thunnus.outputs import (
+    MANIFEST_NAME,
+    atomic_output_dir,
+    atomic_output_file,
+    atomic_output_files,
+    check_output_dir,
+    check_output_file,
+    read_manifest,
+)
+from thunnus.tables import metadata_path, read_table, write_table
 
 __all__ = [
+    "MANIFEST_NAME",
     "atomic_output_dir",
+    "atomic_output_file",
+    "atomic_output_files",
     "atomic_write_text",
+    "check_output_dir",
+    "check_output_file",
     "json_ready",
+    "metadata_path",
     "read_csv_columns",
+    "read_manifest",
+    "read_table",
     "read_toml",
     "write_csv_columns",
     "write_json",
+    "write_table",
 ]
 
 
@@ -44,31 +65,6 @@ def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise InputFileError(f"{path}: malformed TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputFileError(f"{path}: cannot read: {exc}") from None
-
-
-@contextlib.contextmanager
-def atomic_output_dir(path: str | os.PathLike[str]) -> Iterator[Path]:
-    """Yield a temporary directory that replaces ``path`` only if the block succeeds.
-
-    The temporary directory is a sibling of ``path`` (same file system, so the final rename is
-    atomic). On any exception it is removed and ``path`` is left as it was.
-    """
-    final = Path(path).resolve()
-    final.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent))
-    os.chmod(staging, 0o777 & ~_umask())  # mkdtemp creates 0700
-    try:
-        yield staging
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    if final.exists():
-        backup = final.with_name(f".{final.name}.old-{os.getpid()}")
-        final.rename(backup)
-        staging.rename(final)
-        shutil.rmtree(backup, ignore_errors=True)
-    else:
-        staging.rename(final)
 
 
 def _umask() -> int:
@@ -155,43 +151,15 @@ def write_csv_columns(
 
 
 def read_csv_columns(path: str | os.PathLike[str], required: Sequence[str] = ()) -> dict[str, np.ndarray]:
-    """Read a numeric CSV with a header row (``#`` lines are comments) into float columns.
+    """Read a numeric table (:func:`read_table`, either format) into float columns, at least one row.
 
-    Empty fields become NaN. Raises :class:`InputFileError` naming the file and the column when the
-    file is missing, a required column is absent or a field is not a number.
+    Raises :class:`InputFileError` naming the file and the column when the file is missing, a required
+    column is absent, a field is not a number or there are no data rows.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise InputFileError(f"{path}: file not found")
-    try:
-        lines = path.read_text(encoding="utf-8").splitlines()
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputFileError(f"{path}: cannot read: {exc}") from None
-    rows = [ln for ln in lines if ln.strip() and not ln.lstrip().startswith("#")]
-    if not rows:
-        raise InputFileError(f"{path}: no header row")
-    header = [h.strip() for h in rows[0].split(",")]
-    missing = [c for c in required if c not in header]
-    if missing:
-        raise InputFileError(f"{path}: missing column {missing[0]!r} (has {', '.join(header)})")
-    values: list[list[float]] = [[] for _ in header]
-    for lineno, row in enumerate(rows[1:], start=2):
-        fields = row.split(",")
-        if len(fields) != len(header):
-            raise InputFileError(
-                f"{path}: data row {lineno} has {len(fields)} fields, expected {len(header)}"
-            )
-        for i, field in enumerate(fields):
-            field = field.strip()
-            try:
-                values[i].append(float(field) if field else math.nan)
-            except ValueError:
-                raise InputFileError(
-                    f"{path}: column {header[i]!r}, data row {lineno}: {field!r} is not a number"
-                ) from None
-    if len(values[0]) == 0:
+    columns, _ = read_table(path, required)
+    if not columns or len(next(iter(columns.values()))) == 0:
         raise InputFileError(f"{path}: no data rows")
-    return {name: np.asarray(col, dtype=float) for name, col in zip(header, values)}
+    return columns
 
 
 # ----------------------------------------------------------------------------------------------

@@ -164,9 +164,13 @@ def _figures(rep: PaperReproduction, paper: dict[str, Any], out: Path) -> dict[s
 
 
 def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
-                       paper: dict[str, Any]) -> Path:
-    """Write ``summary.json``, the figures, the runs and ``report.md`` atomically into ``out_dir``."""
-    with atomic_output_dir(out_dir) as staging:
+                       paper: dict[str, Any], *, inputs=(), overwrite: bool = False) -> Path:
+    """Write ``summary.json``, the figures, the runs and ``report.md`` atomically into ``out_dir``.
+
+    ``out_dir`` follows :func:`thunnus.io.atomic_output_dir` (``inputs`` must not lie inside it; a
+    previous output is replaced only with ``overwrite``).
+    """
+    with atomic_output_dir(out_dir, command="reproduce", inputs=inputs, overwrite=overwrite) as staging:
         write_json(staging / "summary.json", rep.summary())
         figures = _figures(rep, paper, staging)
         write_run_dir(rep.steady, staging / "runs" / "steady")

@@ -50,6 +50,7 @@ def test_track_writes_the_outputs(clip, tmp_path: Path, capsys: pytest.CaptureFi
         "problems.csv",
         "overlay.png",
         "overlay_strip.png",
+        "thunnus-output.json",
     }
     cols = read_csv_columns(out / "track.csv")
     for name in (
@@ -129,7 +130,7 @@ def test_track_with_px_per_m_and_analyze(clip, tmp_path: Path) -> None:
     assert not (trk / "overlay.mp4").exists()
     ana = tmp_path / "ana"
     assert main(["analyze", str(trk / "track.csv"), "--out", str(ana), "--body-length", "0.267"]) == 0
-    assert {p.name for p in ana.iterdir()} == {"metrics.json", "trajectory.png", "heading.png"}
+    assert {p.name for p in ana.iterdir()} == {"metrics.json", "trajectory.png", "heading.png", "thunnus-output.json"}
     a = json.loads((ana / "metrics.json").read_text())
     t = json.loads((trk / "metrics.json").read_text())
     assert a["turning_radius_BL"] == pytest.approx(t["turning_radius_BL"], rel=1e-6)  # CSV keeps 9 digits
@@ -165,6 +166,7 @@ def test_compare_model_and_measurement(clip, tmp_path: Path) -> None:
         "comparison.md",
         "trajectories.png",
         "heading.png",
+        "thunnus-output.json",
     }
     result = json.loads((cmp_dir / "comparison.json").read_text())
     table = result["metrics"]

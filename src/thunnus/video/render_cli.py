@@ -89,6 +89,9 @@ def render_command(
     codec: Annotated[
         str | None, typer.Option("--codec", help="FourCC, e.g. FFV1 (lossless) for .avi.")
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="Replace existing output files.")
+    ] = False,
 ) -> None:
     """Render a run as overhead tank video, with its truth (nose, mid-body, tail, heading) per frame."""
     from thunnus.video.camera import CameraSpec
@@ -96,8 +99,6 @@ def render_command(
 
     # validate everything cheap before simulating or touching files
     _resolve_codec(out, codec)
-    if truth is not None and truth.resolve() == out.resolve():
-        raise ParameterError(f"--truth: {truth} is the same file as --out")
     length, breadth = parse_number_list(tank_size, 2, "--tank-size")
     corners = None
     if tank_corners is not None:
@@ -118,11 +119,16 @@ def render_command(
         )
     except ParameterError as exc:
         raise ParameterError(_option_message(str(exc))) from None
-    result, _ = load_run(source)
+    from thunnus.io import atomic_output_files
     from thunnus.progress import progress_bar
 
-    with progress_bar("rendering") as update:
-        table = render_video(result, out, spec, truth_path=truth, codec=codec, progress=update)
+    paths = [out] + ([truth] if truth is not None else [])
+    options = ["--out", "--truth"][:len(paths)]
+    with atomic_output_files(paths, inputs=(source,), overwrite=overwrite, options=options) as staged:
+        result, _ = load_run(source)
+        with progress_bar("rendering") as update:
+            table = render_video(result, staged[0], spec, truth_path=staged[1] if truth is not None else None,
+                                 codec=codec, progress=update)
     n = len(table["frame"])
     extra = f"; truth {truth}" if truth is not None else ""
     print(

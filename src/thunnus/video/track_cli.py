@@ -109,7 +109,7 @@ def track_command(
         Path, typer.Argument(help="Video file, or folder of TIFF/PNG/JPEG frames in name order.")
     ],
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+        Path, typer.Option("--out", "-o", help="Output directory (created; never replaces what thunnus did not write).")
     ],
     fps: Annotated[
         float | None, typer.Option("--fps", help="Frame rate in frames/s; overrides the file's.")
@@ -151,10 +151,15 @@ def track_command(
     background_samples: Annotated[
         int, typer.Option("--background-samples", help="Frames sampled for the median background.")
     ] = 7,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
+    ] = False,
 ) -> None:
     """Track a fish in a video: track.csv, metrics.json, problems.csv and an overlay in OUT."""
-    from thunnus.io import atomic_output_dir, write_csv_columns, write_json
+    from thunnus.io import atomic_output_dir, check_output_dir, write_csv_columns, write_json
     from thunnus.video.calibration import calibration_from_options
+
+    check_output_dir(out, inputs=(input_path, mask), overwrite=overwrite)
     from thunnus.video.source import open_source
     from thunnus.video.track import TrackerOptions, load_mask, track_source
 
@@ -214,7 +219,7 @@ def track_command(
     }
     if note:
         payload["metrics_note"] = note
-    with atomic_output_dir(out) as staging:
+    with atomic_output_dir(out, command="track", inputs=(input_path, mask), overwrite=overwrite) as staging:
         write_csv_columns(
             staging / "track.csv", columns, comments=track_comments(track, calibration, input_path)
         )
@@ -310,7 +315,7 @@ def _series(label: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np
 def analyze_command(
     track_csv: Annotated[Path, typer.Argument(help="track.csv written by 'thunnus track' (or its folder).")],
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+        Path, typer.Option("--out", "-o", help="Output directory (created; never replaces what thunnus did not write).")
     ],
     body_length: Annotated[
         float | None,
@@ -321,11 +326,15 @@ def analyze_command(
         ),
     ] = None,
     title: Annotated[str, typer.Option("--title", help="Figure title.")] = "",
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
+    ] = False,
 ) -> None:
     """Metrics and paper-style figures (trajectory in the tank, heading against time) of a track."""
-    from thunnus.io import atomic_output_dir, write_json
+    from thunnus.io import atomic_output_dir, check_output_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
 
+    check_output_dir(out, inputs=(track_csv,), overwrite=overwrite)
     if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
         raise ParameterError(f"--body-length: must be a positive length, got {body_length!r}")
     columns, units = read_track_csv(track_csv)
@@ -357,7 +366,7 @@ def analyze_command(
     if note:
         payload["metrics_note"] = note
     series = [_series("tracked mid-body", t, x, y, heading)]
-    with atomic_output_dir(out) as staging:
+    with atomic_output_dir(out, command="analyze", inputs=(track_csv,), overwrite=overwrite) as staging:
         write_json(staging / "metrics.json", payload)
         tank = read_tank_size(track_csv) or (None, None)  # drawn only for a tank-corners calibration
         save_figure(
@@ -412,7 +421,7 @@ def compare_command(
     run_dir: Annotated[Path, typer.Argument(help="Simulated run directory (trajectory.csv, run.json).")],
     track_dir: Annotated[Path, typer.Argument(help="Track directory (track.csv) or the track.csv itself.")],
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+        Path, typer.Option("--out", "-o", help="Output directory (created; never replaces what thunnus did not write).")
     ],
     time_offset: Annotated[
         float,
@@ -432,11 +441,15 @@ def compare_command(
             "--body-length", help="Body length for the track's metrics in metres (default: the run's)."
         ),
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
+    ] = False,
 ) -> None:
     """Compare a simulated run with a tracked one: figures, metrics and each metric's error."""
-    from thunnus.io import atomic_output_dir, atomic_write_text, read_run_dir, write_json
+    from thunnus.io import atomic_output_dir, atomic_write_text, check_output_dir, read_run_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
 
+    check_output_dir(out, inputs=(run_dir, track_dir), overwrite=overwrite)
     if reference not in ("mid", "cg"):
         raise ParameterError(f"--reference: must be mid or cg, got {reference!r}")
     if not math.isfinite(time_offset):
@@ -496,7 +509,7 @@ def compare_command(
         _series("model", run.t, mx, my, psi, "-"),
         _series("measured", t_track, columns["mid_x"], columns["mid_y"], columns["heading"], "--"),
     ]
-    with atomic_output_dir(out) as staging:
+    with atomic_output_dir(out, command="compare", inputs=(run_dir, track_dir), overwrite=overwrite) as staging:
         write_json(staging / "comparison.json", payload)
         atomic_write_text(staging / "comparison.md", _markdown(table, header))
         save_figure(figure_trajectories(series, title="model vs measured"), staging / "trajectories.png")
