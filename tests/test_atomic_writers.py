@@ -32,7 +32,7 @@ def _tree(folder: Path) -> dict[str, bytes]:
     return found
 
 
-class DiskFull(OSError):
+class DiskFullError(OSError):
     pass
 
 
@@ -40,7 +40,7 @@ def _fill_disk_after(monkeypatch, n_writes_ok: int, exc: BaseException | None = 
     """Let ``n_writes_ok`` text writes through ``os.fdopen`` succeed, then write half of the next and fail."""
     real_fdopen = os.fdopen
     count = {"n": 0}
-    failure = exc if exc is not None else DiskFull(errno.ENOSPC, "No space left on device")
+    failure = exc if exc is not None else DiskFullError(errno.ENOSPC, "No space left on device")
 
     def fdopen(fd, *args, **kwargs):
         handle = real_fdopen(fd, *args, **kwargs)
@@ -72,7 +72,7 @@ def test_atomic_write_text_failing_mid_write_keeps_the_old_file_and_leaves_no_te
     target.write_text("the old, complete content\n")
     before = _tree(tmp_path)
     _fill_disk_after(monkeypatch, 0, exc)
-    with pytest.raises(DiskFull if exc is None else KeyboardInterrupt):
+    with pytest.raises(DiskFullError if exc is None else KeyboardInterrupt):
         atomic_write_text(target, "the new content that will not fit on the disk\n" * 10)
     assert _tree(tmp_path) == before
 
@@ -120,7 +120,7 @@ def test_writers_failing_mid_write_keep_the_old_file(tmp_path, monkeypatch, writ
         write_table(target, {"t_s": [0.0, 1.0]}, {"note": "old"})
     before = _tree(tmp_path)
     _fill_disk_after(monkeypatch, 0)
-    with pytest.raises(DiskFull):
+    with pytest.raises(DiskFullError):
         if writer == "json":
             write_json(target, {"speed_BL_per_s": 0.21, "more": list(range(100))})
         elif writer == "csv":
@@ -155,7 +155,7 @@ def test_atomic_output_dir_with_a_writer_failing_inside_keeps_the_old_output(tmp
     (tmp_path / "user-notes.txt").write_text("mine")
     before = _tree(tmp_path)
     _fill_disk_after(monkeypatch, 1, exc)                        # the second file fills the disk
-    with pytest.raises(DiskFull if exc is None else KeyboardInterrupt):
+    with pytest.raises(DiskFullError if exc is None else KeyboardInterrupt):
         with atomic_output_dir(out, command="test", overwrite=True) as staging:
             write_json(staging / "metrics.json", {"new": True})
             write_table(staging / "trajectory.csv", {"t_s": list(range(1000))})
@@ -186,6 +186,6 @@ def test_simulate_cli_with_the_disk_filling_during_its_writes_keeps_the_previous
     before = _tree(tmp_path)
     assert any(name.endswith(".csv") for name in before)
     _fill_disk_after(monkeypatch, 1)
-    with pytest.raises(DiskFull):
+    with pytest.raises(DiskFullError):
         main(["simulate", str(EXAMPLES / "steady.toml"), "--out", str(out), "--no-plots", "--overwrite"])
     assert _tree(tmp_path) == before
