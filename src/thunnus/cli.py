@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import sys
 from pathlib import Path
@@ -177,18 +178,26 @@ def hydro_command(
         "--strip-end", help="End the added-mass strips here [m from the nose], e.g. at the caudal peduncle "
         "(0.85 L reproduces Table I; see docs/hydro-geometry.md). Default: the whole outline.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Also write the values to this JSON file.")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Added mass (strip theory), volume and areas of a body outline (default: the shipped robot's)."""
     import json
 
     from thunnus.hydro.outline import default_body_outline
     from thunnus.hydro.strip_theory import derive_hydrodynamics
-    from thunnus.io import json_ready, read_body_outline
+    from thunnus.io import atomic_output_file, check_output_file, json_ready, read_body_outline, write_json
     from thunnus.parameters import default_parameters
 
+    if out is not None:
+        check_output_file(out, inputs=(outline,), overwrite=overwrite)
     body = read_body_outline(outline) if outline else default_body_outline()
     cg = default_parameters().cg_from_nose if cg_from_nose is None else cg_from_nose
     values = derive_hydrodynamics(body, cg, rho=rho, strip_end_m=strip_end).to_dict()
+    if out is not None:
+        with atomic_output_file(out, inputs=(outline,), overwrite=overwrite) as staged:
+            write_json(staged, {**values, "outline": str(outline) if outline else "shipped body outline",
+                                "cg_from_nose_m": cg, "rho_kg_per_m3": rho, "strip_end_m": strip_end})
     if as_json:
         typer.echo(json.dumps(json_ready(values), indent=2))
     else:
@@ -230,13 +239,23 @@ def parameters_command(
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    out: Annotated[Path | None, typer.Option(
+        "--out", help="Also write the set as a parameter TOML file (usable with --params).")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Show the parameter set in force (defaults, a TOML file, --set), with units and sources."""
     import json
 
-    from thunnus.parameters import parameter_info
+    from thunnus.io import atomic_output_file, atomic_write_text
+    from thunnus.parameters import parameter_info, parameters_toml
 
-    params = _parameters(params_file, assignments).as_dict()
+    with contextlib.ExitStack() as stack:
+        staged = (stack.enter_context(atomic_output_file(out, inputs=(params_file,), overwrite=overwrite))
+                  if out is not None else None)
+        params = _parameters(params_file, assignments)
+        if staged is not None:
+            atomic_write_text(staged, parameters_toml(params))
+    params = params.as_dict()
     info = {i.key: i for i in parameter_info()}
     if as_json:
         typer.echo(json.dumps(params, indent=2))

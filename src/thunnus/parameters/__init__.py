@@ -34,6 +34,7 @@ __all__ = [
     "RobotParameters",
     "default_parameters",
     "parameter_info",
+    "parameters_toml",
     "parse_assignments",
     "with_overrides",
 ]
@@ -227,3 +228,13 @@ def parse_assignments(assignments: list[str] | tuple[str, ...], origin: str = "-
         except ValueError:
             raise ParameterError(f"{origin} {key}={text!r}: value is not a number") from None
     return parsed
+
+
+def parameters_toml(parameters: RobotParameters) -> str:
+    """A parameter set as TOML text that ``--params`` reads back: ``key = value  # unit``, one a line."""
+    units = {i.key: i.unit for i in parameter_info()}
+    lines = ["# thunnus parameter set (thunnus parameters --out); units and sources: thunnus parameters"]
+    for key, value in parameters.as_dict().items():
+        unit = units.get(key, "")
+        lines.append(f"{key} = {value!r}" + (f"  # {unit}" if unit else ""))
+    return "\n".join(lines) + "\n"

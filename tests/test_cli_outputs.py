@@ -1,0 +1,181 @@
+"""Every command that writes: a user's file and the command's own input inside --out both survive.
+
+Each case puts ``user.txt`` and the command's input in one folder and points the command's output at that
+folder (or at the input itself, for a file output); the command must exit 2 with one line and leave
+every byte of the folder as it was, with and without ``--overwrite``, also when the folder is a previous
+thunnus output of the same command.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pytest
+
+from thunnus.cli import main
+from thunnus.io import MANIFEST_NAME, write_run_dir
+from thunnus.video.camera import CameraSpec
+from thunnus.video.render import render_video, synthetic_result
+
+SCENARIO = '[scenario]\nkind = "steady"\nduration_s = 1.0\n'
+CORNERS = "9.5,155.5,709.5,155.5,709.5,323.5,9.5,323.5"
+
+
+@pytest.fixture(scope="module")
+def material(tmp_path_factory) -> Path:
+    """Inputs of every command: a scenario, parameters, an outline, a run, a clip and its track."""
+    folder = tmp_path_factory.mktemp("material")
+    (folder / "s.toml").write_text(SCENARIO)
+    (folder / "p.toml").write_text("k = 3.8\n")
+    (folder / "outline.csv").write_text("x_m,depth_m,width_m\n0,0.1,0.01\n0.1,0.1,0.01\n0.2,0.1,0.01\n")
+    run = synthetic_result(1.5, speed_m_s=0.1, turn_radius_m=0.6, start_xy_m=(0.9, 0.15))
+    write_run_dir(run, folder / "run")
+    render_video(run, folder / "clip.avi", CameraSpec())
+    assert main(["track", str(folder / "clip.avi"), "--out", str(folder / "trk"), "--tank-corners", CORNERS,
+                 "--overlay", "none"]) == 0
+    return folder
+
+
+def snapshot(folder: Path) -> dict[str, bytes]:
+    found = {}
+    for root, dirs, files in os.walk(folder):
+        for name in dirs:
+            found[os.path.relpath(os.path.join(root, name), folder) + "/"] = b""
+        for name in files:
+            p = os.path.join(root, name)
+            found[os.path.relpath(p, folder)] = Path(p).read_bytes()
+    return found
+
+
+def _copy(material: Path, name: str, dest: Path) -> Path:
+    src = material / name
+    if src.is_dir():
+        shutil.copytree(src, dest / name)
+    else:
+        shutil.copy2(src, dest / name)
+    return dest / name
+
+
+# command -> (inputs copied into the folder, argv builder(folder) with the output aimed at the folder)
+DIR_COMMANDS = {
+    "simulate": (["s.toml"], lambda d: ["simulate", d / "s.toml", "--out", d, "--no-plots"]),
+    "reproduce": (["p.toml"], lambda d: ["reproduce", "--params", d / "p.toml", "--out", d]),
+    "track": (["clip.avi"], lambda d: ["track", d / "clip.avi", "--out", d, "--tank-corners", CORNERS,
+                                       "--overlay", "none"]),
+    "analyze": (["trk"], lambda d: ["analyze", d / "trk" / "track.csv", "--out", d]),
+    "compare": (["run", "trk"], lambda d: ["compare", d / "run", d / "trk", "--out", d]),
+}
+FILE_COMMANDS = {
+    "gait-dir": (["s.toml"], lambda d: ["gait", d / "s.toml", "--out", d]),
+    "gait-input": (["s.toml"], lambda d: ["gait", d / "s.toml", "--out", d / "s.toml"]),
+    "gait-header": (["s.toml"], lambda d: ["gait", d / "s.toml", "--out", d / "g.csv", "--c-header", d / "s.toml"]),
+    "render-dir": (["run"], lambda d: ["render", d / "run", "--out", d / "run"]),
+    "render-truth": (["s.toml"], lambda d: ["render", d / "s.toml", "--out", d / "v.avi", "--truth", d / "s.toml"]),
+    "hydro-input": (["outline.csv"], lambda d: ["hydro", "--outline", d / "outline.csv", "--out", d / "outline.csv"]),
+    "hydro-dir": (["outline.csv"], lambda d: ["hydro", "--outline", d / "outline.csv", "--out", d]),
+    "parameters-input": (["p.toml"], lambda d: ["parameters", "--params", d / "p.toml", "--out", d / "p.toml"]),
+    "parameters-dir": (["p.toml"], lambda d: ["parameters", "--params", d / "p.toml", "--out", d]),
+}
+
+
+def _run(argv, capsys) -> tuple[int, str]:
+    code = main([str(a) for a in argv])
+    err = capsys.readouterr().err
+    return code, err
+
+
+@pytest.mark.parametrize("overwrite", [False, True], ids=["plain", "overwrite"])
+@pytest.mark.parametrize("name", sorted(DIR_COMMANDS) + sorted(FILE_COMMANDS))
+def test_user_file_and_input_inside_out_survive(material, tmp_path, capsys, name, overwrite):
+    inputs, argv = {**DIR_COMMANDS, **FILE_COMMANDS}[name]
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    (folder / "user.txt").write_text("a researcher's notes")
+    for item in inputs:
+        _copy(material, item, folder)
+    before = snapshot(tmp_path)
+    code, err = _run(argv(folder) + (["--overwrite"] if overwrite else []), capsys)
+    assert code == 2, err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("thunnus: error: ") and "Traceback" not in err, err
+    assert str(folder) in lines[0]
+    assert snapshot(tmp_path) == before
+
+
+@pytest.mark.parametrize("name", sorted(set(DIR_COMMANDS) - {"reproduce"}))  # a reproduction takes too long
+def test_previous_output_holding_a_user_file_and_the_input_survives(material, tmp_path, capsys, name):
+    """Even a real thunnus output directory is not replaced once it holds the input or a user's file."""
+    inputs, argv = DIR_COMMANDS[name]
+    staging = tmp_path / "inputs"
+    staging.mkdir()
+    for item in inputs:
+        _copy(material, item, staging)
+    folder = tmp_path / "folder"
+    # a previous output of the same command, then the user's file and the input moved into it
+    args = [str(a) for a in argv(staging)]
+    args[args.index("--out") + 1] = str(folder)
+    code, err = _run(args, capsys)
+    assert code == 0, err
+    assert (folder / MANIFEST_NAME).is_file()
+    for item in inputs:
+        shutil.move(str(staging / item), str(folder / item))
+    (folder / "user.txt").write_text("a researcher's notes")
+    before = snapshot(tmp_path)
+    for extra in ([], ["--overwrite"]):
+        code, err = _run(argv(folder) + extra, capsys)
+        assert code == 2 and len(err.strip().splitlines()) == 1, err
+        assert snapshot(tmp_path) == before
+    # the same previous output without foreign files is replaced with --overwrite only
+    for item in inputs:
+        shutil.move(str(folder / item), str(staging / item))
+    (folder / "user.txt").unlink()
+    code, err = _run(args, capsys)
+    assert code == 2 and "pass --overwrite" in err
+    code, err = _run(args + ["--overwrite"], capsys)
+    assert code == 0, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["folder", "inputs"]
+
+
+@pytest.mark.parametrize("out", ["", ".", "/", "~"])
+def test_special_out_paths_are_refused(tmp_path, capsys, monkeypatch, out):
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("HOME", str(tmp_path))
+    (tmp_path / "s.toml").write_text(SCENARIO)
+    (tmp_path / "user.txt").write_text("mine")
+    before = snapshot(tmp_path)
+    target = os.path.expanduser(out)
+    for extra in ([], ["--overwrite"]):
+        code, err = _run(["simulate", "s.toml", "--out", target, "--no-plots", *extra], capsys)
+        assert code == 2 and len(err.strip().splitlines()) == 1, err
+        assert snapshot(tmp_path) == before
+
+
+def test_file_outputs_need_overwrite(material, tmp_path, capsys):
+    shutil.copy(material / "s.toml", tmp_path / "s.toml")
+    out = tmp_path / "g.csv"
+    assert _run(["gait", tmp_path / "s.toml", "--out", out], capsys)[0] == 0
+    before = snapshot(tmp_path)
+    code, err = _run(["gait", tmp_path / "s.toml", "--out", out], capsys)
+    assert code == 2 and "pass --overwrite" in err and snapshot(tmp_path) == before
+    assert _run(["gait", tmp_path / "s.toml", "--out", out, "--overwrite"], capsys)[0] == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert not [n for n in names if n.startswith(".")], names
+
+
+def test_parent_is_a_file_and_unwritable_folder(tmp_path, capsys, monkeypatch):
+    (tmp_path / "s.toml").write_text(SCENARIO)
+    (tmp_path / "f").write_text("x")
+    for argv in (["simulate", tmp_path / "s.toml", "--out", tmp_path / "f" / "run"],
+                 ["gait", tmp_path / "s.toml", "--out", tmp_path / "f" / "g.csv"],
+                 ["render", tmp_path / "s.toml", "--out", tmp_path / "f" / "v.avi"]):
+        code, err = _run(argv, capsys)
+        assert code == 2 and "is a file, not a folder" in err and "Traceback" not in err, err
+    import thunnus.outputs
+
+    real = os.access
+    monkeypatch.setattr(thunnus.outputs.os, "access", lambda p, m: False if Path(p) == tmp_path else real(p, m))
+    code, err = _run(["simulate", tmp_path / "s.toml", "--out", tmp_path / "run"], capsys)
+    assert code == 2 and "permission denied" in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["f", "s.toml"]
