@@ -48,12 +48,12 @@ def test_straight_run_writes_null_radius(tmp_path, capsys):
 def test_reproduce_writes_summary_figures_report(tmp_path, capsys):
     out = tmp_path / "repro"
     code, _, err = run(["reproduce", "--out", out], capsys)
-    if code == 2 and "paper_results.json" in err:
-        pytest.skip("shared reference results not available")
     assert code == 0, err
     summary = json.loads((out / "summary.json").read_text())
     assert summary["steady_speed_BL_per_s"] == pytest.approx(0.43, abs=0.02)
     report = (out / "report.md").read_text()
+    assert "Maneuverability of a Robotic Tuna with Compliant Body" in report
+    assert "paper_results.json" not in report and "../shared" not in report and ".txt" not in report
     for n in range(5, 11):
         figure = next(out.glob(f"fig{n}_*.png"))
         assert f"]({figure.name})" in report and figure.stat().st_size > 5000

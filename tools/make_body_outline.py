@@ -9,7 +9,7 @@ The outline is a parametric tuna-like shape (see ``docs/hydro-geometry.md``):
 * top view (width): the same kind of nose rising to the maximum width 0.21 L, an afterbody falling
   to the peduncle width 0.02 L at 0.85 L, and a silicone fin about 4.5 mm thick.
 
-The fixed proportions come from ``/work/shared/design/model-notes.md``. The remaining shape exponents
+The fixed proportions come from the project's design notes (``model-notes.md``). The remaining shape exponents
 (the constants in ``SHAPE`` below) were tuned with ``--tune`` so that strip theory, with the centre
 of mass at 0.33 L and rho = 1000 kg/m^3, reproduces the paper's Table I (m22, m26, m66, Izz) and
 rho*V is close to the robot's mass 0.36 kg.

@@ -148,7 +148,8 @@ def reproduce_command(
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     paper_results: Annotated[Path | None, typer.Option(
-        "--paper-results", help="paper_results.json (default: ../shared/reference/).")] = None,
+        "--paper-results", help="A paper results JSON to compare with (default: the copy shipped in the "
+        "package).")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
     """Run the paper's experiments and write summary.json, the figures and report.md."""

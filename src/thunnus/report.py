@@ -1,7 +1,8 @@
 """The reproduction report: figures corresponding to the paper's Fig. 5-10 and a Markdown report
 with this model, the paper's model and the paper's measurements side by side, with the errors.
 
-The paper's numbers are read from ``paper_results.json`` (the shared reference file), never retyped.
+The paper's numbers are read from the package's ``paper_results.json`` (facts carried over from the
+paper, cited by its title), never retyped.
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
+from importlib import resources
 from pathlib import Path
 from typing import Any
 
@@ -25,34 +27,37 @@ from thunnus.plotting import (
 )
 from thunnus.reproduce import PaperReproduction
 
-__all__ = ["find_paper_results", "load_paper_results", "write_reproduction"]
+__all__ = ["PAPER_TITLE", "load_paper_results", "write_reproduction"]
 
 
-def find_paper_results() -> Path | None:
-    """Locate ``paper_results.json``: ``$THUNNUS_SHARED/reference``, then ``../shared/reference``
-    beside the repository or the working directory."""
-    candidates = []
-    if os.environ.get("THUNNUS_SHARED"):
-        candidates.append(Path(os.environ["THUNNUS_SHARED"]) / "reference" / "paper_results.json")
-    here = Path(__file__).resolve()
-    for base in (Path.cwd(), *here.parents):
-        candidates.append(base / ".." / "shared" / "reference" / "paper_results.json")
-        candidates.append(base / "shared" / "reference" / "paper_results.json")
-    for c in candidates:
-        if c.is_file():
-            return c.resolve()
-    return None
+#: The paper the report reproduces, cited by title.
+PAPER_TITLE = "Maneuverability of a Robotic Tuna with Compliant Body"
 
 
 def load_paper_results(path: str | os.PathLike[str] | None = None) -> dict[str, Any]:
-    """Read the paper's machine-readable results."""
-    p = Path(path) if path else find_paper_results()
-    if p is None:
-        raise InputFileError("paper_results.json: not found (set THUNNUS_SHARED or pass --paper-results)")
+    """The paper's machine-readable results: the copy shipped in the package, or ``path``.
+
+    The shipped copy (``thunnus/data/paper_results.json``) holds facts carried over from the paper,
+    cited by its title; a test checks it against the project's reference copy.
+
+    Raises
+    ------
+    InputFileError
+        ``path`` is missing or not JSON.
+    """
+    if path is None:
+        text = resources.files("thunnus.data").joinpath("paper_results.json").read_text("utf-8")
+        return json.loads(text)
+    p = Path(path)
+    if not p.is_file():
+        raise InputFileError(f"{p}: file not found")
     try:
-        return json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
+        data = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise InputFileError(f"{p}: cannot read paper results: {exc}") from None
+    if not isinstance(data, dict) or "measured" not in data or "model_predictions" not in data:
+        raise InputFileError(f"{p}: not a paper results file (needs 'measured' and 'model_predictions')")
+    return data
 
 
 def _err(value: float, reference: float | None) -> str:
@@ -187,9 +192,9 @@ def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, 
     measured_peak = paper["measured"]["coasted"]["peak_turning_rate_deg_per_s"]
     peak_word = "higher" if rep.coasted_metrics.peak_turning_rate_deg_per_s > measured_peak else "lower"
     lines = [
-        "# thunnus: reproduction of 'Maneuverability of a Robotic Tuna with Compliant Body'",
+        f"# thunnus: reproduction of '{PAPER_TITLE}'",
         "",
-        f"Paper numbers from `paper_results.json` ({paper.get('source', '')}).",
+        f"Paper numbers: as reported in '{PAPER_TITLE}' (Table I, sections II and IV).",
         "Model: thunnus defaults (`thunnus parameters` lists them with sources). Metrics by the paper's "
         "method (distance along a polynomial fit of the path over the net heading change), computed by "
         "the same code that measures tracked video.",

@@ -4,19 +4,17 @@ from __future__ import annotations
 
 import json
 import math
-import os
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.special import ellipeinc, ellipkinc
 
+from paper import paper_results
 from thunnus.errors import ParameterError
 from thunnus.hydro import strip_theory as st
 from thunnus.hydro.outline import BodyOutline, default_body_outline
 
 RHO = 1000.0
-REPO = Path(__file__).resolve().parents[2]
 
 
 def plate(length=0.3, depth=0.05, width=0.01, n=7):
@@ -282,15 +280,7 @@ def test_body_density_scales_only_the_inertia():
 
 
 def _paper_vehicle():
-    candidates = [
-        os.environ.get("THUNNUS_PAPER_RESULTS", ""),
-        REPO.parent / "shared" / "reference" / "paper_results.json",
-        "/work/shared/reference/paper_results.json",
-    ]
-    for candidate in candidates:
-        if candidate and Path(candidate).is_file():
-            return json.loads(Path(candidate).read_text(encoding="utf-8"))["vehicle"]
-    pytest.skip("paper_results.json not found (set THUNNUS_PAPER_RESULTS to its path): Table I unavailable")
+    return paper_results()["vehicle"]
 
 
 TABLE_I_TOLERANCE = 0.10  # the outline is an estimate of the robot's shape; 10 % is the agreed band

@@ -13,31 +13,19 @@ consecutive found frames, the head at the right end.
 
 from __future__ import annotations
 
-import os
-from pathlib import Path
-
 import numpy as np
 import pytest
 
+from paper import shared_file
 from thunnus.video.source import open_source
 from thunnus.video.track import track_source
 
 VIDEO = "larval_zebrafish_free_swim_210x80_ffv1.avi"
 
 
-def shared_dir() -> Path:
-    """``$THUNNUS_SHARED`` if set, else ``../shared`` next to the repository."""
-    env = os.environ.get("THUNNUS_SHARED")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[2] / ".." / "shared"
-
-
 @pytest.fixture(scope="module")
 def track():
-    path = shared_dir() / "reference" / "videos" / VIDEO
-    if not path.is_file():
-        pytest.skip(f"shared reference videos not found at {path.parent} (set THUNNUS_SHARED)")
+    path = shared_file("reference", "videos", VIDEO)
     return track_source(open_source(path, fps=100.0))
 
 
