@@ -3,13 +3,14 @@
 #   make test        create .venv, install, lint with ruff, run the whole test suite
 #   make mutation    mutation testing of the core with mutmut (slow; not part of `make test` or CI);
 #                    scope it with MODULE=thunnus/gaits.py or MODULE=thunnus/hydro (docs/testing.md)
+#   make fuzz        the property-based input tests with FUZZ_EXAMPLES (300) examples each
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 OUT    ?= reports/reproduction
 
-.PHONY: reproduce test lint bench clean mutation mutation-results
+.PHONY: reproduce test lint bench clean mutation mutation-results fuzz
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -38,6 +39,11 @@ MUTANT_PATTERN := $(if $(MODULE),'$(subst /,.,$(patsubst src/%,%,$(patsubst %/,%
 mutation: $(STAMP)
 	THUNNUS_SHARED=$(abspath ../shared) $(BIN)/mutmut run --max-children $(MUTATION_JOBS) $(MUTANT_PATTERN)
 	$(BIN)/mutmut export-cicd-stats
+
+# the property-based tests with many more examples than `make test` runs (minutes, not seconds)
+FUZZ_EXAMPLES ?= 300
+fuzz: $(STAMP)
+	THUNNUS_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/fuzz
 
 mutation-results: $(STAMP)
 	$(BIN)/mutmut results

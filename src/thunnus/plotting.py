@@ -64,7 +64,7 @@ def figure_trajectories(series: Sequence[TrackSeries], *, tank_length_m: float |
     if tank_length_m and tank_width_m and units == "m":
         ax.add_patch(plt.Rectangle((0, 0), tank_length_m, tank_width_m, fill=False, lw=1.5, ec="0.4"))
     for s in series:
-        ok = np.isfinite(s.x) & np.isfinite(s.y)
+        ok = np.isfinite(s.x) & np.isfinite(s.y) & np.isfinite(s.t)  # a sample without a time is a gap
         (line,) = ax.plot(s.x[ok], s.y[ok], s.style, lw=1.6, label=s.label)
         if markers_every_s and ok.sum() > 1:
             times = np.arange(s.t[ok][0], s.t[ok][-1] + 1e-9, markers_every_s)

@@ -62,6 +62,9 @@ CONTROL_DEFAULTS: dict[str, float] = {
     "acceptance_radius_m": 0.1,
 }
 
+#: Most samples a result may hold (duration_s x output_rate_hz): about 1 GB of arrays; more is refused.
+MAX_OUTPUT_SAMPLES = 10_000_000
+
 #: Coast duration the paper measured for its coasted turn (94 degrees in 7.47 s), section IV.D.2.
 PAPER_COAST_DURATION_S = 7.47
 
@@ -181,6 +184,12 @@ class Scenario:
         _check_finite("scenario.duration_s", self.duration_s, positive=True)
         _check_finite("scenario.tail_angle_deg", self.tail_angle_deg)
         _check_finite("scenario.output_rate_hz", self.output_rate_hz, positive=True)
+        if self.duration_s * self.output_rate_hz > MAX_OUTPUT_SAMPLES:
+            raise ScenarioError(
+                f"scenario.output_rate_hz = {self.output_rate_hz:g}: {self.duration_s:g} s at this rate is "
+                f"{self.duration_s * self.output_rate_hz:.3g} samples, more than {MAX_OUTPUT_SAMPLES:.0e}; "
+                "lower output_rate_hz or duration_s"
+            )
         if abs(self.tail_angle_deg) >= 90:
             raise ScenarioError(f"scenario.tail_angle_deg = {self.tail_angle_deg}: must lie within +-90")
         for name in ("x", "y", "psi", "u", "v", "r"):

@@ -1,0 +1,48 @@
+"""Inputs the fuzz tests found that once ended in a traceback, kept as ordinary tests."""
+
+import json
+from pathlib import Path
+
+from fuzz.strategies import run_cli
+
+
+def _one_line_error(code, err):
+    assert code == 2 and "Traceback" not in err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("thunnus: error: "), err
+    return lines[0]
+
+
+def test_an_impossible_number_of_output_samples_is_refused(tmp_path):
+    """output_rate_hz = 1e9 over 1000 s asked NumPy for 7 TiB (MemoryError traceback)."""
+    path = tmp_path / "s.toml"
+    path.write_text('[scenario]\nkind = "glide"\nduration_s = 1e3\noutput_rate_hz = 1e9\n')
+    line = _one_line_error(*run_cli(["simulate", path, "--out", tmp_path / "o", "--no-plots"])[::2])
+    assert "s.toml" in line and "scenario.output_rate_hz" in line and "samples" in line
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["s.toml"]
+
+
+def test_an_astronomical_duration_is_refused(tmp_path):
+    """duration_s = 2**63 (or 1e300) s at 100 Hz: 'Maximum allowed size exceeded' (ValueError traceback)."""
+    for value in ("9223372036854775808", "1e300"):
+        path = tmp_path / "s.toml"
+        path.write_text(f'[scenario]\nkind = "steady"\nduration_s = {value}\ntail_angle_deg = -19.3\n')
+        line = _one_line_error(*run_cli(["simulate", path, "--out", tmp_path / "o", "--no-plots"])[::2])
+        assert "duration_s" in line
+
+
+def test_a_track_whose_time_is_not_finite_is_analyzed_with_that_sample_as_a_gap(tmp_path):
+    """A first time of inf (or an empty field) made the trajectory figure's marker grid infinite
+    (ValueError traceback in plotting); the sample is a gap for the metrics, and now for the figure."""
+    rows = [(0.1 * i, 0.3 + 0.01 * i, 0.3 + 0.0005 * i * i, 0.01 * i) for i in range(1, 30)]
+    for first in ("inf", ""):
+        track = tmp_path / "track.csv"
+        track.write_text("t,mid_x,mid_y,heading\n" + f"{first},0.3,0.3,0.0\n"
+                         + "".join(f"{t!r},{x!r},{y!r},{h!r}\n" for t, x, y, h in rows))
+        out = tmp_path / f"analysis{first}"
+        code, _, err = run_cli(["analyze", track, "--out", out])
+        assert code == 0, err
+        metrics = json.loads((out / "metrics.json").read_text())
+        assert metrics["n_samples"] == 29
+        assert metrics["duration_s"] == __import__("pytest").approx(2.8, abs=1e-9)
+        assert Path(out / "trajectory.png").stat().st_size > 0
