@@ -36,7 +36,9 @@ def test_every_parameter_is_documented_with_unit_and_source():
         assert len(info.source) > 10, info.key
 
 
-def test_estimates_lie_in_their_stated_defensible_range():
+def test_documented_ranges_contain_their_values_and_every_estimate_has_one():
+    """A consistency check of the parameter file only (value and range come from the same TOML); the
+    estimates themselves are checked against their derivations in test_parameter_derivations.py."""
     for info in parameter_info():
         if info.defensible_range is not None:
             lo, hi = info.defensible_range
