@@ -16,8 +16,9 @@ The paper's printed eq. (1)-(3) differ in three places (``m22 r r`` for ``m26 r^
 the rigid-body terms ``m r v`` and ``m r u``); ``docs/model.md`` lists them. Both Coriolis matrices are
 skew-symmetric, so without ``tau`` the kinetic energy ``nu^T M nu / 2`` is conserved (a test).
 
-Every function here accepts a batch of states with any leading shape (``state[..., 6]``), so a sweep
-over tail angles or parameter draws can be integrated as one vectorised system.
+The right-hand side itself is compiled (:mod:`thunnus.models`: one definition for single runs and
+batches); the functions here are its NumPy-facing wrappers, which accept a batch of states with any
+leading shape (``state[..., 6]``) and loop over it.
 """
 
 from __future__ import annotations
@@ -28,10 +29,8 @@ from enum import StrEnum
 import numpy as np
 from numpy.typing import ArrayLike
 
-from thunnus.hydro.drag import quadratic_drag, sway_drag_yaw_moment, two_plate_yaw_moment
-from thunnus.hydro.rudder import deflected_tail_drag, rudder_lift
 from thunnus.hydro.tail import TailResponse, tail_response
-from thunnus.hydro.thrust import lighthill_mean_thrust, thrust_force_and_moment
+from thunnus.hydro.thrust import lighthill_mean_thrust
 from thunnus.parameters import RobotParameters
 
 __all__ = [
@@ -50,11 +49,11 @@ __all__ = [
 class TailMode(StrEnum):
     """What the tail does during a phase of a maneuver.
 
-    ``swim``: the tail beats (eq. 7 thrust along the mean tail angle; drag multiplied by ``k``).
-    ``coast_impulse``: the paper's short thrust input as the tail swings to its static deflection
-    (eq. 7 thrust, no boundary-layer factor, rudder lift and tail drag on).
-    ``coast``: tail held at a static deflection (no thrust, no boundary-layer factor, rudder lift
-    and tail drag on).
+    ``swim``: the tail beats about its mean angle (eq. 7 thrust; ``k`` on the drag the model
+    applies it to).
+    ``coast_impulse``: the stroke into the coast's static deflection (the paper's "short thrust
+    input"; each model's form in ``docs/model.md``).
+    ``coast``: tail held at a static deflection (no thrust, no boundary-layer factor).
     ``glide``: tail straight and still (no thrust, no boundary-layer factor).
     """
 
@@ -62,6 +61,14 @@ class TailMode(StrEnum):
     COAST_IMPULSE = "coast_impulse"
     COAST = "coast"
     GLIDE = "glide"
+
+    @property
+    def code(self) -> int:
+        """The mode constant of the compiled right-hand side (``thunnus.models.MODE_*``)."""
+        from thunnus.models import MODE_COAST, MODE_COAST_IMPULSE, MODE_GLIDE, MODE_SWIM
+
+        return {TailMode.SWIM: MODE_SWIM, TailMode.COAST_IMPULSE: MODE_COAST_IMPULSE,
+                TailMode.COAST: MODE_COAST, TailMode.GLIDE: MODE_GLIDE}[self]
 
     @property
     def thrust(self) -> bool:
@@ -95,7 +102,7 @@ class TailCommand:
 
 @dataclass(frozen=True)
 class ManeuveringModel:
-    """The maneuvering model for one parameter set, with its derived constants.
+    """A named model for one parameter set, with its derived constants and packed vector.
 
     Build it with :meth:`from_parameters`; it is immutable and cheap to evaluate.
     """
@@ -104,20 +111,32 @@ class ManeuveringModel:
     mass: np.ndarray
     mass_inverse: np.ndarray
     tail: TailResponse
+    name: str = "paper"
+    thrust_model: str = "mean"
+    packed: np.ndarray | None = None
 
     @classmethod
-    def from_parameters(cls, parameters: RobotParameters) -> ManeuveringModel:
+    def from_parameters(cls, parameters: RobotParameters, model_name: str | None = None,
+                        thrust_model: str = "mean") -> ManeuveringModel:
+        """The model ``model_name`` (``thunnus.models.DEFAULT_MODEL`` if omitted) for ``parameters``."""
+        from thunnus.models import DEFAULT_MODEL, pack_parameters
+
+        name = DEFAULT_MODEL if model_name is None else model_name
+        packed = pack_parameters(parameters, name, thrust_model)
         M = mass_matrix(parameters)
         M.setflags(write=False)
         Minv = np.linalg.inv(M)
         Minv.setflags(write=False)
-        return cls(parameters=parameters, mass=M, mass_inverse=Minv, tail=tail_response(parameters))
+        return cls(parameters=parameters, mass=M, mass_inverse=Minv, tail=tail_response(parameters),
+                   name=name, thrust_model=thrust_model, packed=packed)
 
     def mean_thrust(self, speed: ArrayLike) -> np.ndarray:
         """Lighthill's mean thrust at forward speed ``speed`` [m/s] for this tail, eq. (7) [N]."""
         tr = self.tail
-        return lighthill_mean_thrust(tr.tail_added_mass, tr.amplitude, tr.slope, tr.omega,
-                                     tr.wave_number, speed)
+        U = np.asarray(speed, dtype=float)
+        out = np.array([lighthill_mean_thrust(tr.tail_added_mass, tr.amplitude, tr.slope, tr.omega,
+                                              tr.wave_number, float(s)) for s in U.ravel()])
+        return out.reshape(U.shape)
 
     def hinge_x(self) -> float:
         """Body-frame x of the actuation point about which the tail deflects [m]."""
@@ -135,13 +154,6 @@ class ManeuveringModel:
         reach = self.parameters.l_tail + xh
         return xh - reach * np.cos(th), reach * np.sin(th)
 
-    def tail_centroid_point(self, tail_angle: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Body-frame position of the deflected rear body's centroid (half-way to the tip) [m]."""
-        p = self.parameters
-        th = np.asarray(tail_angle, dtype=float)
-        reach = 0.5 * (p.body_length - p.actuation_from_nose)
-        return self.hinge_x() - reach * np.cos(th), reach * np.sin(th)
-
 
 def mass_matrix(parameters: RobotParameters) -> np.ndarray:
     """Rigid-body plus added mass matrix ``M`` (3 x 3) of the planar model [kg, kg m, kg m^2]."""
@@ -157,7 +169,8 @@ def coriolis_matrix(parameters: RobotParameters, nu: ArrayLike) -> np.ndarray:
     """``C(nu) = C_RB(nu) + C_A(nu)`` (Fossen 2011, eq. 6.43 and 6.51 in 3 DOF), shape (..., 3, 3).
 
     Added-mass derivatives in SNAME form: ``X_udot = -m11``, ``Y_vdot = -m22``, ``Y_rdot = N_vdot
-    = -m26``, ``N_rdot = -m66``. The matrix is skew-symmetric for every ``nu``.
+    = -m26``, ``N_rdot = -m66``. The matrix is skew-symmetric for every ``nu``; ``-C(nu) nu`` is
+    :func:`coriolis_forces`, which the right-hand side evaluates term by term.
     """
     p = parameters
     nu = np.asarray(nu, dtype=float)
@@ -175,16 +188,16 @@ def coriolis_matrix(parameters: RobotParameters, nu: ArrayLike) -> np.ndarray:
 def coriolis_forces(parameters: RobotParameters, nu: ArrayLike) -> np.ndarray:
     """``-C(nu) nu``: the Coriolis, centripetal and Munk terms on the right-hand side, (..., 3).
 
-    ``X = (m + m22) v r + m26 r^2``, ``Y = -(m + m11) u r``, ``N = (m11 - m22) u v - m26 u r``.
+    ``X = (m + m22) v r + m26 r^2``, ``Y = -(m + m11) u r``, ``N = (m11 - m22) u v - m26 u r``
+    (:func:`thunnus.models.coriolis_terms`, the compiled right-hand side's own term).
     """
+    from thunnus.models import coriolis_terms
+
     p = parameters
     nu = np.asarray(nu, dtype=float)
-    u, v, r = nu[..., 0], nu[..., 1], nu[..., 2]
-    out = np.empty(nu.shape)
-    out[..., 0] = (p.m + p.m22) * v * r + p.m26 * r * r
-    out[..., 1] = -(p.m + p.m11) * u * r
-    out[..., 2] = (p.m11 - p.m22) * u * v - p.m26 * u * r
-    return out
+    flat = nu.reshape(-1, 3)
+    out = np.array([coriolis_terms(p.m, p.m11, p.m22, p.m26, float(a), float(b), float(c)) for a, b, c in flat])
+    return out.reshape(nu.shape)
 
 
 def kinetic_energy(parameters: RobotParameters, nu: ArrayLike) -> np.ndarray:
@@ -194,57 +207,42 @@ def kinetic_energy(parameters: RobotParameters, nu: ArrayLike) -> np.ndarray:
     return 0.5 * np.einsum("...i,ij,...j->...", nu, M, nu)
 
 
-def body_forces(model: ManeuveringModel, nu: ArrayLike, command: TailCommand) -> np.ndarray:
+def _angles(command: TailCommand, shape: tuple[int, ...]) -> np.ndarray:
+    return np.broadcast_to(np.asarray(command.tail_angle, dtype=float), shape).ravel()
+
+
+def body_forces(model: ManeuveringModel, nu: ArrayLike, command: TailCommand, *, t: float = 0.0,
+                phase_start: float = 0.0) -> np.ndarray:
     """External forces ``tau = (X, Y, N)`` on the body for a tail command, shape (..., 3).
 
-    Drag (eq. 4) in surge and sway, the two-plate yaw moment (eq. 5) and the sway drag's moment
-    (``M_dragY``), all multiplied by ``k`` only while the tail beats; thrust (eq. 7) along the tail
-    angle (eq. 11-13) while the tail produces it; rudder lift and tail drag while it is deflected.
+    The model's own terms (``docs/model.md``), evaluated by :func:`thunnus.models.body_forces` at
+    time ``t`` of a phase that began at ``phase_start`` [s].
     """
-    p = model.parameters
+    from thunnus.models import body_forces as compiled
+
     nu = np.asarray(nu, dtype=float)
-    u, v, r = nu[..., 0], nu[..., 1], nu[..., 2]
-    mode = command.mode
-    k = p.k if mode.swimming_drag else 1.0
-    yaw_factor = p.yaw_drag_factor if mode.swimming_drag else p.yaw_drag_factor_coast
-
-    X = quadratic_drag(u, p.rho, p.wetted_area, p.Cdx, k)
-    Y = quadratic_drag(v, p.rho, p.presented_area, p.Cdy, k)
-    N = two_plate_yaw_moment(r, p.rho, p.Cdy, k, p.plate_D1, p.plate_A1, p.plate_D2, p.plate_A2,
-                             yaw_factor)
-    N = N + sway_drag_yaw_moment(v, p.rho, p.Cdy, k, p.plate_D1, p.plate_A1, p.plate_D2, p.plate_A2)
-
-    theta = np.broadcast_to(np.asarray(command.tail_angle, dtype=float), u.shape)
-    if mode.thrust:
-        T = model.mean_thrust(u)
-        tx, ty, tn = thrust_force_and_moment(T, theta, p.l_tail)
-        X, Y, N = X + tx, Y + ty, N + tn
-    if mode.deflected:
-        fx, fy = model.fin_point(theta)
-        lx, ly, ln = rudder_lift(u, v, r, theta, rho=p.rho, fin_area=p.fin_area,
-                                 lift_coefficient=p.Clift, px=fx, py=fy)
-        cx, cy = model.tail_centroid_point(theta)
-        dx, dy, dn = deflected_tail_drag(u, v, r, theta, rho=p.rho, tail_area=p.tail_side_area,
-                                         drag_coefficient=p.Cdy, px=cx, py=cy)
-        X, Y, N = X + lx + dx, Y + ly + dy, N + ln + dn
-    return np.stack(np.broadcast_arrays(X, Y, N), axis=-1)
+    flat = nu.reshape(-1, 3)
+    angles = _angles(command, nu.shape[:-1])
+    code = command.mode.code
+    out = np.array([compiled(float(t), float(a), float(b), float(c), code, float(th), float(phase_start),
+                             model.packed) for (a, b, c), th in zip(flat, angles)])
+    return out.reshape(nu.shape)
 
 
-def state_derivative(model: ManeuveringModel, state: ArrayLike, command: TailCommand) -> np.ndarray:
+def state_derivative(model: ManeuveringModel, state: ArrayLike, command: TailCommand, *, t: float = 0.0,
+                     phase_start: float = 0.0) -> np.ndarray:
     """Time derivative of ``state = (x, y, psi, u, v, r)``, shape (..., 6).
 
     ``nu_dot = M^-1 (tau - C(nu) nu)`` and the tank-frame kinematics
-    ``x_dot = u cos psi - v sin psi``, ``y_dot = u sin psi + v cos psi``, ``psi_dot = r``.
+    ``x_dot = u cos psi - v sin psi``, ``y_dot = u sin psi + v cos psi``, ``psi_dot = r``
+    (:func:`thunnus.models.derivative`).
     """
+    from thunnus.models import derivative
+
     state = np.asarray(state, dtype=float)
-    psi = state[..., 2]
-    nu = state[..., 3:6]
-    rhs = body_forces(model, nu, command) + coriolis_forces(model.parameters, nu)
-    nu_dot = rhs @ model.mass_inverse.T
-    c, s = np.cos(psi), np.sin(psi)
-    out = np.empty(state.shape)
-    out[..., 0] = nu[..., 0] * c - nu[..., 1] * s
-    out[..., 1] = nu[..., 0] * s + nu[..., 1] * c
-    out[..., 2] = nu[..., 2]
-    out[..., 3:6] = nu_dot
-    return out
+    flat = state.reshape(-1, 6)
+    angles = _angles(command, state.shape[:-1])
+    code = command.mode.code
+    out = np.array([derivative(float(t), np.ascontiguousarray(y), code, float(th), float(phase_start),
+                               model.packed) for y, th in zip(flat, angles)])
+    return out.reshape(state.shape)

@@ -156,6 +156,12 @@ class Scenario:
         Controller settings (``kp``, ``ki``, ``kd``, ``sample_time_s``, ``max_tail_angle_deg``,
         ``lookahead_m``, ``acceptance_radius_m``) of the closed-loop kinds; defaults in
         :data:`CONTROL_DEFAULTS`.
+    model : str
+        The maneuvering model, ``"paper"`` or ``"consistent"`` (``thunnus.models.MODEL_NAMES``;
+        the file's ``[model] name``); ``docs/model.md`` states both.
+    thrust_model : str
+        ``"mean"`` (the beat average, eq. 7) or ``"time_resolved"`` (reactive forces within each
+        beat; the file's ``[model] thrust_model``).
     """
 
     kind: ScenarioKind
@@ -169,8 +175,17 @@ class Scenario:
     heading_deg: float | None = None
     waypoints: tuple[tuple[float, float], ...] | None = None
     control: Mapping[str, float] = field(default_factory=dict)
+    model: str = field(default_factory=lambda: _default_model())
+    thrust_model: str = "mean"
 
     def __post_init__(self) -> None:
+        from thunnus.models import MODEL_NAMES, THRUST_MODELS
+
+        if self.model not in MODEL_NAMES:
+            raise ScenarioError(f"model.name = {self.model!r}: unknown model (one of {', '.join(MODEL_NAMES)})")
+        if self.thrust_model not in THRUST_MODELS:
+            raise ScenarioError(f"model.thrust_model = {self.thrust_model!r}: unknown (one of "
+                                f"{', '.join(THRUST_MODELS)})")
         try:
             kind = ScenarioKind(self.kind)
         except ValueError:
@@ -313,7 +328,14 @@ class Scenario:
                "parameters": dict(self.parameter_overrides)}
         if self.control:
             out["control"] = dict(self.control)
+        out["model"] = {"name": self.model, "thrust_model": self.thrust_model}
         return out
+
+
+def _default_model() -> str:
+    from thunnus.models import DEFAULT_MODEL
+
+    return DEFAULT_MODEL
 
 
 def _default_name(sc: Scenario) -> str:
@@ -371,21 +393,23 @@ def waypoint_tracking(waypoints: Sequence[tuple[float, float]], duration_s: floa
 _SCENARIO_KEYS = {"kind", "name", "duration_s", "tail_angle_deg", "turn_at_s", "output_rate_hz", "heading_deg",
                   "waypoints"}
 _INITIAL_KEYS = {"x", "y", "psi", "u", "v", "r"}
+_MODEL_KEYS = {"name", "thrust_model"}
 
 
 def scenario_from_mapping(table: Mapping[str, Any], origin: str = "scenario") -> Scenario:
     """Build a :class:`Scenario` from a scenario file's tables.
 
     ``[scenario]`` (``kind``, ``duration_s``, optional ``tail_angle_deg``, ``turn_at_s``, ``name``,
-    ``output_rate_hz``), optional ``[initial]`` (``u``, ``v``, ``r``, ``x``, ``y``, ``psi``; SI units,
-    radians) and optional ``[parameters]`` (overrides of the parameter set, checked when the
-    scenario is simulated). Errors name ``origin`` and the key.
+    ``output_rate_hz``), optional ``[model]`` (``name``: ``"paper"`` or ``"consistent"``,
+    ``thrust_model``: ``"mean"`` or ``"time_resolved"``), optional ``[initial]`` (``u``, ``v``,
+    ``r``, ``x``, ``y``, ``psi``; SI units, radians) and optional ``[parameters]`` (overrides of the
+    parameter set, checked when the scenario is simulated). Errors name ``origin`` and the key.
     """
     try:
         for top in table:
-            if top not in ("scenario", "initial", "parameters", "control"):
+            if top not in ("scenario", "initial", "parameters", "control", "model"):
                 raise ScenarioError(
-                    f"unknown table [{top}] (expected [scenario], [initial], [parameters], [control])")
+                    f"unknown table [{top}] (expected [scenario], [initial], [parameters], [control], [model])")
         sc = table.get("scenario")
         if not isinstance(sc, Mapping):
             raise ScenarioError("missing table [scenario]")
@@ -409,8 +433,18 @@ def scenario_from_mapping(table: Mapping[str, Any], origin: str = "scenario") ->
         control = table.get("control", {})
         if not isinstance(control, Mapping):
             raise ScenarioError("[control] must be a table")
+        model = table.get("model", {})
+        if not isinstance(model, Mapping):
+            raise ScenarioError("[model] must be a table")
+        for key in model:
+            if key not in _MODEL_KEYS:
+                raise ScenarioError(f"model.{key}: unknown key (expected name, thrust_model)")
         kwargs = {k: sc[k] for k in ("tail_angle_deg", "turn_at_s", "name", "output_rate_hz", "heading_deg",
                                      "waypoints") if k in sc}
+        if "name" in model:
+            kwargs["model"] = model["name"]
+        if "thrust_model" in model:
+            kwargs["thrust_model"] = model["thrust_model"]
         if "name" in kwargs and not isinstance(kwargs["name"], str):
             raise ScenarioError("scenario.name: must be a string")
         return Scenario(kind=sc["kind"], duration_s=sc["duration_s"], initial=InitialState(**ini),

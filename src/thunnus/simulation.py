@@ -131,19 +131,25 @@ def _output_grid(duration_s: float, rate_hz: float) -> np.ndarray:
 
 
 def _solve_segments(model, phase, segments, y0, t_out, mask, states, thetas, diverged, options, name, nfev):
-    """Integrate consecutive constant-command segments of one phase, filling the samples in ``mask``."""
+    """Integrate consecutive constant-command segments of one phase, filling the samples in ``mask``.
+
+    The right-hand side is the compiled :func:`thunnus.models.derivative`; the beat phase and the
+    coast's stroke are timed from the phase's start.
+    """
     from scipy.integrate import solve_ivp
 
-    from thunnus.dynamics import TailCommand, state_derivative
     from thunnus.errors import SimulationError
+    from thunnus.models import derivative
 
-    n = states.shape[0]
-    for t0, t1, angles in segments:
-        command = TailCommand(phase.command.mode, angles)
+    code = phase.command.mode.code
+    t_phase = float(phase.start_s)
+    packed = model.packed
+    for t0, t1, angle in segments:
         sel = mask & (t_out >= t0 - 1e-12) & (t_out <= t1 + 1e-12)
+        theta = float(angle)
 
-        def rhs(t, y, command=command):
-            return state_derivative(model, y.reshape(n, 6), command).ravel()
+        def rhs(t, y, theta=theta):
+            return derivative(t, y, code, theta, t_phase, packed)
 
         samples = np.clip(t_out[sel], t0, t1)
         # the segment's end carries the state on to the next segment
@@ -158,28 +164,41 @@ def _solve_segments(model, phase, segments, y0, t_out, mask, states, thetas, div
                 f"t = {t_fail:.3g} s (speed or yaw rate beyond {DIVERGENCE_LIMIT:g}, or "
                 f"{sol.message.strip().rstrip('.')}); check the parameters"
             )
-        states[:, sel, :] = sol.y[:, : samples.size].reshape(n, 6, -1).transpose(0, 2, 1)
-        thetas[:, sel] = np.asarray(angles)[:, None]
+        states[sel, :] = sol.y[:, : samples.size].T
+        thetas[sel] = theta
         y0 = sol.y[:, -1]
     return y0, nfev
 
 
-def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions):
-    """Integrate ``len(tail_angles)`` copies of ``scenario`` that differ only in tail angle."""
+def _tail_angles_in_force(model, phases, t_out, phase_index, thetas):
+    """The tail angle each sample's forces use (the stroke's angle during a consistent coast impulse)."""
+    from thunnus.models import MODE_COAST_IMPULSE, tail_angle_in_force
+
+    out = thetas.copy()
+    for k, phase in enumerate(phases):
+        if phase.command.mode.code != MODE_COAST_IMPULSE:
+            continue
+        for i in np.flatnonzero(phase_index == k):
+            out[i] = tail_angle_in_force(float(t_out[i]), MODE_COAST_IMPULSE, float(thetas[i]),
+                                         float(phase.start_s), model.packed)
+    return out
+
+
+def _integrate_one(model, scenario, tail_angle: float, options: SolverOptions):
+    """Integrate ``scenario`` with its tail angle replaced by ``tail_angle`` [rad]."""
     from thunnus.errors import SimulationError
 
-    n = tail_angles.size
     phases = scenario.phases(model.parameters)
     t_out = _output_grid(scenario.duration_s, scenario.output_rate_hz)
-    states = np.full((n, t_out.size, 6), np.nan)
+    states = np.full((t_out.size, 6), np.nan)
     phase_index = np.zeros(t_out.size, dtype=int)
-    thetas = np.zeros((n, t_out.size))
+    thetas = np.zeros(t_out.size)
     amplitudes = np.zeros(t_out.size)
-    y0 = np.tile(np.asarray(scenario.initial.as_state(), dtype=float), (n, 1)).ravel()
+    y0 = np.asarray(scenario.initial.as_state(), dtype=float)
     nfev = 0
 
     def diverged(t, y, *args):
-        return DIVERGENCE_LIMIT - np.max(np.abs(y.reshape(n, 6)[:, 3:]))
+        return DIVERGENCE_LIMIT - max(abs(y[3]), abs(y[4]), abs(y[5]))
 
     diverged.terminal = True
     diverged.direction = -1
@@ -197,29 +216,27 @@ def _integrate(model, scenario, tail_angles: np.ndarray, options: SolverOptions)
         if phase.command.mode.thrust:
             amplitudes[in_phase] = model.tail.amplitude
         if phase.controller is None:
-            # the angle of each batch member in this phase: the phase's angle is the scenario's angle
-            # (or zero for straight swimming before a coast), scaled per member
+            # the phase's angle is the scenario's angle (or zero for straight swimming before a coast)
             if scenario.tail_angle_rad != 0:
-                angles = tail_angles * (phase.command.tail_angle / scenario.tail_angle_rad)
+                angle = tail_angle * (phase.command.tail_angle / scenario.tail_angle_rad)
             else:
-                angles = np.full(n, phase.command.tail_angle)
-            segments = [(phase.start_s, phase.end_s, angles)]
+                angle = float(phase.command.tail_angle)
+            segments = [(phase.start_s, phase.end_s, angle)]
             y0, nfev = _solve_segments(model, phase, segments, y0, t_out, in_phase, states, thetas,
                                        diverged, options, scenario.name, nfev)
             continue
-        if n != 1:
-            raise SimulationError(f"{scenario.name}: a closed-loop scenario cannot be swept in a batch")
         # zero-order hold: the controller reads the state at each sample and holds its output
         controller = phase.controller
         memory = controller.initial_memory()
         ticks = np.arange(phase.start_s, phase.end_s, controller.sample_time_s)
         for i, t0 in enumerate(ticks):
             t1 = min(ticks[i + 1], phase.end_s) if i + 1 < ticks.size else phase.end_s
-            theta, memory = controller.update(float(t0), y0.reshape(n, 6)[0], memory)
+            theta, memory = controller.update(float(t0), y0, memory)
             seg_mask = in_phase & (t_out >= t0 - 1e-12) & (
                 (t_out <= t1 + 1e-12) if (last and t1 >= phase.end_s) else (t_out < t1 - 1e-12))
-            y0, nfev = _solve_segments(model, phase, [(float(t0), float(t1), np.array([theta]))], y0, t_out,
+            y0, nfev = _solve_segments(model, phase, [(float(t0), float(t1), float(theta))], y0, t_out,
                                        seg_mask, states, thetas, diverged, options, scenario.name, nfev)
+    thetas = _tail_angles_in_force(model, phases, t_out, phase_index, thetas)
     return t_out, states, phase_index, thetas, amplitudes, phases, nfev
 
 
@@ -233,6 +250,7 @@ def _result(model, scenario, t, state, phase_index, theta, amplitude, phases, nf
         "metrics_window_s": list(scenario.metrics_window()),
         "tail": {"amplitude_m": model.tail.amplitude, "slope_rad": model.tail.slope,
                  "phase_rad": model.tail.phase, "wave_number_rad_per_m": model.tail.wave_number},
+        "model": {"name": model.name, "thrust_model": model.thrust_model},
         "solver": {"function_evaluations": int(nfev)},
     }
     return SimulationResult(
@@ -241,6 +259,12 @@ def _result(model, scenario, t, state, phase_index, theta, amplitude, phases, nf
         tail_frequency_hz=p.tail_frequency, tail_wave_number=model.tail.wave_number,
         body_length_m=p.body_length, cg_from_nose_m=p.cg_from_nose, metadata=meta,
     )
+
+
+def _model(scenario, params):
+    from thunnus.dynamics import ManeuveringModel
+
+    return ManeuveringModel.from_parameters(params, scenario.model, scenario.thrust_model)
 
 
 def simulate(scenario, parameters=None, *, options: SolverOptions | None = None) -> SimulationResult:
@@ -274,34 +298,34 @@ def simulate(scenario, parameters=None, *, options: SolverOptions | None = None)
     >>> round(run.u[-1] / run.body_length_m, 2)
     0.43
     """
-    from thunnus.dynamics import ManeuveringModel
-
     options = options or SolverOptions()
     params = _resolve_parameters(scenario, parameters)
-    model = ManeuveringModel.from_parameters(params)
-    t, states, ph, th, amp, phases, nfev = _integrate(model, scenario, np.array([scenario.tail_angle_rad]),
-                                                      options)
-    return _result(model, scenario, t, states[0], ph, th[0], amp, phases, nfev)
+    model = _model(scenario, params)
+    t, states, ph, th, amp, phases, nfev = _integrate_one(model, scenario, scenario.tail_angle_rad, options)
+    return _result(model, scenario, t, states, ph, th, amp, phases, nfev)
 
 
 def simulate_tail_angle_sweep(scenario, tail_angles_deg, parameters=None, *,
                               options: SolverOptions | None = None) -> list[SimulationResult]:
-    """Simulate one scenario at several tail angles as a single vectorised system.
+    """Simulate one scenario at several tail angles.
 
-    The right-hand side is evaluated for all angles at once (``state[n, 6]``), so a sweep costs
-    little more than one run. Each result is identical to ``simulate`` of the scenario with that
-    angle, up to the integrator's tolerance (a shared step-size sequence).
+    Each angle is integrated on its own (its own adaptive steps), so each result equals ``simulate``
+    of the scenario with that angle. For many runs that differ in any parameter or scenario field,
+    use the compiled batch simulator (``thunnus.batch``) on the same right-hand side.
     """
-    from thunnus.dynamics import ManeuveringModel
-
     options = options or SolverOptions()
     angles_deg = np.atleast_1d(np.asarray(tail_angles_deg, dtype=float))
     params = _resolve_parameters(scenario, parameters)
-    model = ManeuveringModel.from_parameters(params)
+    model = _model(scenario, params)
+    if scenario.kind.closed_loop and angles_deg.size != 1:
+        from thunnus.errors import SimulationError
+
+        raise SimulationError(f"{scenario.name}: a closed-loop scenario cannot be swept in a batch")
     members = [scenario.with_overrides(tail_angle_deg=float(a), name="") for a in angles_deg]
     for member in members:
         member.phases(params)  # validate every angle before integrating
-    template = scenario.with_overrides(tail_angle_deg=1.0, name=scenario.name)
-    t, states, ph, th, amp, phases, nfev = _integrate(model, template, np.radians(angles_deg), options)
-    return [_result(model, member, t, states[i], ph, th[i], amp, member.phases(params), nfev)
-            for i, member in enumerate(members)]
+    results = []
+    for member in members:
+        t, states, ph, th, amp, phases, nfev = _integrate_one(model, member, member.tail_angle_rad, options)
+        results.append(_result(model, member, t, states, ph, th, amp, phases, nfev))
+    return results

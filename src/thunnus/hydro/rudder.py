@@ -1,52 +1,51 @@
-"""Forces of a statically deflected tail during a coasted turn (paper section III.E).
+"""Forces of the caudal fin and the deflected tail.
 
-Two effects, each at its own point of the deflected tail and each from the local flow there
-(the point's velocity through the water includes the yaw rate: ``(u - r y_p, v + r x_p)``):
+Paper model (section III.E, coast only):
 
-* **rudder lift** of the caudal fin, a flat plate of planform area ``A_fin`` in its local flow
-  ``w``: ``L = 1/2 rho A_fin Clift |w|^2``, perpendicular to ``w``, towards the side opposite to the
-  deflection. As in the paper, ``Clift`` is one constant (Table I) for the deflected tail; the lift
-  does not fall off or reverse as the turn's own cross-flow changes the fin's angle of attack
-  (docs/model.md discusses this choice: an angle-dependent lift coefficient turns the fin into a
-  weathervane that stops the turn within a second, far from both the measured and the paper's
-  predicted coast).
-* **drag of the deflected tail**: the bent rear body is a slender plate at incidence; by the
-  cross-flow principle its load is ``1/2 rho Cdy A_tail |w_n| w_n`` from the flow component ``w_n``
-  normal to it, at the centroid of the rear body, which the deflection moves to the side.
+* **rudder lift** of the caudal fin, ``L = 1/2 rho A_fin Clift |w|^2`` perpendicular to its local flow
+  ``w``, towards the side opposite to the deflection, with Table I's constant ``Clift``
+  (:func:`rudder_lift`);
+* **drag of the deflected tail**, the cross-flow load ``1/2 rho Cdy A_tail |w_n| w_n`` of the bent
+  rear body at its centroid (:func:`deflected_tail_drag`).
 
-With the tail deflected to starboard (``theta > 0``) both turn the robot to starboard, as the
-thrust of a biased beat does (docs/model.md).
+Consistent model (every regime): the fin as a low-aspect-ratio wing at its real angle of attack to
+its local flow, Helmbold's lift slope, stall, a flat plate's normal force past it (:func:`fin_force`).
+
+A point's velocity through the water includes the yaw rate: ``(u - r y_p, v + r x_p)``. All force
+kernels are Numba ``njit`` functions over plain floats. With the tail deflected to starboard
+(``theta > 0``) every one of them turns the robot to starboard, as the thrust of a biased beat does.
 """
 
 from __future__ import annotations
 
-import numpy as np
-from numpy.typing import ArrayLike
+import math
 
-__all__ = ["deflected_tail_drag", "point_velocity", "rudder_lift"]
+from numba import njit
+
+__all__ = ["deflected_tail_drag", "fin_force", "helmbold_lift_slope", "point_velocity", "rudder_lift",
+           "STALL_WIDTH_RAD"]
+
+#: Width of the smooth transition from attached flow to a stalled plate [rad] (2 deg). A numerical
+#: choice: it keeps the right-hand side smooth for the adaptive integrator; the stall of a
+#: low-aspect-ratio plate in steady tests is spread over a few degrees (Hoerner 1985, ch. 3).
+STALL_WIDTH_RAD = math.radians(2.0)
 
 
-def point_velocity(u: ArrayLike, v: ArrayLike, r: ArrayLike, px: ArrayLike,
-                   py: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+@njit(cache=True)
+def point_velocity(u, v, r, px, py):
     """Velocity through the water of a body-fixed point ``(px, py)`` [m] of the rigid body [m/s]."""
-    u, v, r = (np.asarray(q, dtype=float) for q in (u, v, r))
     return u - r * py, v + r * px
 
 
-def _moment(px: ArrayLike, py: ArrayLike, fx: np.ndarray, fy: np.ndarray) -> np.ndarray:
-    return px * fy - py * fx
-
-
-def rudder_lift(u: ArrayLike, v: ArrayLike, r: ArrayLike, tail_angle: ArrayLike, *, rho: float,
-                fin_area: float, lift_coefficient: float, px: ArrayLike,
-                py: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Lift of the deflected caudal fin acting at body-frame point ``(px, py)``.
+@njit(cache=True)
+def rudder_lift(u, v, r, tail_angle, rho, fin_area, lift_coefficient, px, py):
+    """Lift of the deflected caudal fin at body-frame point ``(px, py)``, constant ``Clift`` (paper).
 
     Parameters
     ----------
-    u, v, r : array_like
+    u, v, r : float
         Surge [m/s], sway [m/s], yaw rate [rad/s].
-    tail_angle : array_like
+    tail_angle : float
         Static tail deflection ``theta``, positive to starboard [rad]; only its sign (the side
         of the lift) and the fin's position enter.
     rho : float
@@ -55,59 +54,111 @@ def rudder_lift(u: ArrayLike, v: ArrayLike, r: ArrayLike, tail_angle: ArrayLike,
         Fin planform area [m^2].
     lift_coefficient : float
         ``Clift`` [-] (Table I).
-    px, py : array_like
+    px, py : float
         Fin's centre of pressure in the body frame [m].
 
     Returns
     -------
-    (X, Y, N) : tuple of ndarray
+    (X, Y, N) : tuple of float
         Force [N] and yaw moment about the centre of mass [N m].
     """
     wx, wy = point_velocity(u, v, r, px, py)
-    side = np.sign(np.asarray(tail_angle, dtype=float))
-    speed = np.hypot(wx, wy)
+    side = 0.0 if tail_angle == 0.0 else math.copysign(1.0, tail_angle)
+    speed = math.hypot(wx, wy)
     # 1/2 rho A Cl |w|^2 along the unit normal (wy, -wx)/|w| (to port of the fin's velocity)
     c = 0.5 * rho * fin_area * lift_coefficient * side * speed
     fx, fy = c * wy, -c * wx
-    return fx, fy, _moment(px, py, fx, fy)
+    return fx, fy, px * fy - py * fx
 
 
-def deflected_tail_drag(u: ArrayLike, v: ArrayLike, r: ArrayLike, tail_angle: ArrayLike, *, rho: float,
-                        tail_area: float, drag_coefficient: float, px: ArrayLike,
-                        py: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Cross-flow force on the deflected rear body, acting at its centroid ``(px, py)``.
+@njit(cache=True)
+def deflected_tail_drag(u, v, r, tail_angle, rho, tail_area, drag_coefficient, px, py):
+    """Cross-flow force on the deflected rear body at its centroid ``(px, py)`` (paper model).
 
     The rear body aft of the actuation point, bent by ``theta``, is a slender plate at incidence to
     the flow. By the cross-flow principle (Hoerner 1965; Allen and Perkins 1951) only the flow's
     component normal to the plate, ``w_n``, loads it: ``F = -1/2 rho Cdy A_tail |w_n| w_n`` along the
-    plate's normal. Its component along the flow is the extra drag of the deflected tail, the
-    component across the flow yaws the robot towards the deflection.
-
-    Parameters
-    ----------
-    u, v, r : array_like
-        Surge [m/s], sway [m/s], yaw rate [rad/s].
-    tail_angle : array_like
-        Static tail deflection, positive to starboard [rad].
-    rho : float
-        Water density [kg/m^3].
-    tail_area : float
-        Side area of the deflecting rear body [m^2].
-    drag_coefficient : float
-        ``Cdy``, the flat plate's normal-force coefficient [-].
-    px, py : array_like
-        Centroid of the deflected rear body in the body frame [m].
+    plate's normal.
 
     Returns
     -------
-    (X, Y, N) : tuple of ndarray
+    (X, Y, N) : tuple of float
         Force [N] and yaw moment about the centre of mass [N m].
     """
     wx, wy = point_velocity(u, v, r, px, py)
-    th = np.asarray(tail_angle, dtype=float)
     # unit normal of the deflected plate (its line runs aft along (-cos theta, sin theta))
-    nx, ny = np.sin(th), np.cos(th)
+    nx, ny = math.sin(tail_angle), math.cos(tail_angle)
     wn = wx * nx + wy * ny
-    c = -0.5 * rho * drag_coefficient * tail_area * np.abs(wn) * wn
+    c = -0.5 * rho * drag_coefficient * tail_area * abs(wn) * wn
     fx, fy = c * nx, c * ny
-    return fx, fy, _moment(px, py, fx, fy)
+    return fx, fy, px * fy - py * fx
+
+
+def helmbold_lift_slope(aspect_ratio: float) -> float:
+    """Lift-curve slope of a low-aspect-ratio wing, ``2 pi AR / (2 + sqrt(AR^2 + 4))`` [1/rad].
+
+    Helmbold (1942); it tends to the slender-wing ``pi AR / 2`` as ``AR -> 0`` (R. T. Jones) and to
+    the 2-D ``2 pi`` as ``AR -> inf``.
+    """
+    return 2.0 * math.pi * aspect_ratio / (2.0 + math.sqrt(aspect_ratio**2 + 4.0))
+
+
+@njit(cache=True)
+def fin_force(u, v, r, tail_angle, px, py, rho, fin_area, lift_slope, stall_angle, normal_coefficient):
+    """Force of the caudal fin, a flat low-aspect-ratio wing at its real angle of attack (consistent).
+
+    The fin at ``(px, py)`` lies along the tail, deflected by ``theta``; its velocity through the water
+    ``w`` (body motion and yaw rate) meets its chord at the angle of attack
+    ``alpha = atan2(w . n, w . c)`` (``c = (cos theta, -sin theta)`` forward along the chord,
+    ``n = (sin theta, cos theta)`` its starboard normal). The force is the plate's normal force
+    ``-1/2 rho A C_N(alpha) |w|^2 n`` with
+
+        C_N = sigma a sin(alpha) + (1 - sigma) C_N90 sin(alpha),
+        sigma = 1 / (1 + exp((|alpha| - alpha_stall) / 2 deg)),
+
+    ``a`` Helmbold's slope (attached flow, ``C_L = a sin(alpha) cos(alpha) ~ a alpha``) and past the
+    stall the flat plate's ``C_N90 sin(alpha)`` (Hoerner, Fluid-Dynamic Lift, 1985, ch. 3 and 17;
+    Fluid-Dynamic Drag, 1965, ch. 3). For a straight fin in a small cross-flow it is the linear
+    trailing-edge damping ``Y = -1/2 rho A a u (v + r x)``, ``N = x Y``; with the slender-wing slope
+    ``a = pi AR / 2`` that is exactly Newman's ``-m(l) u (v + r x_T)`` with Lighthill's ``m(l)`` of
+    eq. (7) (``1/2 rho A pi s^2 / (2 A) = rho pi s^2 / 4``).
+
+    Parameters
+    ----------
+    u, v, r : float
+        Surge [m/s], sway [m/s], yaw rate [rad/s].
+    tail_angle : float
+        Deflection of the fin's chord from the body axis, positive to starboard [rad].
+    px, py : float
+        Fin's centre of pressure in the body frame [m].
+    rho : float
+        Water density [kg/m^3].
+    fin_area : float
+        Planform area [m^2].
+    lift_slope : float
+        ``a`` [1/rad].
+    stall_angle : float
+        ``alpha_stall`` [rad].
+    normal_coefficient : float
+        ``C_N90``, the normal-force coefficient of the plate broadside to the flow [-].
+
+    Returns
+    -------
+    (X, Y, N) : tuple of float
+        Force [N] and yaw moment about the centre of mass [N m].
+    """
+    wx, wy = point_velocity(u, v, r, px, py)
+    c, s = math.cos(tail_angle), math.sin(tail_angle)
+    wc = wx * c - wy * s
+    wn = wx * s + wy * c
+    speed2 = wc * wc + wn * wn
+    if speed2 == 0.0:
+        return 0.0, 0.0, 0.0
+    alpha = math.atan2(wn, wc)
+    sin_a = wn / math.sqrt(speed2)
+    z = (abs(alpha) - stall_angle) / STALL_WIDTH_RAD
+    sigma = 1.0 / (1.0 + math.exp(z)) if z < 50.0 else 0.0
+    cn = (sigma * lift_slope + (1.0 - sigma) * normal_coefficient) * sin_a
+    f = -0.5 * rho * fin_area * cn * speed2
+    fx, fy = f * s, f * c
+    return fx, fy, px * fy - py * fx

@@ -77,6 +77,9 @@ class RobotParameters(BaseModel):
     l_tail: float = _pos("moment arm of thrust and rudder lift about the centre of mass [m]")
     fin_span: float = _pos("caudal fin span s [m]")
     fin_area: float = _pos("caudal fin planform area (for Clift) [m^2]")
+    fin_stall_angle: float = Field(gt=0, lt=90, description="stall angle of the caudal fin as a wing [deg]")
+    fin_normal_coefficient: float = Field(ge=0, description="normal-force coefficient of the fin broadside [-]")
+    fin_root_from_nose: float = _pos("distance from the nose to the caudal fin's root (peduncle) [m]")
     tail_frequency: float = _pos("tail-beat frequency [Hz]")
     max_tail_deflection: float = Field(gt=0, lt=90, description="maximum static tail deflection [deg]")
     actuation_from_nose: float = _pos("distance a from the nose to the actuation point [m]")
@@ -98,7 +101,7 @@ class RobotParameters(BaseModel):
     @model_validator(mode="after")
     def _geometry_is_consistent(self) -> RobotParameters:
         L = self.body_length
-        for name in ("cg_from_nose", "actuation_from_nose", "l_tail", "plate_D1", "plate_D2"):
+        for name in ("cg_from_nose", "actuation_from_nose", "l_tail", "plate_D1", "plate_D2", "fin_root_from_nose"):
             if getattr(self, name) >= L:
                 raise ValueError(f"{name}: must be shorter than body_length ({L} m)")
         if self.cg_from_nose + self.l_tail > L * 1.0001:

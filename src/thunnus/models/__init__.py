@@ -1,0 +1,272 @@
+"""The maneuvering models of thunnus, as one compiled right-hand side over a packed parameter vector.
+
+Two named models (``MODEL_NAMES``) share the equations of motion (``thunnus.dynamics``: Fossen's
+form with the paper's misprints D1-D3 corrected) and the force terms of ``thunnus.hydro``:
+
+``"paper"``
+    the paper's equations (section III) corrected only where they are inconsistent (D1-D3, D7 of
+    ``docs/model.md``) with the paper's own coefficient choices: quadratic drag with ``k`` on every
+    term while the tail beats, the two-plate yaw moment of eq. (5) with a factor per regime (1 while
+    swimming, ``yaw_drag_factor_coast`` while coasting: a calibration), constant ``Clift``, and the
+    coast's "short thrust input" as eq. (7) thrust for ``coast_impulse_duration``.
+``"consistent"``
+    one set of physics in every regime (``docs/model.md``).
+
+Calling convention (for ``thunnus.simulation`` and compiled batch integrators)
+-------------------------------------------------------------------------------
+Every function below is a Numba ``@njit(cache=True)`` function, callable from Python and from other
+``njit`` code::
+
+    rhs(t, y, mode, tail_angle, phase_start, p, out) -> None
+    derivative(t, y, mode, tail_angle, phase_start, p) -> ndarray (6,)
+    body_forces(t, u, v, r, mode, tail_angle, phase_start, p) -> (X, Y, N)
+
+* ``t`` float: time [s].
+* ``y`` 1-D float64 array of 6: the state ``(x, y, psi, u, v, r)`` (tank frame [m], heading [rad],
+  body-frame surge and sway [m/s], yaw rate [rad/s]; SNAME axes, ``docs/architecture.md``).
+* ``mode`` int: the phase's tail mode, one of ``MODE_SWIM`` (0, the tail beats about its mean
+  angle), ``MODE_COAST_IMPULSE`` (1, the stroke into the coast's deflection), ``MODE_COAST`` (2,
+  tail held deflected), ``MODE_GLIDE`` (3, tail straight and still).
+* ``tail_angle`` float: the phase's mean (swim) or static (coast) tail angle, positive to starboard,
+  measured from the body axis [rad].
+* ``phase_start`` float: the time the phase began [s]; the beat phase of the time-resolved thrust
+  and the stroke of the consistent coast impulse are timed from it.
+* ``p`` 1-D float64 array: the packed parameters, :func:`pack_parameters`.
+* ``out`` 1-D float64 array of 6, written with ``dy/dt`` (``rhs`` allocates nothing;
+  ``derivative`` allocates its result, for ``solve_ivp``).
+
+The right-hand side is smooth within a phase (the stall of the consistent model's fin is smoothed
+over 2 degrees), so an integrator should stop at phase boundaries, as ``thunnus.simulation`` does.
+
+Packed vector layout
+--------------------
+``pack_parameters(parameters, model_name, thrust_model="mean")`` returns a float64 vector of
+``PACKED_SIZE`` entries; the index constants ``P_*`` (names after the paper's symbols, listed with
+units in ``thunnus.models.layout``) address it. ``p[P_MODEL]`` is ``MODEL_PAPER`` (0) or
+``MODEL_CONSISTENT`` (1), ``p[P_THRUST_MODEL]`` is ``THRUST_MEAN`` (0) or ``THRUST_TIME_RESOLVED``
+(1); masses ``P_M .. P_M66`` and the row-major inverse mass matrix at ``P_MINV .. P_MINV + 8``;
+drag, geometry and the tail's beat (``P_H``, ``P_HP``, ``P_OMEGA``, ``P_KAPPA``, ``P_PHI`` from
+eq. 8-10, computed once here); and at ``P_Q0`` the cross-flow quadrature of the body outline,
+``QUADRATURE_NODES`` node positions then as many weights (packed for both models so that every
+vector has the same length). Entries a model does not use are NaN (for the consistent model:
+``P_CLIFT``, ``P_PRESENTED_AREA``, the eq. (5) plates, both yaw-drag factors, ``P_TAIL_SIDE_AREA``,
+``P_TAIL_REACH``; for the paper model the fin-wing entries), so a misuse shows.
+
+To vary one parameter in a batch, pack each member's :class:`~thunnus.parameters.RobotParameters`
+(derived entries such as ``P_MINV`` and ``P_H`` depend on several keys).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from thunnus.errors import ParameterError
+from thunnus.models.layout import (
+    MODE_COAST,
+    MODE_COAST_IMPULSE,
+    MODE_GLIDE,
+    MODE_SWIM,
+    MODEL_CONSISTENT,
+    MODEL_PAPER,
+    P_A1,
+    P_A2,
+    P_CDX,
+    P_CDY,
+    P_CLIFT,
+    P_D1,
+    P_D2,
+    P_FIN_AREA,
+    P_FIN_CN90,
+    P_FIN_REACH,
+    P_FIN_SLOPE,
+    P_FIN_STALL,
+    P_H,
+    P_HP,
+    P_IMPULSE_DURATION,
+    P_IZZ,
+    P_K,
+    P_KAPPA,
+    P_L_TAIL,
+    P_M,
+    P_M11,
+    P_M22,
+    P_M26,
+    P_M66,
+    P_MINV,
+    P_ML,
+    P_MODEL,
+    P_NQ,
+    P_OMEGA,
+    P_PHI,
+    P_PRESENTED_AREA,
+    P_Q0,
+    P_RHO,
+    P_SWING_START,
+    P_TAIL_LENGTH,
+    P_TAIL_REACH,
+    P_TAIL_SIDE_AREA,
+    P_THRUST_MODEL,
+    P_WETTED_AREA,
+    P_X_HINGE,
+    P_YAW_FACTOR_COAST,
+    P_YAW_FACTOR_SWIM,
+    PACKED_SIZE,
+    QUADRATURE_NODES,
+    THRUST_MEAN,
+    THRUST_TIME_RESOLVED,
+)
+from thunnus.models.rhs import body_forces, coriolis_terms, derivative, rhs, tail_angle_in_force
+
+__all__ = [
+    "CONSISTENT_ONLY_PARAMETERS",
+    "DEFAULT_MODEL",
+    "MODEL_NAMES",
+    "PAPER_ONLY_PARAMETERS",
+    "THRUST_MODELS",
+    "body_forces",
+    "coriolis_terms",
+    "derivative",
+    "model_code",
+    "pack_parameters",
+    "rhs",
+    "tail_angle_in_force",
+    "MODEL_CONSISTENT",
+    "MODEL_PAPER",
+    "MODE_COAST",
+    "MODE_COAST_IMPULSE",
+    "MODE_GLIDE",
+    "MODE_SWIM",
+    "PACKED_SIZE",
+    "P_A1",
+    "P_A2",
+    "P_CDX",
+    "P_CDY",
+    "P_CLIFT",
+    "P_D1",
+    "P_D2",
+    "P_FIN_AREA",
+    "P_FIN_CN90",
+    "P_FIN_REACH",
+    "P_FIN_SLOPE",
+    "P_FIN_STALL",
+    "P_H",
+    "P_HP",
+    "P_IMPULSE_DURATION",
+    "P_IZZ",
+    "P_K",
+    "P_KAPPA",
+    "P_L_TAIL",
+    "P_M",
+    "P_M11",
+    "P_M22",
+    "P_M26",
+    "P_M66",
+    "P_MINV",
+    "P_ML",
+    "P_MODEL",
+    "P_NQ",
+    "P_OMEGA",
+    "P_PHI",
+    "P_PRESENTED_AREA",
+    "P_Q0",
+    "P_RHO",
+    "P_SWING_START",
+    "P_TAIL_LENGTH",
+    "P_TAIL_REACH",
+    "P_TAIL_SIDE_AREA",
+    "P_THRUST_MODEL",
+    "P_WETTED_AREA",
+    "P_X_HINGE",
+    "P_YAW_FACTOR_COAST",
+    "P_YAW_FACTOR_SWIM",
+    "QUADRATURE_NODES",
+    "THRUST_MEAN",
+    "THRUST_TIME_RESOLVED",
+]
+
+#: The named models.
+MODEL_NAMES: tuple[str, ...] = ("paper", "consistent")
+#: The model a scenario runs unless it names one.
+DEFAULT_MODEL = "paper"
+#: Thrust models of the ``[model]`` table: the beat average (eq. 7) or forces within each beat.
+THRUST_MODELS: tuple[str, ...] = ("mean", "time_resolved")
+
+#: Parameters that only the paper model reads (its calibrations and the eq. 5 plates).
+PAPER_ONLY_PARAMETERS: tuple[str, ...] = (
+    "Clift", "presented_area", "plate_D1", "plate_A1", "plate_D2", "plate_A2", "yaw_drag_factor",
+    "yaw_drag_factor_coast", "tail_side_area",
+)
+#: Parameters that only the consistent model reads (the fin as a wing, the outline's end).
+CONSISTENT_ONLY_PARAMETERS: tuple[str, ...] = ("fin_stall_angle", "fin_normal_coefficient", "fin_root_from_nose")
+
+
+def model_code(model_name: str) -> int:
+    """``MODEL_PAPER`` or ``MODEL_CONSISTENT`` for a model name (ParameterError otherwise)."""
+    try:
+        return (MODEL_PAPER, MODEL_CONSISTENT)[MODEL_NAMES.index(model_name)]
+    except ValueError:
+        raise ParameterError(f"model.name = {model_name!r}: unknown model (one of {', '.join(MODEL_NAMES)})") from None
+
+
+def pack_parameters(parameters, model_name: str = DEFAULT_MODEL, thrust_model: str = "mean") -> np.ndarray:
+    """The flat float64 parameter vector of a model (layout in this module's docstring).
+
+    Parameters
+    ----------
+    parameters : thunnus.parameters.RobotParameters
+        The robot.
+    model_name : str
+        ``"paper"`` or ``"consistent"``.
+    thrust_model : str
+        ``"mean"`` (eq. 7, the beat average) or ``"time_resolved"`` (forces within each beat).
+
+    Returns
+    -------
+    ndarray, shape (PACKED_SIZE,)
+    """
+    from thunnus.dynamics import mass_matrix
+    from thunnus.hydro.drag import crossflow_quadrature
+    from thunnus.hydro.outline import default_body_outline
+    from thunnus.hydro.rudder import helmbold_lift_slope
+    from thunnus.hydro.tail import tail_response
+
+    code = model_code(model_name)
+    if thrust_model not in THRUST_MODELS:
+        raise ParameterError(f"model.thrust_model = {thrust_model!r}: unknown (one of {', '.join(THRUST_MODELS)})")
+    q = parameters
+    p = np.full(PACKED_SIZE, np.nan)
+    p[P_MODEL] = code
+    p[P_THRUST_MODEL] = THRUST_TIME_RESOLVED if thrust_model == "time_resolved" else THRUST_MEAN
+    p[P_M], p[P_M11], p[P_M22], p[P_M26], p[P_IZZ], p[P_M66] = q.m, q.m11, q.m22, q.m26, q.Izz, q.m66
+    p[P_MINV:P_MINV + 9] = np.linalg.inv(mass_matrix(q)).ravel()
+    p[P_RHO], p[P_K], p[P_CDX], p[P_CDY] = q.rho, q.k, q.Cdx, q.Cdy
+    p[P_WETTED_AREA] = q.wetted_area
+    p[P_L_TAIL], p[P_FIN_AREA] = q.l_tail, q.fin_area
+    x_hinge = q.cg_from_nose - q.actuation_from_nose
+    p[P_X_HINGE] = x_hinge
+    p[P_FIN_REACH] = q.l_tail + x_hinge
+    tail_length = q.body_length - q.actuation_from_nose
+    p[P_TAIL_LENGTH] = tail_length
+    tr = tail_response(q)
+    p[P_ML], p[P_H], p[P_HP] = tr.tail_added_mass, tr.amplitude, tr.slope
+    p[P_OMEGA], p[P_KAPPA], p[P_PHI] = tr.omega, tr.wave_number, tr.phase
+    p[P_SWING_START] = math.asin(min(1.0, tr.amplitude / tail_length))
+    p[P_IMPULSE_DURATION] = q.coast_impulse_duration
+    if code == MODEL_PAPER:
+        p[P_CLIFT], p[P_PRESENTED_AREA] = q.Clift, q.presented_area
+        p[P_D1], p[P_A1], p[P_D2], p[P_A2] = q.plate_D1, q.plate_A1, q.plate_D2, q.plate_A2
+        p[P_YAW_FACTOR_SWIM], p[P_YAW_FACTOR_COAST] = q.yaw_drag_factor, q.yaw_drag_factor_coast
+        p[P_TAIL_SIDE_AREA] = q.tail_side_area
+        p[P_TAIL_REACH] = 0.5 * tail_length
+    else:
+        p[P_FIN_SLOPE] = helmbold_lift_slope(q.fin_span**2 / q.fin_area)
+        p[P_FIN_STALL] = math.radians(q.fin_stall_angle)
+        p[P_FIN_CN90] = q.fin_normal_coefficient
+    nodes, weights = crossflow_quadrature(default_body_outline(), q.body_length, q.cg_from_nose,
+                                          q.fin_root_from_nose, q.rho, q.Cdy, QUADRATURE_NODES)
+    p[P_NQ] = QUADRATURE_NODES
+    p[P_Q0:P_Q0 + QUADRATURE_NODES] = nodes
+    p[P_Q0 + QUADRATURE_NODES:P_Q0 + 2 * QUADRATURE_NODES] = weights
+    return p

@@ -1,0 +1,204 @@
+"""The compiled right-hand side of both models: body forces, Coriolis terms and the state derivative.
+
+One definition for the single run (``thunnus.simulation``) and for compiled batches: Numba ``njit``
+functions over plain floats and 1-D float64 arrays, with the parameters packed into one vector
+(:func:`thunnus.models.pack_parameters`). The force terms themselves live in ``thunnus.hydro``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from thunnus.hydro.drag import crossflow_drag, quadratic_drag, sway_drag_yaw_moment, two_plate_yaw_moment
+from thunnus.hydro.rudder import deflected_tail_drag, fin_force, rudder_lift
+from thunnus.hydro.thrust import (
+    beat_kinematics,
+    lighthill_mean_thrust,
+    reactive_trailing_edge_force,
+    tail_frame_force,
+    tail_swing,
+    thrust_force_and_moment,
+)
+from thunnus.models.layout import (
+    MODE_COAST,
+    MODE_COAST_IMPULSE,
+    MODE_SWIM,
+    MODEL_PAPER,
+    P_A1,
+    P_A2,
+    P_CDX,
+    P_CDY,
+    P_CLIFT,
+    P_D1,
+    P_D2,
+    P_FIN_AREA,
+    P_FIN_CN90,
+    P_FIN_REACH,
+    P_FIN_SLOPE,
+    P_FIN_STALL,
+    P_H,
+    P_HP,
+    P_IMPULSE_DURATION,
+    P_K,
+    P_KAPPA,
+    P_L_TAIL,
+    P_M,
+    P_M11,
+    P_M22,
+    P_M26,
+    P_MINV,
+    P_ML,
+    P_MODEL,
+    P_NQ,
+    P_OMEGA,
+    P_PHI,
+    P_PRESENTED_AREA,
+    P_Q0,
+    P_RHO,
+    P_SWING_START,
+    P_TAIL_LENGTH,
+    P_TAIL_REACH,
+    P_TAIL_SIDE_AREA,
+    P_THRUST_MODEL,
+    P_WETTED_AREA,
+    P_X_HINGE,
+    P_YAW_FACTOR_COAST,
+    P_YAW_FACTOR_SWIM,
+    THRUST_TIME_RESOLVED,
+)
+
+__all__ = ["body_forces", "coriolis_terms", "derivative", "rhs", "tail_angle_in_force"]
+
+
+@njit(cache=True)
+def coriolis_terms(m, m11, m22, m26, u, v, r):
+    """``-C(nu) nu``, the Coriolis, centripetal and Munk terms (Fossen 2011; eq. 1-3 with D1-D3).
+
+    ``X = (m + m22) v r + m26 r^2``, ``Y = -(m + m11) u r``, ``N = (m11 - m22) u v - m26 u r``
+    [N, N, N m] for the masses of Table I [kg, kg m] and ``nu = (u, v, r)``.
+    """
+    return (m + m22) * v * r + m26 * r * r, -(m + m11) * u * r, (m11 - m22) * u * v - m26 * u * r
+
+
+@njit(cache=True)
+def tail_angle_in_force(t, mode, tail_angle, phase_start, p):
+    """The tail's mean (or, during the consistent model's coast stroke, instantaneous) angle [rad]."""
+    if mode == MODE_COAST_IMPULSE and p[P_MODEL] != MODEL_PAPER:
+        start = 0.0 if tail_angle == 0.0 else -math.copysign(p[P_SWING_START], tail_angle)
+        return tail_swing(t - phase_start, p[P_IMPULSE_DURATION], start, tail_angle)[0]
+    return tail_angle
+
+
+@njit(cache=True)
+def _paper_forces(t, u, v, r, mode, theta, t0, p):
+    swimming = mode == MODE_SWIM
+    k = p[P_K] if swimming else 1.0
+    factor = p[P_YAW_FACTOR_SWIM] if swimming else p[P_YAW_FACTOR_COAST]
+    rho, cdy = p[P_RHO], p[P_CDY]
+    X = quadratic_drag(u, rho, p[P_WETTED_AREA], p[P_CDX], k)
+    Y = quadratic_drag(v, rho, p[P_PRESENTED_AREA], cdy, k)
+    N = two_plate_yaw_moment(r, rho, cdy, k, p[P_D1], p[P_A1], p[P_D2], p[P_A2], factor)
+    N += sway_drag_yaw_moment(v, rho, cdy, k, p[P_D1], p[P_A1], p[P_D2], p[P_A2])
+    if swimming and p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED:
+        h_t, w = beat_kinematics(t - t0, p[P_OMEGA], p[P_PHI], p[P_H], p[P_HP], p[P_KAPPA], u)
+        T, F = reactive_trailing_edge_force(p[P_ML], u, w, h_t)
+        tx, ty, tn = tail_frame_force(T, F, theta, -p[P_L_TAIL], 0.0)
+        X += tx
+        Y += ty
+        N += tn
+    elif swimming or mode == MODE_COAST_IMPULSE:
+        T = lighthill_mean_thrust(p[P_ML], p[P_H], p[P_HP], p[P_OMEGA], p[P_KAPPA], u)
+        tx, ty, tn = thrust_force_and_moment(T, theta, p[P_L_TAIL])
+        X += tx
+        Y += ty
+        N += tn
+    if mode == MODE_COAST_IMPULSE or mode == MODE_COAST:
+        xh = p[P_X_HINGE]
+        c, s = math.cos(theta), math.sin(theta)
+        fx, fy = xh - p[P_FIN_REACH] * c, p[P_FIN_REACH] * s
+        lx, ly, ln = rudder_lift(u, v, r, theta, rho, p[P_FIN_AREA], p[P_CLIFT], fx, fy)
+        cx, cy = xh - p[P_TAIL_REACH] * c, p[P_TAIL_REACH] * s
+        dx, dy, dn = deflected_tail_drag(u, v, r, theta, rho, p[P_TAIL_SIDE_AREA], cdy, cx, cy)
+        X += lx + dx
+        Y += ly + dy
+        N += ln + dn
+    return X, Y, N
+
+
+@njit(cache=True)
+def _consistent_forces(t, u, v, r, mode, theta, t0, p):
+    rho = p[P_RHO]
+    k = p[P_K] if mode == MODE_SWIM else 1.0
+    theta_dot = 0.0
+    if mode == MODE_COAST_IMPULSE:
+        start = 0.0 if theta == 0.0 else -math.copysign(p[P_SWING_START], theta)
+        theta, theta_dot = tail_swing(t - t0, p[P_IMPULSE_DURATION], start, theta)
+    # skin friction in surge (k while the tail beats), cross-flow drag of the outline, the fin
+    X = quadratic_drag(u, rho, p[P_WETTED_AREA], p[P_CDX], k)
+    nq = int(p[P_NQ])
+    xh = p[P_X_HINGE]
+    cx, cy, cn = crossflow_drag(u, v, r, theta, xh, p[P_Q0:P_Q0 + nq], p[P_Q0 + nq:P_Q0 + 2 * nq])
+    px = xh - p[P_FIN_REACH] * math.cos(theta)
+    py = p[P_FIN_REACH] * math.sin(theta)
+    fx, fy, fn = fin_force(u, v, r, theta, px, py, rho, p[P_FIN_AREA], p[P_FIN_SLOPE], p[P_FIN_STALL],
+                           p[P_FIN_CN90])
+    X += cx + fx
+    Y = cy + fy
+    N = cn + fn
+    # the tail's own motion: Lighthill's reactive forces at the trailing edge
+    if mode == MODE_SWIM:
+        if p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED:
+            h_t, w = beat_kinematics(t - t0, p[P_OMEGA], p[P_PHI], p[P_H], p[P_HP], p[P_KAPPA], u)
+            T, F = reactive_trailing_edge_force(p[P_ML], u, w, h_t)
+        else:
+            T = lighthill_mean_thrust(p[P_ML], p[P_H], p[P_HP], p[P_OMEGA], p[P_KAPPA], u)
+            F = 0.0
+    elif mode == MODE_COAST_IMPULSE:
+        h_t = p[P_TAIL_LENGTH] * theta_dot
+        T, F = reactive_trailing_edge_force(p[P_ML], u, h_t, h_t)
+    else:
+        T = 0.0
+        F = 0.0
+    if T != 0.0 or F != 0.0:
+        tx, ty, tn = tail_frame_force(T, F, theta, px, py)
+        X += tx
+        Y += ty
+        N += tn
+    return X, Y, N
+
+
+@njit(cache=True)
+def body_forces(t, u, v, r, mode, tail_angle, phase_start, p):
+    """External forces ``tau = (X, Y, N)`` on the body [N, N, N m] (see ``thunnus.models``)."""
+    if p[P_MODEL] == MODEL_PAPER:
+        return _paper_forces(t, u, v, r, mode, tail_angle, phase_start, p)
+    return _consistent_forces(t, u, v, r, mode, tail_angle, phase_start, p)
+
+
+@njit(cache=True)
+def rhs(t, y, mode, tail_angle, phase_start, p, out):
+    """Write ``d(state)/dt`` into ``out`` (length 6); no allocation. See ``thunnus.models``."""
+    psi, u, v, r = y[2], y[3], y[4], y[5]
+    X, Y, N = body_forces(t, u, v, r, mode, tail_angle, phase_start, p)
+    cx, cy, cn = coriolis_terms(p[P_M], p[P_M11], p[P_M22], p[P_M26], u, v, r)
+    X += cx
+    Y += cy
+    N += cn
+    c, s = math.cos(psi), math.sin(psi)
+    out[0] = u * c - v * s
+    out[1] = u * s + v * c
+    out[2] = r
+    out[3] = p[P_MINV] * X + p[P_MINV + 1] * Y + p[P_MINV + 2] * N
+    out[4] = p[P_MINV + 3] * X + p[P_MINV + 4] * Y + p[P_MINV + 5] * N
+    out[5] = p[P_MINV + 6] * X + p[P_MINV + 7] * Y + p[P_MINV + 8] * N
+
+
+@njit(cache=True)
+def derivative(t, y, mode, tail_angle, phase_start, p):
+    """``d(state)/dt`` as a new array of 6 (the form ``solve_ivp`` calls). See ``thunnus.models``."""
+    out = np.empty(6)
+    rhs(t, y, mode, tail_angle, phase_start, p, out)
+    return out
