@@ -142,3 +142,32 @@ def test_gait_writes_pulse_table_and_header(tmp_path, capsys):
     assert "pulse_us" in (tmp_path / "g.csv").read_text() and "uint16_t" in (tmp_path / "g.h").read_text()
     code, _, err = run(["gait", tmp_path / "missing.toml", "--out", tmp_path / "x.csv"], capsys)
     assert code == 2 and "missing.toml" in err and not (tmp_path / "x.csv").exists()
+
+
+def test_model_option_and_scenario_model_table(tmp_path, capsys):
+    runs = {}
+    for model in ("paper", "consistent"):
+        out = tmp_path / model
+        code, _, err = run(["simulate", SCENARIOS / "coasted.toml", "--out", out, "--no-plots", "--model", model],
+                           capsys)
+        assert code == 0, err
+        runs[model] = json.loads((out / "metrics.json").read_text())
+        assert runs[model]["model"] == model and runs[model]["method"] == "exact"
+        assert "average_turning_rate_deg_per_s_polyfit" in runs[model]
+    assert runs["paper"]["heading_change_deg"] != pytest.approx(runs["consistent"]["heading_change_deg"], rel=0.05)
+    # the scenario file's [model] table names the model; --model overrides it
+    sc = tmp_path / "paper_coast.toml"
+    sc.write_text((SCENARIOS / "coasted.toml").read_text() + '\n[model]\nname = "paper"\n')
+    assert run(["simulate", sc, "--out", tmp_path / "from_file", "--no-plots"], capsys)[0] == 0
+    from_file = json.loads((tmp_path / "from_file" / "metrics.json").read_text())
+    assert from_file["heading_change_deg"] == pytest.approx(runs["paper"]["heading_change_deg"], rel=1e-9)
+
+
+@pytest.mark.parametrize("argv_tail", [["--model", "exact"], []])
+def test_unknown_model_is_one_line_and_exit_2(tmp_path, capsys, argv_tail):
+    sc = tmp_path / "bad.toml"
+    text = (SCENARIOS / "steady.toml").read_text()
+    sc.write_text(text + ('\n[model]\nname = "lighthill"\n' if not argv_tail else ""))
+    code, _, err = run(["simulate", sc, "--out", tmp_path / "out", *argv_tail], capsys)
+    assert code == 2 and "model.name" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()

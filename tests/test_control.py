@@ -51,13 +51,14 @@ def test_step_info_of_an_exact_first_order_response():
 
 
 def test_heading_control_reaches_the_reference_and_is_mirror_symmetric():
-    run = simulate(heading_change(90.0, 25.0))
+    # the default gains and docs/control.md's figures are for the paper model
+    run = simulate(heading_change(90.0, 25.0, model="paper"))
     info = heading_step_info(run.t, run.psi, math.radians(90))
     assert info["overshoot_percent"] < 10.0
     assert info["settling_time_s"] < 20.0
     assert abs(math.degrees(run.psi[-1]) - 90.0) < 2.0
     assert np.max(np.abs(run.tail_angle)) <= math.radians(15.0) + 1e-12
-    mirrored = simulate(heading_change(-90.0, 25.0))
+    mirrored = simulate(heading_change(-90.0, 25.0, model="paper"))
     np.testing.assert_allclose(mirrored.psi, -run.psi, atol=1e-8)
 
 
@@ -79,7 +80,7 @@ def test_line_of_sight_geometry():
 
 
 def test_tracking_converges_onto_a_straight_leg():
-    sc = waypoint_tracking([(0.3, 0.3), (2.4, 0.3)], 18.0, initial=InitialState(x=0.3, y=0.45))
+    sc = waypoint_tracking([(0.3, 0.3), (2.4, 0.3)], 18.0, initial=InitialState(x=0.3, y=0.45), model="paper")
     run = simulate(sc)
     e = cross_track_errors(run.x, run.y, sc.controller().guidance)
     assert abs(e[0]) == pytest.approx(0.15)

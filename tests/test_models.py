@@ -73,3 +73,146 @@ def test_paper_model_forces_by_hand():
     weather = 0.5 * (P.plate_A2 * P.plate_D2 - P.plate_A1 * P.plate_D1)
     assert N == pytest.approx(-q * P.Cdy * lever * r * r + q * P.Cdy * weather * v * v + T * P.l_tail * math.sin(th),
                               rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------------------------
+# The consistent model's physics (issue: "What it must show")
+# ---------------------------------------------------------------------------------------------------
+
+MODES = (models.MODE_SWIM, models.MODE_COAST_IMPULSE, models.MODE_COAST, models.MODE_GLIDE)
+
+
+def _forces(p, nu, mode, theta, t=0.1, t0=0.0):
+    return np.array(models.body_forces(t, *nu, mode, theta, t0, p))
+
+
+def test_consistent_model_has_no_regime_specific_coefficient():
+    """The consistent model reads no coefficient that takes a value per regime: the paper's per-regime
+    yaw-drag factors and its other calibrations are not in its packed vector (NaN), changing them
+    changes nothing, one vector serves every phase, and ``k`` reaches only the surge skin friction."""
+    p = models.pack_parameters(P, "consistent")
+    for index in (models.P_YAW_FACTOR_SWIM, models.P_YAW_FACTOR_COAST, models.P_CLIFT, models.P_PRESENTED_AREA,
+                  models.P_D1, models.P_A1, models.P_D2, models.P_A2, models.P_TAIL_SIDE_AREA):
+        assert math.isnan(p[index])
+    changed = P.replace(yaw_drag_factor=0.3, yaw_drag_factor_coast=0.9, Clift=1.5, presented_area=0.011,
+                        tail_side_area=0.006, plate_A2=0.008)
+    np.testing.assert_array_equal(models.pack_parameters(changed, "consistent"), p)
+    # the keys the consistent model reads: none is a per-regime value of a shared coefficient
+    read = set(P.as_dict()) - set(models.PAPER_ONLY_PARAMETERS)
+    assert not [k for k in read if k.endswith(("_coast", "_swim"))]
+    # k: the only difference between swimming and coasting with no cross-flow and the tail straight is
+    # the thrust and k on the skin friction
+    nu = (0.11, 0.0, 0.0)
+    swim, coast = _forces(p, nu, models.MODE_SWIM, 0.0), _forces(p, nu, models.MODE_COAST, 0.0)
+    from thunnus.hydro.tail import tail_response
+
+    tr = tail_response(P)
+    thrust = tr.tail_added_mass / 4 * (tr.amplitude**2 * (tr.omega**2 - tr.wave_number**2 * nu[0]**2)
+                                       - nu[0]**2 * tr.slope**2)
+    friction = -0.5 * P.rho * P.Cdx * P.wetted_area * nu[0]**2
+    np.testing.assert_allclose(swim - coast, [thrust + (P.k - 1) * friction, 0.0, 0.0], rtol=1e-12, atol=1e-15)
+    p_k = models.pack_parameters(P.replace(k=3.0), "consistent")
+    nu = (0.1, 0.02, 0.3)
+    for mode in MODES:
+        diff = _forces(p_k, nu, mode, 0.2) - _forces(p, nu, mode, 0.2)
+        expected_x = (3.0 - P.k) * friction * (0.1 / 0.11) ** 2 if mode == models.MODE_SWIM else 0.0
+        np.testing.assert_allclose(diff, [expected_x, 0.0, 0.0], atol=1e-15)
+
+
+def test_consistent_drag_and_fin_only_dissipate_while_the_tail_is_still():
+    """Coasting and gliding, every force of the consistent model opposes the local flow: the power of
+    the body forces, X u + Y v + N r, is never positive (energy can only leave the body)."""
+    p = models.pack_parameters(P, "consistent")
+    states = RNG.normal(scale=[0.1, 0.05, 0.5], size=(400, 3))
+    for mode in (models.MODE_COAST, models.MODE_GLIDE):
+        for nu, th in zip(states, RNG.uniform(-0.4, 0.4, size=400)):
+            X, Y, N = _forces(p, nu, mode, th if mode == models.MODE_COAST else 0.0)
+            assert X * nu[0] + Y * nu[1] + N * nu[2] <= 1e-15
+
+
+def test_consistent_glide_loses_kinetic_energy_monotonically():
+    from thunnus.dynamics import kinetic_energy
+    from thunnus.scenarios import InitialState, glide
+    from thunnus.simulation import simulate
+
+    run = simulate(glide(InitialState(u=0.12, v=0.03, r=0.6), duration_s=4.0, model="consistent"), P)
+    energy = kinetic_energy(P, np.column_stack([run.u, run.v, run.r]))
+    assert np.all(np.diff(energy) < 0) and energy[-1] < 0.5 * energy[0]
+
+
+@pytest.mark.parametrize("name", models.MODEL_NAMES)
+def test_mirror_symmetry_of_both_models(name):
+    p = models.pack_parameters(P, name)
+    mirror = np.array([1.0, -1.0, -1.0])
+    for nu in RNG.normal(scale=[0.1, 0.03, 0.4], size=(20, 3)):
+        for mode in MODES:
+            a = _forces(p, nu, mode, 0.3)
+            b = _forces(p, nu * mirror, mode, -0.3)
+            np.testing.assert_allclose(a * mirror, b, rtol=1e-12, atol=1e-15)
+
+
+def test_consistent_turns_are_mirror_images_and_straight_swimming_is_straight():
+    from thunnus.scenarios import biased_turn, coasted_turn, steady_swimming
+    from thunnus.simulation import simulate
+
+    for make in (lambda a: biased_turn(a, 4.0, model="consistent"),
+                 lambda a: coasted_turn(a, turn_at_s=1.0, coast_duration_s=3.0, model="consistent")):
+        right, left = simulate(make(10.0), P), simulate(make(-10.0), P)
+        assert right.psi[-1] > 0.05
+        np.testing.assert_allclose(left.psi, -right.psi, atol=1e-9)
+        np.testing.assert_allclose(left.y - left.y[0], -(right.y - right.y[0]), atol=1e-9)
+    run = simulate(steady_swimming(15.0, model="consistent"), P)
+    np.testing.assert_array_equal(run.psi, 0.0)
+    np.testing.assert_array_equal(run.v, 0.0)
+    assert run.u[-1] / P.body_length == pytest.approx(0.43, abs=0.02)   # thrust balances k-corrected friction
+
+
+def test_time_resolved_thrust_averages_to_the_mean_model_over_a_beat():
+    """Over one beat at a fixed state the time-resolved surge force averages to the mean model's
+    (eq. 7) within 2 % (Lighthill's average; here it is met to the quadrature's accuracy), and the
+    lateral force and yaw moment average to the mean model's too."""
+    from scipy.integrate import quad
+
+    for name in models.MODEL_NAMES:
+        mean = models.pack_parameters(P, name, "mean")
+        resolved = models.pack_parameters(P, name, "time_resolved")
+        period = 1.0 / P.tail_frequency
+        for nu, th in (((0.115, 0.0, 0.0), 0.0), ((0.1, -0.01, 0.1), math.radians(8))):
+            target = _forces(mean, nu, models.MODE_SWIM, th)
+            for k in range(3):
+                def force(t, k=k, nu=nu, th=th, p=resolved):
+                    return models.body_forces(t, *nu, models.MODE_SWIM, th, 0.0, p)[k]
+
+                avg = quad(force, 0.0, period, limit=200)[0] / period
+                assert avg == pytest.approx(target[k], rel=0.02, abs=1e-9 if k else 0.0)
+                assert avg == pytest.approx(target[k], rel=1e-6, abs=1e-12)
+
+
+def test_time_resolved_heading_oscillates_at_the_beat_frequency():
+    from thunnus.scenarios import steady_swimming
+    from thunnus.simulation import simulate
+
+    run = simulate(steady_swimming(10.0, model="consistent", thrust_model="time_resolved"), P)
+    late = run.t >= 6.0
+    psi = run.psi[late] - run.psi[late].mean()
+    spectrum = np.abs(np.fft.rfft(psi))
+    freqs = np.fft.rfftfreq(psi.size, run.t[1] - run.t[0])
+    assert freqs[np.argmax(spectrum)] == pytest.approx(P.tail_frequency, abs=0.25)
+    assert np.degrees(np.ptp(psi)) > 2.0                                  # a visible wiggle (paper Fig. 6)
+    drift = np.degrees(run.psi[run.t >= 8.0].mean() - run.psi[(run.t >= 6.0) & (run.t < 8.0)].mean()) / 2.0
+    assert abs(drift) < 0.1                                               # no mean turn: deg/s
+
+
+def test_consistent_biased_turns_small_angles_slow_and_growing_faster_than_sqrt():
+    """Issue 7: with no refitting, the consistent model's biased rate at 3 deg is under 2.5 deg/s and
+    at 12.5 deg at least 2.5 times that (the paper model's quadratic yaw damping gives about 1.8)."""
+    from thunnus.reproduce import measure
+    from thunnus.scenarios import biased_turn
+    from thunnus.simulation import simulate
+
+    rates = {}
+    for angle in (3.0, 12.5):
+        sc = biased_turn(angle, 10.0, model="consistent")
+        rates[angle] = measure(simulate(sc, P), sc).average_turning_rate_deg_per_s
+    assert 0.0 < rates[3.0] < 2.5
+    assert rates[12.5] >= 2.5 * rates[3.0]

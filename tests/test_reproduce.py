@@ -11,7 +11,7 @@ from thunnus.reproduce import reproduce_paper
 
 @pytest.fixture(scope="module")
 def rep():
-    return reproduce_paper()
+    return reproduce_paper(model="paper")
 
 
 def test_steady_speed_matches_the_papers_model(rep):
@@ -51,3 +51,24 @@ def test_summary_keys(rep):
                                  "peak_turning_rate_deg_per_s", "heading_change_deg", "duration_s"}
     assert {"tail_angle_deg", "turning_rate_deg_per_s", "turning_radius_BL", "speed_BL_per_s"} <= set(s["biased"][0])
     assert [b["tail_angle_deg"] for b in s["biased"]][0] == 0.0 and s["biased"][-1]["tail_angle_deg"] == 15.0
+
+
+def test_exact_metrics_from_the_state_and_the_polyfit_bias(rep):
+    """Issue 7: the coast's heading change is the state's end-to-end change (the polynomial method
+    reads about 2.5 degrees more), the peak is the model's own peak of r (the smoothed one is lower)."""
+    c, cp = rep.coasted_metrics, rep.coasted_metrics_polyfit
+    run = rep.coasted
+    i0 = int(np.searchsorted(run.t, rep.settings["turn_at_s"]))
+    assert c.method == "exact" and cp.method == "polyfit"
+    assert c.heading_change_deg == pytest.approx(math.degrees(run.psi[-1] - run.psi[i0]), rel=1e-12)
+    assert c.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(run.r[i0:].max()), rel=1e-12)
+    arc = np.sum(np.hypot(np.diff(run.x[i0:]), np.diff(run.y[i0:])))     # chord sum: a lower bound
+    assert arc <= c.distance_m <= arc * (1 + 1e-4)
+    assert cp.heading_change_deg - c.heading_change_deg > 1.0
+    assert cp.peak_turning_rate_deg_per_s < c.peak_turning_rate_deg_per_s
+    s = rep.summary()
+    assert s["model"] == "paper"
+    assert s["coasted"]["heading_change_deg_polyfit"] == pytest.approx(cp.heading_change_deg)
+    b = next(e for e in s["biased"] if e["tail_angle_deg"] == 12.5)
+    assert b["final_sideslip_deg"] < -5.0     # body-axis tail angle vs the paper's trajectory-relative one
+    assert b["tail_angle_to_trajectory_deg"] == pytest.approx(12.5 + b["final_sideslip_deg"])

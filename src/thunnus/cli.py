@@ -26,6 +26,15 @@ SetOption = Annotated[
 ParamsOption = Annotated[
     Path | None, typer.Option("--params", help="A parameter TOML file overriding the shipped defaults."),
 ]
+ModelOption = Annotated[
+    str | None, typer.Option("--model", help="Maneuvering model: consistent or paper (default: the scenario's "
+                             "[model] name, else consistent; docs/model.md)."),
+]
+
+
+def _with_model(scenario, model: str | None):
+    """The scenario with ``--model`` applied (ScenarioError for an unknown name)."""
+    return scenario if model is None else scenario.with_overrides(model=model)
 
 
 def _parameters(params_file: Path | None, assignments: list[str] | None):
@@ -39,11 +48,11 @@ def _parameters(params_file: Path | None, assignments: list[str] | None):
 
 
 def scenario_and_parameters(scenario_file: Path, params_file: Path | None = None,
-                            assignments: list[str] | None = None):
+                            assignments: list[str] | None = None, model: str | None = None):
     """A scenario file's scenario and the parameters it runs with.
 
     Precedence, lowest first: the shipped defaults, ``--params``, the file's ``[parameters]``,
-    ``--set``.
+    ``--set``. ``--model`` replaces the file's ``[model] name``.
     """
     from thunnus.io import read_scenario
     from thunnus.parameters import parse_assignments, with_overrides
@@ -51,10 +60,11 @@ def scenario_and_parameters(scenario_file: Path, params_file: Path | None = None
     scenario, params = read_scenario(scenario_file, _parameters(params_file, None))
     if assignments:
         params = with_overrides(params, parse_assignments(assignments), origin="--set")
-    return scenario, params
+    return _with_model(scenario, model), params
 
 
-def load_run(source: Path, params_file: Path | None = None, assignments: list[str] | None = None):
+def load_run(source: Path, params_file: Path | None = None, assignments: list[str] | None = None,
+             model: str | None = None):
     """A run for a command: a run directory is read, a scenario ``.toml`` file is simulated.
 
     Returns ``(result, parameters)``; for a run directory the parameters are the defaults with
@@ -74,12 +84,15 @@ def load_run(source: Path, params_file: Path | None = None, assignments: list[st
     if source.is_dir():
         from thunnus.io import read_run_dir
 
+        if model is not None:
+            raise InputFileError(f"{source}: --model applies to a scenario file; a run directory is "
+                                 "already simulated")
         return read_run_dir(source), _parameters(params_file, assignments)
     if source.suffix.lower() != ".toml":
         raise InputFileError(f"{source}: expected a scenario .toml file or a run directory")
     from thunnus.simulation import simulate
 
-    scenario, params = scenario_and_parameters(source, params_file, assignments)
+    scenario, params = scenario_and_parameters(source, params_file, assignments, model)
     return simulate(scenario, params), params
 
 
@@ -108,18 +121,20 @@ def simulate_command(
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
+    model: ModelOption = None,
 ) -> None:
     """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
     from thunnus.io import atomic_output_dir, write_json, write_run_dir
-    from thunnus.reproduce import measure
+    from thunnus.reproduce import measure, measure_polyfit, with_polyfit
     from thunnus.simulation import simulate
 
-    scenario, params = scenario_and_parameters(scenario_file, params_file, assignments)
+    scenario, params = scenario_and_parameters(scenario_file, params_file, assignments, model)
     result = simulate(scenario, params)
     metrics = measure(result, scenario)
     with atomic_output_dir(out) as staging:
         write_run_dir(result, staging)
-        write_json(staging / "metrics.json", {**metrics.to_dict(), "units": "m",
+        write_json(staging / "metrics.json", {**with_polyfit(metrics, measure_polyfit(result, scenario)),
+                                              "model": scenario.model, "units": "m",
                                               "body_length_m": params.body_length,
                                               "window_s": list(scenario.metrics_window()),
                                               **_control_figures(scenario, result)})
@@ -142,17 +157,22 @@ def reproduce_command(
     assignments: SetOption = None,
     paper_results: Annotated[Path | None, typer.Option(
         "--paper-results", help="paper_results.json (default: ../shared/reference/).")] = None,
+    model: Annotated[str, typer.Option("--model", help="Model whose runs and figures are written: paper or "
+                                       "consistent; the table always compares both.")] = "paper",
 ) -> None:
     """Run the paper's experiments and write summary.json, the figures and report.md."""
+    from thunnus.models import MODEL_NAMES, model_code
     from thunnus.report import load_paper_results, write_reproduction
     from thunnus.reproduce import reproduce_paper
 
+    model_code(model)  # an unknown name fails before any work
     params = _parameters(params_file, assignments)
     paper = load_paper_results(paper_results)
-    rep = reproduce_paper(params)
-    write_reproduction(rep, out, paper)
+    rep = reproduce_paper(params, model=model)
+    others = tuple(reproduce_paper(params, model=name) for name in MODEL_NAMES if name != model)
+    write_reproduction(rep, out, paper, others)
     c = rep.coasted_metrics
-    typer.echo(f"steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
+    typer.echo(f"{model} model: steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
                f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")
     typer.echo(f"report: {out / 'report.md'}")
 
@@ -194,12 +214,13 @@ def gait_command(
     = None,
     params_file: ParamsOption = None,
     assignments: SetOption = None,
+    model: ModelOption = None,
 ) -> None:
     """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
     from thunnus.gaits import pulse_schedule, to_c_header
     from thunnus.io import atomic_write_text, write_csv_columns
 
-    run, params = load_run(source, params_file, assignments)
+    run, params = load_run(source, params_file, assignments, model)
     schedule = pulse_schedule(run, params)
     if c_header is not None:
         atomic_write_text(c_header, to_c_header(schedule))

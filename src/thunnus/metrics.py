@@ -36,6 +36,7 @@ __all__ = [
     "default_polynomial_degree",
     "instantaneous_turning_rate",
     "maneuver_metrics",
+    "simulated_run_metrics",
     "unwrap_heading",
 ]
 
@@ -119,7 +120,10 @@ class ManeuverMetrics:
     n_samples : int
         Number of valid samples (all of t, x, y, heading finite) in the window.
     polynomial_degree : int
-        Degree of the polynomials fitted to x(t), y(t) and the heading trend.
+        Degree of the polynomials fitted to x(t), y(t) and the heading trend (0 for ``exact``).
+    method : str
+        ``"polyfit"`` (the paper's method, :func:`maneuver_metrics`, for video and simulations alike)
+        or ``"exact"`` (a simulated run's own state, :func:`simulated_run_metrics`).
     """
 
     distance_m: float
@@ -132,6 +136,7 @@ class ManeuverMetrics:
     turning_radius_circle_fit_BL: float
     n_samples: int
     polynomial_degree: int
+    method: str = "polyfit"
 
     def to_dict(self) -> dict[str, float | int]:
         """The metrics under their JSON keys (``metrics.json``), as Python floats and ints.
@@ -149,6 +154,7 @@ class ManeuverMetrics:
             "turning_radius_circle_fit_BL": float(self.turning_radius_circle_fit_BL),
             "n_samples": int(self.n_samples),
             "polynomial_degree": int(self.polynomial_degree),
+            "method": self.method,
         }
 
 
@@ -743,4 +749,102 @@ def maneuver_metrics(
         turning_radius_circle_fit_BL=circle_radius,
         n_samples=n_valid,
         polynomial_degree=degree,
+    )
+
+
+def simulated_run_metrics(
+    t: ArrayLike,
+    x: ArrayLike,
+    y: ArrayLike,
+    heading: ArrayLike,
+    u: ArrayLike,
+    v: ArrayLike,
+    r: ArrayLike,
+    *,
+    body_length_m: float,
+    t_start: float | None = None,
+    t_end: float | None = None,
+) -> ManeuverMetrics:
+    """Exact metrics of a simulated run, from its own state rather than a fitted path.
+
+    - ``heading_change``: ``psi(t_end) - psi(t_start)`` of the integrated (unwrapped) heading;
+    - ``distance``: the arc length ``Int sqrt(u^2 + v^2) dt`` of the centre of mass, by Simpson's rule
+      on the samples (the speed is smooth within each phase);
+    - ``peak_turning_rate``: the extreme of the yaw rate ``r`` in the direction of the net turn;
+    - speed, average rate and the paper's radius follow from these as in :func:`maneuver_metrics`;
+      the circle-fit radius is the same least-squares circle through the positions.
+
+    These are the numbers the model itself predicts; :func:`maneuver_metrics` (the paper's polynomial
+    method, needed for noisy video) is biased on a transient (``docs/metrics.md``), and a simulation
+    reports both (the polynomial ones under ``*_polyfit`` keys).
+
+    Parameters
+    ----------
+    t, x, y, heading, u, v, r : array_like, shape (N,)
+        Time [s], tank-frame position [m], heading [rad], body-frame surge and sway [m/s] and yaw
+        rate [rad/s] of the run, all finite, t strictly increasing.
+    body_length_m : float
+        Body length [m].
+    t_start, t_end : float, optional
+        Window, inclusive [s]; default the whole run.
+
+    Returns
+    -------
+    ManeuverMetrics
+        With ``method = "exact"`` and ``polynomial_degree = 0``.
+
+    Raises
+    ------
+    ParameterError
+        Mismatched lengths, non-finite values, fewer than 3 samples in the window.
+    """
+    from scipy.integrate import simpson
+
+    caller = "simulated_run_metrics"
+    arrays = {name: _vector(values, name, caller) for name, values in
+              (("t", t), ("x", x), ("y", y), ("heading", heading), ("u", u), ("v", v), ("r", r))}
+    _check_lengths(caller, "t", arrays)
+    body_length = _positive(body_length_m, "body_length_m", caller)
+    for name, values in arrays.items():
+        if not np.all(np.isfinite(values)):
+            raise ParameterError(f"{caller}: {name} has a non-finite value (a simulated run has none)")
+    _check_increasing(caller, arrays["t"])
+    tt = arrays["t"]
+    lo = tt[0] if t_start is None else float(t_start)
+    hi = tt[-1] if t_end is None else float(t_end)
+    sel = (tt >= lo - 1e-9) & (tt <= hi + 1e-9)
+    n = int(np.count_nonzero(sel))
+    if n < _MIN_SAMPLES:
+        raise ParameterError(f"{caller}: only {n} samples between t_start and t_end; need {_MIN_SAMPLES}")
+    tv = tt[sel]
+    psi = np.unwrap(arrays["heading"][sel])
+    speed = np.hypot(arrays["u"][sel], arrays["v"][sel])
+    rate = arrays["r"][sel]
+    duration = float(tv[-1] - tv[0])
+    distance = float(simpson(speed, x=tv))
+    heading_change = float(psi[-1] - psi[0])
+    direction = math.copysign(1.0, heading_change)
+    if heading_change > 0.0:
+        peak = float(rate.max())
+    elif heading_change < 0.0:
+        peak = float(rate.min())
+    else:
+        peak = float(rate[np.argmax(np.abs(rate))])
+    if abs(heading_change) <= NO_TURN_THRESHOLD_RAD:
+        radius = math.copysign(math.inf, direction)
+    else:
+        radius = direction * distance / abs(heading_change) / body_length
+    circle_radius = _circle_fit_radius(arrays["x"][sel], arrays["y"][sel], direction) / body_length
+    return ManeuverMetrics(
+        distance_m=distance,
+        duration_s=duration,
+        speed_BL_per_s=distance / duration / body_length,
+        heading_change_deg=math.degrees(heading_change),
+        average_turning_rate_deg_per_s=math.degrees(heading_change) / duration,
+        peak_turning_rate_deg_per_s=math.degrees(peak),
+        turning_radius_BL=radius,
+        turning_radius_circle_fit_BL=circle_radius,
+        n_samples=n,
+        polynomial_degree=0,
+        method="exact",
     )

@@ -71,52 +71,86 @@ def _fmt(value: Any, digits: int = 3) -> str:
     return f"{value:.{digits}g}"
 
 
-def _comparison_rows(rep: PaperReproduction, paper: dict[str, Any]) -> list[tuple[str, ...]]:
-    meas, pred = paper["measured"], paper["model_predictions"]
-    c = rep.coasted_metrics
-    _, b125 = rep.biased_at(paper["measured"]["biased"]["peak_turning_at_tail_angle_deg"])
-    in_range = [m for a, m in zip(rep.biased_tail_angles_deg, rep.biased_metrics)
-                if meas["biased"]["tail_angle_range_deg"][0] <= a <= meas["biased"]["tail_angle_range_deg"][1]]
-    rates = [m.average_turning_rate_deg_per_s for m in in_range]
-    radii = [m.turning_radius_BL for m in in_range]
-    speeds = [m.speed_BL_per_s for m in in_range]
-    rows = [
-        ("steady speed [BL/s]", _fmt(rep.steady_speed_BL_per_s), _fmt(pred["steady_speed_BL_per_s"]),
-         f"{_fmt(meas['steady_speed_max_BL_per_s'])} (max); 0.34 in biased runs",
-         _err(rep.steady_speed_BL_per_s, pred["steady_speed_BL_per_s"]),
-         _err(rep.steady_speed_BL_per_s, meas["steady_speed_max_BL_per_s"])),
-        ("coasted turn: average turning rate [deg/s]", _fmt(c.average_turning_rate_deg_per_s),
-         _fmt(pred["coasted"]["average_turning_rate_deg_per_s"]),
-         _fmt(meas["coasted"]["average_turning_rate_deg_per_s"]),
-         _err(c.average_turning_rate_deg_per_s, pred["coasted"]["average_turning_rate_deg_per_s"]),
-         _err(c.average_turning_rate_deg_per_s, meas["coasted"]["average_turning_rate_deg_per_s"])),
-        ("coasted turn: turning radius [BL]", _fmt(c.turning_radius_BL),
-         _fmt(pred["coasted"]["turning_radius_BL"]), _fmt(meas["coasted"]["turning_radius_BL"]),
-         _err(c.turning_radius_BL, pred["coasted"]["turning_radius_BL"]),
-         _err(c.turning_radius_BL, meas["coasted"]["turning_radius_BL"])),
-        ("coasted turn: peak turning rate [deg/s]", _fmt(c.peak_turning_rate_deg_per_s), "-",
-         _fmt(meas["coasted"]["peak_turning_rate_deg_per_s"]), "-",
-         _err(c.peak_turning_rate_deg_per_s, meas["coasted"]["peak_turning_rate_deg_per_s"])),
-        (f"coasted turn: heading change in {_fmt(c.duration_s)} s [deg]", _fmt(c.heading_change_deg), "-",
-         f"{_fmt(meas['coasted']['heading_change_deg'])} in {_fmt(meas['coasted']['duration_s'])} s", "-",
-         _err(c.heading_change_deg, meas["coasted"]["heading_change_deg"])),
-        ("biased turn at 12.5 deg: average turning rate [deg/s]", _fmt(b125.average_turning_rate_deg_per_s),
-         "-", _fmt(meas["biased"]["best"]["turning_rate_deg_per_s"]), "-",
-         _err(b125.average_turning_rate_deg_per_s, meas["biased"]["best"]["turning_rate_deg_per_s"])),
-        ("biased turn at 12.5 deg: turning radius [BL]", _fmt(b125.turning_radius_BL),
-         "about 50 % off the measured", _fmt(meas["biased"]["best"]["turning_radius_BL"]), "-",
-         _err(b125.turning_radius_BL, meas["biased"]["best"]["turning_radius_BL"])),
-        ("biased turns 3-12.5 deg: average turning rate [deg/s]",
-         f"{_fmt(min(rates))} to {_fmt(max(rates))}", "-",
-         f"{_fmt(meas['biased']['turning_rate_range_deg_per_s'][0])} to "
-         f"{_fmt(meas['biased']['turning_rate_range_deg_per_s'][1])}", "-", "-"),
-        ("biased turns 3-12.5 deg: turning radius [BL]", f"{_fmt(max(radii))} to {_fmt(min(radii))}", "-",
-         f"{_fmt(meas['biased']['turning_radius_range_BL'][0])} to "
-         f"{_fmt(meas['biased']['turning_radius_range_BL'][1])}", "-", "-"),
-        ("biased turns 3-12.5 deg: speed [BL/s]", f"{_fmt(min(speeds))} to {_fmt(max(speeds))}", "-",
-         f"{_fmt(meas['biased']['steady_speed_range_BL_per_s'][0])} to "
-         f"{_fmt(meas['biased']['steady_speed_range_BL_per_s'][1])}", "-", "-"),
+def _quantities(rep: PaperReproduction, paper: dict[str, Any]) -> list[tuple[str, str, str]]:
+    """(quantity, exact value, polyfit value) of one model's run for each row of the comparison."""
+    meas = paper["measured"]
+    lo, hi = meas["biased"]["tail_angle_range_deg"]
+    c, cp = rep.coasted_metrics, rep.coasted_metrics_polyfit
+    best_angle = meas["biased"]["peak_turning_at_tail_angle_deg"]
+    i125 = int(np.argmin(np.abs(np.asarray(rep.biased_tail_angles_deg) - best_angle)))
+    sel = [i for i, a in enumerate(rep.biased_tail_angles_deg) if lo <= a <= hi]
+
+    def span(metrics, key, reverse=False):
+        if not metrics or not sel:
+            return "-"
+        values = [getattr(metrics[i], key) for i in sel]
+        a, b = (max(values), min(values)) if reverse else (min(values), max(values))
+        return f"{_fmt(a)} to {_fmt(b)}"
+
+    b, bp = rep.biased_metrics[i125], (rep.biased_metrics_polyfit[i125] if rep.biased_metrics_polyfit else None)
+    return [
+        (_fmt(rep.steady_speed_BL_per_s), "-"),
+        (_fmt(c.average_turning_rate_deg_per_s), _fmt(cp.average_turning_rate_deg_per_s if cp else None)),
+        (_fmt(c.turning_radius_BL), _fmt(cp.turning_radius_BL if cp else None)),
+        (_fmt(c.peak_turning_rate_deg_per_s), _fmt(cp.peak_turning_rate_deg_per_s if cp else None)),
+        (_fmt(c.heading_change_deg), _fmt(cp.heading_change_deg if cp else None)),
+        (_fmt(b.average_turning_rate_deg_per_s), _fmt(bp.average_turning_rate_deg_per_s if bp else None)),
+        (_fmt(b.turning_radius_BL), _fmt(bp.turning_radius_BL if bp else None)),
+        (span(rep.biased_metrics, "average_turning_rate_deg_per_s"),
+         span(rep.biased_metrics_polyfit, "average_turning_rate_deg_per_s")),
+        (span(rep.biased_metrics, "turning_radius_BL", reverse=True),
+         span(rep.biased_metrics_polyfit, "turning_radius_BL", reverse=True)),
+        (span(rep.biased_metrics, "speed_BL_per_s"), span(rep.biased_metrics_polyfit, "speed_BL_per_s")),
     ]
+
+
+def _comparison_rows(reps: list[PaperReproduction], paper: dict[str, Any]) -> list[tuple[str, ...]]:
+    """One row per quantity: each model's exact value (polyfit in brackets), the paper's model, the
+    measurement, and the first model's error against both."""
+    meas, pred = paper["measured"], paper["model_predictions"]
+    mc, mb = meas["coasted"], meas["biased"]
+    first = reps[0]
+    c = first.coasted_metrics
+    b = first.biased_at(mb["peak_turning_at_tail_angle_deg"])[1]
+    reference = [
+        ("steady speed [BL/s]", pred["steady_speed_BL_per_s"],
+         f"{_fmt(meas['steady_speed_max_BL_per_s'])} (max); 0.34 in biased runs",
+         (first.steady_speed_BL_per_s, pred["steady_speed_BL_per_s"], meas["steady_speed_max_BL_per_s"])),
+        ("coasted turn: average turning rate [deg/s]", pred["coasted"]["average_turning_rate_deg_per_s"],
+         _fmt(mc["average_turning_rate_deg_per_s"]),
+         (c.average_turning_rate_deg_per_s, pred["coasted"]["average_turning_rate_deg_per_s"],
+          mc["average_turning_rate_deg_per_s"])),
+        ("coasted turn: turning radius [BL]", pred["coasted"]["turning_radius_BL"], _fmt(mc["turning_radius_BL"]),
+         (c.turning_radius_BL, pred["coasted"]["turning_radius_BL"], mc["turning_radius_BL"])),
+        ("coasted turn: peak turning rate [deg/s]", None, _fmt(mc["peak_turning_rate_deg_per_s"]),
+         (c.peak_turning_rate_deg_per_s, None, mc["peak_turning_rate_deg_per_s"])),
+        (f"coasted turn: heading change in {_fmt(c.duration_s)} s [deg]", None,
+         f"{_fmt(mc['heading_change_deg'])} in {_fmt(mc['duration_s'])} s",
+         (c.heading_change_deg, None, mc["heading_change_deg"])),
+        ("biased turn at 12.5 deg: average turning rate [deg/s]", None, _fmt(mb["best"]["turning_rate_deg_per_s"]),
+         (b.average_turning_rate_deg_per_s, None, mb["best"]["turning_rate_deg_per_s"])),
+        ("biased turn at 12.5 deg: turning radius [BL]", "about 50 % off the measured",
+         _fmt(mb["best"]["turning_radius_BL"]), (b.turning_radius_BL, None, mb["best"]["turning_radius_BL"])),
+        ("biased turns 3-12.5 deg: average turning rate [deg/s]", None,
+         f"{_fmt(mb['turning_rate_range_deg_per_s'][0])} to {_fmt(mb['turning_rate_range_deg_per_s'][1])}", None),
+        ("biased turns 3-12.5 deg: turning radius [BL]", None,
+         f"{_fmt(mb['turning_radius_range_BL'][0])} to {_fmt(mb['turning_radius_range_BL'][1])}", None),
+        ("biased turns 3-12.5 deg: speed [BL/s]", None,
+         f"{_fmt(mb['steady_speed_range_BL_per_s'][0])} to {_fmt(mb['steady_speed_range_BL_per_s'][1])}", None),
+    ]
+    values = [_quantities(rep, paper) for rep in reps]
+    rows = []
+    for k, (label, predicted, measured, errors) in enumerate(reference):
+        cells = [label]
+        for v in values:
+            exact, polyfit = v[k]
+            cells.append(exact if polyfit == "-" else f"{exact} ({polyfit})")
+        cells += [_fmt(predicted), measured]
+        if errors is None:
+            cells += ["-", "-"]
+        else:
+            cells += [_err(errors[0], errors[1]), _err(errors[0], errors[2])]
+        rows.append(tuple(cells))
     return rows
 
 
@@ -164,21 +198,30 @@ def _figures(rep: PaperReproduction, paper: dict[str, Any], out: Path) -> dict[s
 
 
 def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
-                       paper: dict[str, Any]) -> Path:
-    """Write ``summary.json``, the figures, the runs and ``report.md`` atomically into ``out_dir``."""
+                       paper: dict[str, Any], compared: tuple[PaperReproduction, ...] = ()) -> Path:
+    """Write ``summary.json``, the figures, the runs and ``report.md`` atomically into ``out_dir``.
+
+    ``rep`` is the model whose runs and figures are written; the ``compared`` models (for example the
+    other named model) join it in the comparison table and in ``summary.json`` under ``compared``.
+    """
     with atomic_output_dir(out_dir) as staging:
-        write_json(staging / "summary.json", rep.summary())
+        summary = rep.summary()
+        if compared:
+            summary["compared"] = {other.model: other.summary() for other in compared}
+        write_json(staging / "summary.json", summary)
         figures = _figures(rep, paper, staging)
         write_run_dir(rep.steady, staging / "runs" / "steady")
         write_run_dir(rep.coasted, staging / "runs" / "coasted")
         for angle, run in zip(rep.biased_tail_angles_deg, rep.biased):
             write_run_dir(run, staging / "runs" / f"biased_{angle:g}deg")
-        atomic_write_text(staging / "report.md", _markdown(rep, paper, figures))
+        atomic_write_text(staging / "report.md", _markdown(rep, paper, figures, compared))
     return Path(out_dir)
 
 
-def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, str]) -> str:
-    rows = _comparison_rows(rep, paper)
+def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, str],
+              compared: tuple[PaperReproduction, ...] = ()) -> str:
+    reps = [rep, *compared]
+    rows = _comparison_rows(reps, paper)
     s = rep.settings
     measured_peak = paper["measured"]["coasted"]["peak_turning_rate_deg_per_s"]
     peak_word = "higher" if rep.coasted_metrics.peak_turning_rate_deg_per_s > measured_peak else "lower"
@@ -186,9 +229,11 @@ def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, 
         "# thunnus: reproduction of 'Maneuverability of a Robotic Tuna with Compliant Body'",
         "",
         f"Paper numbers from `paper_results.json` ({paper.get('source', '')}).",
-        "Model: thunnus defaults (`thunnus parameters` lists them with sources). Metrics by the paper's "
-        "method (distance along a polynomial fit of the path over the net heading change), computed by "
-        "the same code that measures tracked video.",
+        f"Models: {', '.join(f'`{r.model}`' for r in reps)} (docs/model.md) on the thunnus defaults "
+        "(`thunnus parameters` lists them with sources); figures and runs are the "
+        f"`{rep.model}` model's. Metrics are exact, from the simulated state (heading change of the "
+        "state, integrated arc length, peak of the yaw rate); in brackets the paper's method (a "
+        "polynomial fit of the path and heading, the code that measures tracked video).",
         "",
         f"Experiments: steady swimming from rest ({s['steady_duration_s']:g} s); biased turns from rest at "
         f"tail angles {', '.join(f'{a:g}' for a in rep.biased_tail_angles_deg)} deg "
@@ -198,19 +243,23 @@ def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, 
         "",
         "## Model, paper's model and measurements",
         "",
-        "| quantity | thunnus model | paper's model | paper, measured | thunnus vs paper's model |"
-        " thunnus vs measured |",
-        "|---|---|---|---|---|---|",
+        "| quantity | " + " | ".join(f"thunnus `{r.model}` (polyfit)" for r in reps)
+        + f" | paper's model | paper, measured | `{rep.model}` vs paper's model | `{rep.model}` vs measured |",
+        "|---|" + "---|" * (len(reps) + 4),
     ]
     lines += ["| " + " | ".join(r) + " |" for r in rows]
     lines += [
         "",
-        "Reading the table: the steady speed and the coasted turn's average rate and radius are the "
-        "paper's model predictions that thunnus reproduces; the measured coasted turn turned faster than "
-        "either model. The model's peak turning rate in the coast comes from the thrust input as the tail "
-        f"swings over and is {peak_word} than the measured peak. In biased turns the model, like the paper's, "
-        "predicts a larger radius and a higher speed than measured: the measured turns were erratic at "
-        "small tail angles (paper, section V). Signs: positive tail angles turn the robot to starboard.",
+        "Reading the table: the `paper` model is the paper's equations with its own coefficient choices "
+        "(the coast's yaw-drag factor is a calibration); its steady speed and coasted turn are the "
+        "paper's model predictions that thunnus reproduces, and the measured coasted turn turned faster "
+        f"than the paper's model predicted. The `{rep.model}` model's peak turning rate in the coast "
+        f"comes from the tail's stroke into the deflection and is {peak_word} than the measured peak (a "
+        "0.5 s smoothed rate from video; compare the polyfit value). The `consistent` model has one set "
+        "of physics in every regime and is not fitted to these numbers (docs/model.md). Tail angles are "
+        "measured from the body axis; the paper measures them from the trajectory (the two differ by "
+        "the sideslip, listed in `summary.json`). Signs: positive tail angles turn the robot to "
+        "starboard.",
         "",
         "## Figures",
         "",
@@ -227,11 +276,14 @@ def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, 
     }
     for name in figures:
         lines += [f"![{captions[name]}]({name})", "", captions[name], ""]
-    lines += ["## Biased sweep", "",
+    from thunnus.reproduce import sideslip_deg
+
+    lines += [f"## Biased sweep (`{rep.model}` model)", "",
               "| tail angle [deg] | turning rate [deg/s] | turning radius [BL] | circle-fit radius [BL] |"
-              " speed [BL/s] |", "|---|---|---|---|---|"]
-    for a, m in zip(rep.biased_tail_angles_deg, rep.biased_metrics):
+              " speed [BL/s] | final sideslip [deg] |", "|---|---|---|---|---|---|"]
+    for a, run, m in zip(rep.biased_tail_angles_deg, rep.biased, rep.biased_metrics):
         lines.append(f"| {a:g} | {_fmt(m.average_turning_rate_deg_per_s)} | {_fmt(m.turning_radius_BL)} | "
-                     f"{_fmt(m.turning_radius_circle_fit_BL)} | {_fmt(m.speed_BL_per_s)} |")
+                     f"{_fmt(m.turning_radius_circle_fit_BL)} | {_fmt(m.speed_BL_per_s)} | "
+                     f"{_fmt(sideslip_deg(run))} |")
     lines += ["", "Runs are in `runs/` (each a `thunnus simulate` run directory); numbers in `summary.json`.", ""]
     return "\n".join(lines)

@@ -1,5 +1,6 @@
-"""The paper's experiments on a parameter set: steady swimming, the biased-turn sweep and the
-coasted turn (sections IV.A and IV.D), measured with the same metrics as tracked video.
+"""The paper's experiments on a parameter set and a model: steady swimming, the biased-turn sweep
+and the coasted turn (sections IV.A and IV.D), measured exactly from the simulated state and also
+with the paper's polynomial method (the one used for tracked video), under ``*_polyfit`` keys.
 
 This module computes; :mod:`thunnus.report` draws and writes.
 """
@@ -11,32 +12,66 @@ from typing import Any
 
 import numpy as np
 
-from thunnus.metrics import ManeuverMetrics, maneuver_metrics
+from thunnus.metrics import ManeuverMetrics, maneuver_metrics, simulated_run_metrics
 from thunnus.parameters import RobotParameters, default_parameters
 from thunnus.scenarios import Scenario, biased_turn, coasted_turn, steady_swimming
 from thunnus.simulation import SimulationResult, simulate, simulate_tail_angle_sweep
 
-__all__ = ["PaperReproduction", "measure", "reproduce_paper"]
+__all__ = ["PaperReproduction", "measure", "measure_polyfit", "reproduce_paper", "sideslip_deg"]
 
 #: Tail angles of the biased sweep [deg]: the issue's 0 to 15, covering the paper's 3 to 12.5.
 BIASED_TAIL_ANGLES_DEG = tuple(float(a) for a in np.arange(0.0, 15.01, 1.0)) + (12.5,)
 
 
-def measure(result: SimulationResult, scenario: Scenario | None = None) -> ManeuverMetrics:
-    """Maneuvering metrics of a simulated run over its scenario's metrics window.
+def _window(result: SimulationResult, scenario: Scenario | None) -> tuple[float, float]:
+    if scenario is not None:
+        return scenario.metrics_window()
+    return tuple(result.metadata.get("metrics_window_s", (result.t[0], result.t[-1])))
 
-    The centre of mass's track and the heading are measured exactly as a tracked video is, by
-    :func:`thunnus.metrics.maneuver_metrics`.
+
+def measure(result: SimulationResult, scenario: Scenario | None = None) -> ManeuverMetrics:
+    """Exact maneuvering metrics of a simulated run over its scenario's metrics window.
+
+    Heading change from the state, distance from the integrated arc length, peak rate from ``r``
+    (:func:`thunnus.metrics.simulated_run_metrics`).
     """
-    window = (scenario.metrics_window() if scenario is not None
-              else tuple(result.metadata.get("metrics_window_s", (result.t[0], result.t[-1]))))
+    lo, hi = _window(result, scenario)
+    return simulated_run_metrics(result.t, result.x, result.y, result.psi, result.u, result.v, result.r,
+                                 body_length_m=result.body_length_m, t_start=lo, t_end=hi)
+
+
+def measure_polyfit(result: SimulationResult, scenario: Scenario | None = None) -> ManeuverMetrics:
+    """The paper's polynomial-fit metrics of a simulated run, measured exactly as a tracked video is
+    (:func:`thunnus.metrics.maneuver_metrics`), for comparison with :func:`measure`."""
+    lo, hi = _window(result, scenario)
     return maneuver_metrics(result.t, result.x, result.y, result.psi, body_length_m=result.body_length_m,
-                            t_start=window[0], t_end=window[1])
+                            t_start=lo, t_end=hi)
+
+
+def sideslip_deg(result: SimulationResult) -> float:
+    """Sideslip ``atan2(v, u)`` at the end of a run [deg]: the angle from the body axis to the
+    velocity, positive to starboard. The paper measures its tail angle against the trajectory; that
+    angle is thunnus's body-axis tail angle plus this sideslip (``docs/model.md``)."""
+    import math
+
+    return math.degrees(math.atan2(float(result.v[-1]), float(result.u[-1])))
+
+
+def with_polyfit(exact: ManeuverMetrics, polyfit: ManeuverMetrics) -> dict[str, Any]:
+    """``exact.to_dict()`` plus every metric of ``polyfit`` under ``<key>_polyfit``."""
+    out: dict[str, Any] = exact.to_dict()
+    for key, value in polyfit.to_dict().items():
+        if key not in ("method", "n_samples"):
+            out[f"{key}_polyfit"] = value
+    return out
 
 
 @dataclass(frozen=True)
 class PaperReproduction:
-    """Runs and metrics of the paper's experiments on one parameter set."""
+    """Runs and metrics of the paper's experiments on one parameter set and model.
+
+    ``*_metrics`` are exact (:func:`measure`); ``*_metrics_polyfit`` the paper's method.
+    """
 
     parameters: RobotParameters
     steady: SimulationResult
@@ -47,6 +82,10 @@ class PaperReproduction:
     coasted: SimulationResult
     coasted_metrics: ManeuverMetrics
     settings: dict[str, Any] = field(default_factory=dict)
+    model: str = "paper"
+    steady_metrics_polyfit: ManeuverMetrics | None = None
+    biased_metrics_polyfit: tuple[ManeuverMetrics, ...] = ()
+    coasted_metrics_polyfit: ManeuverMetrics | None = None
 
     @property
     def steady_speed_BL_per_s(self) -> float:
@@ -59,11 +98,13 @@ class PaperReproduction:
         return self.biased[i], self.biased_metrics[i]
 
     def summary(self) -> dict[str, Any]:
-        """``summary.json``: steady speed, the coasted turn and the biased sweep."""
+        """``summary.json``: steady speed, the coasted turn and the biased sweep (exact metrics, and the
+        paper's polynomial method under ``*_polyfit`` keys)."""
         c = self.coasted_metrics
+        L = self.parameters.body_length
         biased = []
-        for angle, run, m in zip(self.biased_tail_angles_deg, self.biased, self.biased_metrics):
-            biased.append({
+        for i, (angle, run, m) in enumerate(zip(self.biased_tail_angles_deg, self.biased, self.biased_metrics)):
+            entry = {
                 "tail_angle_deg": angle,
                 "turning_rate_deg_per_s": m.average_turning_rate_deg_per_s,
                 "turning_radius_BL": m.turning_radius_BL,
@@ -71,23 +112,45 @@ class PaperReproduction:
                 "turning_radius_circle_fit_BL": m.turning_radius_circle_fit_BL,
                 "peak_turning_rate_deg_per_s": m.peak_turning_rate_deg_per_s,
                 "heading_change_deg": m.heading_change_deg,
-                "final_speed_BL_per_s": float(run.speed[-1] / self.parameters.body_length),
+                "final_speed_BL_per_s": float(run.speed[-1] / L),
                 "final_turning_rate_deg_per_s": float(np.degrees(run.r[-1])),
-            })
+                "final_sideslip_deg": sideslip_deg(run),
+                "tail_angle_to_trajectory_deg": angle + sideslip_deg(run),
+            }
+            if self.biased_metrics_polyfit:
+                mp = self.biased_metrics_polyfit[i]
+                entry.update({"turning_rate_deg_per_s_polyfit": mp.average_turning_rate_deg_per_s,
+                              "turning_radius_BL_polyfit": mp.turning_radius_BL,
+                              "speed_BL_per_s_polyfit": mp.speed_BL_per_s,
+                              "peak_turning_rate_deg_per_s_polyfit": mp.peak_turning_rate_deg_per_s,
+                              "heading_change_deg_polyfit": mp.heading_change_deg})
+            biased.append(entry)
+        coasted = {
+            "average_turning_rate_deg_per_s": c.average_turning_rate_deg_per_s,
+            "turning_radius_BL": c.turning_radius_BL,
+            "peak_turning_rate_deg_per_s": c.peak_turning_rate_deg_per_s,
+            "heading_change_deg": c.heading_change_deg,
+            "duration_s": c.duration_s,
+            "distance_m": c.distance_m,
+            "speed_BL_per_s": c.speed_BL_per_s,
+            "turning_radius_circle_fit_BL": c.turning_radius_circle_fit_BL,
+            "tail_angle_deg": float(self.settings.get("coast_tail_angle_deg", 23.0)),
+            "max_speed_BL_per_s": float(np.max(self.coasted.speed[self.coasted.t >= self.settings.get(
+                "turn_at_s", 0.0)]) / L),
+        }
+        if self.coasted_metrics_polyfit is not None:
+            cp = self.coasted_metrics_polyfit
+            coasted.update({"average_turning_rate_deg_per_s_polyfit": cp.average_turning_rate_deg_per_s,
+                            "turning_radius_BL_polyfit": cp.turning_radius_BL,
+                            "peak_turning_rate_deg_per_s_polyfit": cp.peak_turning_rate_deg_per_s,
+                            "heading_change_deg_polyfit": cp.heading_change_deg,
+                            "distance_m_polyfit": cp.distance_m,
+                            "speed_BL_per_s_polyfit": cp.speed_BL_per_s})
         return {
+            "model": self.model,
             "steady_speed_BL_per_s": self.steady_speed_BL_per_s,
             "steady_speed_m_per_s": float(self.steady.speed[-1]),
-            "coasted": {
-                "average_turning_rate_deg_per_s": c.average_turning_rate_deg_per_s,
-                "turning_radius_BL": c.turning_radius_BL,
-                "peak_turning_rate_deg_per_s": c.peak_turning_rate_deg_per_s,
-                "heading_change_deg": c.heading_change_deg,
-                "duration_s": c.duration_s,
-                "distance_m": c.distance_m,
-                "speed_BL_per_s": c.speed_BL_per_s,
-                "turning_radius_circle_fit_BL": c.turning_radius_circle_fit_BL,
-                "tail_angle_deg": float(self.settings.get("coast_tail_angle_deg", 23.0)),
-            },
+            "coasted": coasted,
             "biased": biased,
             "settings": self.settings,
         }
@@ -97,7 +160,7 @@ def reproduce_paper(parameters: RobotParameters | None = None, *,
                     biased_tail_angles_deg: tuple[float, ...] = BIASED_TAIL_ANGLES_DEG,
                     biased_duration_s: float = 10.0, steady_duration_s: float = 20.0,
                     coast_tail_angle_deg: float | None = None, turn_at_s: float = 5.0,
-                    coast_duration_s: float = 7.47) -> PaperReproduction:
+                    coast_duration_s: float = 7.47, model: str | None = None) -> PaperReproduction:
     """Run the paper's experiments.
 
     Parameters
@@ -116,16 +179,21 @@ def reproduce_paper(parameters: RobotParameters | None = None, *,
         omitted, as in the paper.
     turn_at_s, coast_duration_s : float
         Time of the coast command and the coast's length (the paper's measured 7.47 s) [s].
+    model : str, optional
+        ``"paper"`` or ``"consistent"`` (``thunnus.models.DEFAULT_MODEL`` if omitted).
     """
+    from thunnus.models import DEFAULT_MODEL
+
+    model = DEFAULT_MODEL if model is None else model
     params = parameters or default_parameters()
     coast_angle = params.max_tail_deflection if coast_tail_angle_deg is None else coast_tail_angle_deg
-    steady_sc = steady_swimming(steady_duration_s)
+    steady_sc = steady_swimming(steady_duration_s, model=model)
     steady = simulate(steady_sc, params)
     angles = tuple(sorted(set(float(a) for a in biased_tail_angles_deg)))
-    template = biased_turn(angles[-1] if angles else 0.0, biased_duration_s)
+    template = biased_turn(angles[-1] if angles else 0.0, biased_duration_s, model=model)
     runs = tuple(simulate_tail_angle_sweep(template, angles, params))
-    scenarios = [biased_turn(a, biased_duration_s) for a in angles]
-    coast_sc = coasted_turn(coast_angle, turn_at_s, coast_duration_s)
+    scenarios = [biased_turn(a, biased_duration_s, model=model) for a in angles]
+    coast_sc = coasted_turn(coast_angle, turn_at_s, coast_duration_s, model=model)
     coasted = simulate(coast_sc, params)
     return PaperReproduction(
         parameters=params,
@@ -135,5 +203,9 @@ def reproduce_paper(parameters: RobotParameters | None = None, *,
         coasted=coasted, coasted_metrics=measure(coasted, coast_sc),
         settings={"biased_duration_s": biased_duration_s, "steady_duration_s": steady_duration_s,
                   "coast_tail_angle_deg": coast_angle, "turn_at_s": turn_at_s,
-                  "coast_duration_s": coast_duration_s},
+                  "coast_duration_s": coast_duration_s, "model": model},
+        model=model,
+        steady_metrics_polyfit=measure_polyfit(steady, steady_sc),
+        biased_metrics_polyfit=tuple(measure_polyfit(r, s) for r, s in zip(runs, scenarios)),
+        coasted_metrics_polyfit=measure_polyfit(coasted, coast_sc),
     )

@@ -189,7 +189,7 @@ __all__ = [
 #: The named models.
 MODEL_NAMES: tuple[str, ...] = ("paper", "consistent")
 #: The model a scenario runs unless it names one.
-DEFAULT_MODEL = "paper"
+DEFAULT_MODEL = "consistent"
 #: Thrust models of the ``[model]`` table: the beat average (eq. 7) or forces within each beat.
 THRUST_MODELS: tuple[str, ...] = ("mean", "time_resolved")
 

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from thunnus.hydro.drag import crossflow_drag, quadratic_drag, sway_drag_yaw_moment, two_plate_yaw_moment
-from thunnus.hydro.rudder import deflected_tail_drag, fin_force, rudder_lift
+from thunnus.hydro.rudder import deflected_tail_drag, fin_force, point_velocity, rudder_lift
 from thunnus.hydro.thrust import (
     beat_kinematics,
     lighthill_mean_thrust,
@@ -136,38 +136,40 @@ def _consistent_forces(t, u, v, r, mode, theta, t0, p):
     if mode == MODE_COAST_IMPULSE:
         start = 0.0 if theta == 0.0 else -math.copysign(p[P_SWING_START], theta)
         theta, theta_dot = tail_swing(t - t0, p[P_IMPULSE_DURATION], start, theta)
-    # skin friction in surge (k while the tail beats), cross-flow drag of the outline, the fin
+    # skin friction in surge (k while the tail beats) and the cross-flow drag of the outline
     X = quadratic_drag(u, rho, p[P_WETTED_AREA], p[P_CDX], k)
     nq = int(p[P_NQ])
     xh = p[P_X_HINGE]
     cx, cy, cn = crossflow_drag(u, v, r, theta, xh, p[P_Q0:P_Q0 + nq], p[P_Q0 + nq:P_Q0 + 2 * nq])
-    px = xh - p[P_FIN_REACH] * math.cos(theta)
-    py = p[P_FIN_REACH] * math.sin(theta)
-    fx, fy, fn = fin_force(u, v, r, theta, px, py, rho, p[P_FIN_AREA], p[P_FIN_SLOPE], p[P_FIN_STALL],
-                           p[P_FIN_CN90])
-    X += cx + fx
-    Y = cy + fy
-    N = cn + fn
-    # the tail's own motion: Lighthill's reactive forces at the trailing edge
-    if mode == MODE_SWIM:
-        if p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED:
+    X += cx
+    Y = cy
+    N = cn
+    c, s = math.cos(theta), math.sin(theta)
+    if mode == MODE_SWIM or mode == MODE_COAST_IMPULSE:
+        # the moving tail: Lighthill's reactive forces at the trailing edge, whose normal velocity
+        # through the water is w0 from the body's motion (and the tail's mean deflection) plus the
+        # tail's own lateral velocity (the beat, or the stroke into the coast)
+        m_l = p[P_ML]
+        ell = p[P_TAIL_LENGTH]
+        tx, ty = xh - ell * c, ell * s
+        wx, wy = point_velocity(u, v, r, tx, ty)
+        w0 = wx * s + wy * c
+        if mode == MODE_COAST_IMPULSE:
+            h_t = ell * theta_dot
+            T, F = reactive_trailing_edge_force(m_l, u, h_t + w0, h_t)
+        elif p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED:
             h_t, w = beat_kinematics(t - t0, p[P_OMEGA], p[P_PHI], p[P_H], p[P_HP], p[P_KAPPA], u)
-            T, F = reactive_trailing_edge_force(p[P_ML], u, w, h_t)
+            T, F = reactive_trailing_edge_force(m_l, u, w + w0, h_t)
         else:
-            T = lighthill_mean_thrust(p[P_ML], p[P_H], p[P_HP], p[P_OMEGA], p[P_KAPPA], u)
-            F = 0.0
-    elif mode == MODE_COAST_IMPULSE:
-        h_t = p[P_TAIL_LENGTH] * theta_dot
-        T, F = reactive_trailing_edge_force(p[P_ML], u, h_t, h_t)
+            T, F = reactive_trailing_edge_force(m_l, u, w0, 0.0)
+            T += lighthill_mean_thrust(m_l, p[P_H], p[P_HP], p[P_OMEGA], p[P_KAPPA], u)
+        fx, fy, fn = tail_frame_force(T, F, theta, tx, ty)
     else:
-        T = 0.0
-        F = 0.0
-    if T != 0.0 or F != 0.0:
-        tx, ty, tn = tail_frame_force(T, F, theta, px, py)
-        X += tx
-        Y += ty
-        N += tn
-    return X, Y, N
+        # the tail held still: the fin as a low-aspect-ratio wing in its local flow
+        px, py = xh - p[P_FIN_REACH] * c, p[P_FIN_REACH] * s
+        fx, fy, fn = fin_force(u, v, r, theta, px, py, rho, p[P_FIN_AREA], p[P_FIN_SLOPE], p[P_FIN_STALL],
+                               p[P_FIN_CN90])
+    return X + fx, Y + fy, N + fn
 
 
 @njit(cache=True)

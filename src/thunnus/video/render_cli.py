@@ -18,7 +18,7 @@ from typing import Annotated
 
 import typer
 
-from thunnus.cli import app, load_run
+from thunnus.cli import ModelOption, app, load_run
 from thunnus.errors import ParameterError
 
 __all__ = ["parse_number_list", "render_command"]
@@ -89,6 +89,7 @@ def render_command(
     codec: Annotated[
         str | None, typer.Option("--codec", help="FourCC, e.g. FFV1 (lossless) for .avi.")
     ] = None,
+    model: ModelOption = None,
 ) -> None:
     """Render a run as overhead tank video, with its truth (nose, mid-body, tail, heading) per frame."""
     from thunnus.video.camera import CameraSpec
@@ -118,7 +119,7 @@ def render_command(
         )
     except ParameterError as exc:
         raise ParameterError(_option_message(str(exc))) from None
-    result, _ = load_run(source)
+    result, _ = load_run(source, model=model)
     from thunnus.progress import progress_bar
 
     with progress_bar("rendering") as update:
