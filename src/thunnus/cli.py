@@ -30,6 +30,9 @@ ModelOption = Annotated[
     str | None, typer.Option("--model", help="Maneuvering model: consistent or paper (default: the scenario's "
                              "[model] name, else consistent; docs/model.md)."),
 ]
+OverwriteOption = Annotated[
+    bool, typer.Option("--overwrite", help="Replace the output if it is a previous thunnus output.")
+]
 
 
 def _with_model(scenario, model: str | None):
@@ -117,21 +120,24 @@ def _control_figures(scenario, result) -> dict:
 @app.command("simulate")
 def simulate_command(
     scenario_file: Annotated[Path, typer.Argument(help="Scenario TOML ([scenario], [initial], [parameters]).")],
-    out: Annotated[Path, typer.Option("--out", help="Output directory (created; replaced if present).")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory (created; never replaces what thunnus "
+                                                    "did not write).")],
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
     model: ModelOption = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
     from thunnus.io import atomic_output_dir, write_json, write_run_dir
     from thunnus.reproduce import measure, measure_polyfit, with_polyfit
     from thunnus.simulation import simulate
 
-    scenario, params = scenario_and_parameters(scenario_file, params_file, assignments, model)
-    result = simulate(scenario, params)
-    metrics = measure(result, scenario)
-    with atomic_output_dir(out) as staging:
+    inputs = (scenario_file, params_file)
+    with atomic_output_dir(out, command="simulate", inputs=inputs, overwrite=overwrite) as staging:
+        scenario, params = scenario_and_parameters(scenario_file, params_file, assignments, model)
+        result = simulate(scenario, params)
+        metrics = measure(result, scenario)
         write_run_dir(result, staging)
         write_json(staging / "metrics.json", {**with_polyfit(metrics, measure_polyfit(result, scenario)),
                                               "model": scenario.model, "units": "m",
@@ -159,18 +165,22 @@ def reproduce_command(
         "--paper-results", help="paper_results.json (default: ../shared/reference/).")] = None,
     model: Annotated[str, typer.Option("--model", help="Model whose runs and figures are written: paper or "
                                        "consistent; the table always compares both.")] = "paper",
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Run the paper's experiments and write summary.json, the figures and report.md."""
+    from thunnus.io import check_output_dir
     from thunnus.models import MODEL_NAMES, model_code
     from thunnus.report import load_paper_results, write_reproduction
     from thunnus.reproduce import reproduce_paper
 
     model_code(model)  # an unknown name fails before any work
+    inputs = (params_file, paper_results)
+    check_output_dir(out, inputs=inputs, overwrite=overwrite)
     params = _parameters(params_file, assignments)
     paper = load_paper_results(paper_results)
     rep = reproduce_paper(params, model=model)
     others = tuple(reproduce_paper(params, model=name) for name in MODEL_NAMES if name != model)
-    write_reproduction(rep, out, paper, others)
+    write_reproduction(rep, out, paper, others, inputs=inputs, overwrite=overwrite)
     c = rep.coasted_metrics
     typer.echo(f"{model} model: steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
                f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")
@@ -215,19 +225,23 @@ def gait_command(
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     model: ModelOption = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
     from thunnus.gaits import pulse_schedule, to_c_header
-    from thunnus.io import atomic_write_text, write_csv_columns
+    from thunnus.io import atomic_output_files, atomic_write_text, write_csv_columns
 
-    run, params = load_run(source, params_file, assignments, model)
-    schedule = pulse_schedule(run, params)
-    if c_header is not None:
-        atomic_write_text(c_header, to_c_header(schedule))
-    write_csv_columns(out, {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
-                            "pulse_us": schedule.pulse_us},
-                      comments=("servo pulses, one per PWM frame: t_s [s], servo_angle_deg [deg, positive "
-                                "deflects the tail to starboard], pulse_us [us]",))
+    paths = [out] + ([c_header] if c_header is not None else [])
+    options = ["--out", "--c-header"][:len(paths)]
+    with atomic_output_files(paths, inputs=(source, params_file), overwrite=overwrite, options=options) as staged:
+        run, params = load_run(source, params_file, assignments, model)
+        schedule = pulse_schedule(run, params)
+        if c_header is not None:
+            atomic_write_text(staged[1], to_c_header(schedule))
+        write_csv_columns(staged[0], {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
+                                      "pulse_us": schedule.pulse_us},
+                          comments=("servo pulses, one per PWM frame: t_s [s], servo_angle_deg [deg, positive "
+                                    "deflects the tail to starboard], pulse_us [us]",))
     typer.echo(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
                f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us")
 

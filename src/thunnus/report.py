@@ -198,13 +198,16 @@ def _figures(rep: PaperReproduction, paper: dict[str, Any], out: Path) -> dict[s
 
 
 def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
-                       paper: dict[str, Any], compared: tuple[PaperReproduction, ...] = ()) -> Path:
+                       paper: dict[str, Any], compared: tuple[PaperReproduction, ...] = (), *, inputs=(),
+                       overwrite: bool = False) -> Path:
     """Write ``summary.json``, the figures, the runs and ``report.md`` atomically into ``out_dir``.
 
     ``rep`` is the model whose runs and figures are written; the ``compared`` models (for example the
     other named model) join it in the comparison table and in ``summary.json`` under ``compared``.
+    ``out_dir`` follows :func:`thunnus.io.atomic_output_dir` (``inputs`` must not lie inside it; a
+    previous output is replaced only with ``overwrite``).
     """
-    with atomic_output_dir(out_dir) as staging:
+    with atomic_output_dir(out_dir, command="reproduce", inputs=inputs, overwrite=overwrite) as staging:
         summary = rep.summary()
         if compared:
             summary["compared"] = {other.model: other.summary() for other in compared}
