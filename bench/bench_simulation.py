@@ -1,6 +1,6 @@
-"""Benchmark the simulator: one run, the biased sweep vectorised vs one run per angle, the whole
-reproduction. Prints the numbers; with --write PATH updates the '## Simulation' section of
-docs/performance.md."""
+"""Benchmark the simulator: one run of each model, the biased sweep (one compiled-right-hand-side run
+per angle), the whole reproduction of each model. Prints the numbers; with --write PATH updates the
+'## Simulation' section of docs/performance.md."""
 
 from __future__ import annotations
 
@@ -41,26 +41,30 @@ def main() -> None:
     ap.add_argument("--write", type=Path)
     args = ap.parse_args()
     angles = BIASED_TAIL_ANGLES_DEG
-    single = best_of(lambda: simulate(coasted_turn()))
-    sweep = best_of(lambda: simulate_tail_angle_sweep(biased_turn(1.0), angles))
-    loop = best_of(lambda: [simulate(biased_turn(a)) for a in angles], repeat=1)
-    repro = best_of(reproduce_paper, repeat=1)
-    rows = [
-        ("one coasted turn (12.47 s simulated)", single),
-        (f"biased sweep, {len(angles)} angles, vectorised", sweep),
-        (f"biased sweep, {len(angles)} angles, one run each", loop),
-        ("whole reproduction (computation, no figures)", repro),
-    ]
+    simulate(coasted_turn(model="paper"))           # load the compiled code once (numba cache)
+    rows = []
+    for model in ("paper", "consistent"):
+        rows += [
+            (f"`{model}`: one coasted turn (12.47 s simulated)",
+             best_of(lambda m=model: simulate(coasted_turn(model=m)))),
+            (f"`{model}`: biased sweep, {len(angles)} angles of 10 s (simulate_tail_angle_sweep)",
+             best_of(lambda m=model: simulate_tail_angle_sweep(biased_turn(1.0, model=m), angles))),
+            (f"`{model}`: whole reproduction (computation, no figures)",
+             best_of(lambda m=model: reproduce_paper(model=m), repeat=1)),
+        ]
     for name, t in rows:
         print(f"{name:50s} {t:8.3f} s")
     if args.write:
         section = "\n".join([
             "## Simulation", "",
             f"Measured {date.today().isoformat()} on {os.cpu_count()} cores ({cpu_model()}), Python "
-            f"{platform.python_version()}, by `python bench/bench_simulation.py` (best of 3 where repeated).", "",
+            f"{platform.python_version()}, by `python bench/bench_simulation.py` (best of 3 where repeated), "
+            f"load average {os.getloadavg()[0]:.1f} at the end (the machine is shared).", "",
             "| what | wall time [s] |", "|---|---|",
             *[f"| {name} | {t:.3f} |" for name, t in rows], "",
-            f"The vectorised sweep is {loop / sweep:.1f} x faster than one run per angle.", "",
+            "Each run integrates the compiled right-hand side (`thunnus.models`, Numba) with SciPy's DOP853 at "
+            "rtol 1e-9; most of a reproduction's time is the polynomial metrics, not the integration. For "
+            "many runs at once, `thunnus.batch` integrates the same right-hand side in compiled code.", "",
         ])
         text = args.write.read_text() if args.write.exists() else "# Performance\n\n"
         if "## Simulation" in text:
