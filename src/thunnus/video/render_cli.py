@@ -18,7 +18,7 @@ from typing import Annotated
 
 import typer
 
-from thunnus.cli import app, load_run
+from thunnus.cli import ModelOption, app, load_run
 from thunnus.errors import ParameterError
 
 __all__ = ["parse_number_list", "render_command"]
@@ -89,6 +89,7 @@ def render_command(
     codec: Annotated[
         str | None, typer.Option("--codec", help="FourCC, e.g. FFV1 (lossless) for .avi.")
     ] = None,
+    model: ModelOption = None,
     overwrite: Annotated[
         bool, typer.Option("--overwrite", help="Replace existing output files.")
     ] = False,
@@ -125,7 +126,7 @@ def render_command(
     paths = [out] + ([truth] if truth is not None else [])
     options = ["--out", "--truth"][:len(paths)]
     with atomic_output_files(paths, inputs=(source,), overwrite=overwrite, options=options) as staged:
-        result, _ = load_run(source)
+        result, _ = load_run(source, model=model)
         with progress_bar("rendering") as update:
             table = render_video(result, staged[0], spec, truth_path=staged[1] if truth is not None else None,
                                  codec=codec, progress=update)
