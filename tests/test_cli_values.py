@@ -1,8 +1,8 @@
 """The command line's outputs hold the right numbers, not only the right files.
 
 Each check compares a value the CLI wrote with a reference the code does not define: the paper's
-model predictions (steady speed, coasted turn), hand computations of the servo gait, an analytic
-glide. A halved thrust, a dropped boundary-layer factor ``k`` or an off-by-one gait fails here.
+model predictions (steady speed, coasted turn; the runs use ``--model paper``), hand computations
+of the servo gait. A halved thrust, a dropped boundary-layer factor ``k`` or an off-by-one gait fails here.
 """
 
 import json
@@ -41,7 +41,7 @@ def _column(table, *names):
 @pytest.fixture(scope="module")
 def steady_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("steady") / "run"
-    assert main(["simulate", str(EXAMPLES / "steady.toml"), "--out", str(out), "--no-plots"]) == 0
+    assert main(["simulate", str(EXAMPLES / "steady.toml"), "--out", str(out), "--no-plots", "--model", "paper"]) == 0
     return out
 
 
@@ -74,7 +74,7 @@ def test_steady_example_metrics_agree_with_its_own_trajectory(steady_run):
 
 def test_coasted_example_matches_the_papers_model_turn(tmp_path, capsys):
     out = tmp_path / "run"
-    _cli(["simulate", EXAMPLES / "coasted.toml", "--out", out, "--no-plots"], capsys)
+    _cli(["simulate", EXAMPLES / "coasted.toml", "--out", out, "--no-plots", "--model", "paper"], capsys)
     metrics = json.loads((out / "metrics.json").read_text())
     predicted = paper_results()["model_predictions"]["coasted"]
     assert metrics["average_turning_rate_deg_per_s"] == pytest.approx(predicted["average_turning_rate_deg_per_s"],
@@ -96,7 +96,8 @@ def test_set_k_changes_the_steady_speed_as_the_drag_balance_says(tmp_path, capsy
     speeds = {}
     for k in (4.0, 8.0):
         out = tmp_path / f"k{k:g}"
-        _cli(["simulate", EXAMPLES / "steady.toml", "--out", out, "--no-plots", "--set", f"k={k}"], capsys)
+        _cli(["simulate", EXAMPLES / "steady.toml", "--out", out, "--no-plots", "--model", "paper",
+              "--set", f"k={k}"], capsys)
         speeds[k] = _column(_table(out / "trajectory.csv"), "u_m_per_s", "u")[-1]
     ratio = speeds[4.0] / speeds[8.0]
     assert 1.2 < ratio < math.sqrt(2) + 0.01
@@ -106,7 +107,7 @@ def test_gait_cli_pulses_by_hand(tmp_path, capsys):
     """biased.toml: 12.5 deg of mean tail angle is a servo bias of 12.5 * 45 / 23 = 24.457 deg; the beat
     swings 25 deg at 2 Hz; 10 us per degree about 1500 us, clipped at 45 deg of travel."""
     csv = tmp_path / "gait.csv"
-    _cli(["gait", EXAMPLES / "biased.toml", "--out", csv], capsys)
+    _cli(["gait", EXAMPLES / "biased.toml", "--out", csv, "--model", "paper"], capsys)
     table = _table(csv)
     t = _column(table, "t_s", "t")
     pulse = _column(table, "pulse_us")

@@ -122,7 +122,7 @@ def test_the_beat_is_clipped_to_the_servo_travel_on_both_sides():
 
 
 def test_a_port_coast_holds_full_port_travel():
-    run = simulate(coasted_turn(-23.0, turn_at_s=1.0, coast_duration_s=1.0), P)
+    run = simulate(coasted_turn(-23.0, turn_at_s=1.0, coast_duration_s=1.0, model="paper"), P)
     schedule = pulse_schedule(run, P)
     after = schedule.t >= 1.0 + P.coast_impulse_duration       # the thrust input beats first
     assert after.sum() >= 35
@@ -130,9 +130,10 @@ def test_a_port_coast_holds_full_port_travel():
 
 
 def test_the_coast_command_reaches_the_servo_in_the_frame_of_the_turn():
-    """The coast command comes at t = 1.0 s, the start of frame 50: that frame already plays the
-    coast's full-travel bias (the beat's sine is zero there), the frame before the straight beat."""
-    run = simulate(coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=1.0), P)
+    """The paper's model: the coast command comes at t = 1.0 s, the start of frame 50: that frame
+    already plays the coast's full-travel bias (the beat's sine is zero there), the frame before the
+    straight beat."""
+    run = simulate(coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=1.0, model="paper"), P)
     schedule = pulse_schedule(run, P)
     k = int(np.flatnonzero(np.isclose(schedule.t, 1.0))[0])
     assert schedule.pulse_us[k] == round(NEUTRAL + PER_DEG * P.servo_max_angle)
@@ -142,7 +143,7 @@ def test_the_coast_command_reaches_the_servo_in_the_frame_of_the_turn():
 
 def test_small_coast_angle_holds_its_proportional_bias_not_a_beat():
     """A 5 deg coast holds 5/23 of full travel exactly (the tail does not beat)."""
-    run = simulate(coasted_turn(5.0, turn_at_s=0.5, coast_duration_s=1.0), P)
+    run = simulate(coasted_turn(5.0, turn_at_s=0.5, coast_duration_s=1.0, model="paper"), P)
     schedule = pulse_schedule(run, P)
     after = schedule.t >= 0.5 + P.coast_impulse_duration
     assert after.sum() >= 35

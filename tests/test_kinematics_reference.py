@@ -1,7 +1,9 @@
 """The simulator against references it does not define: finite differences of its own trajectory,
 the conservation laws of force-free motion in an ideal fluid, and an independent fixed-step RK4.
 
-Each test names what it would catch; the issue-10 mutations it was written against were:
+The runs use the paper's model (``model="paper"``, docs/model.md), whose equations the references
+restate; the kinematics and the rigid-body terms are shared by both models. Each test names what it
+would catch; the issue-10 mutations it was written against were:
 the sign of ``v`` in the tank-frame kinematics, and a consistent sign flip of ``m26`` in the
 Coriolis matrix and forces (which conserves energy, so an energy test alone cannot see it).
 """
@@ -32,7 +34,7 @@ def _smooth(run):
 @pytest.fixture(scope="module")
 def coast():
     """A coasted turn: the only open-loop maneuver with a large sway velocity."""
-    return simulate(coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=4.0), P)
+    return simulate(coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=4.0, model="paper"), P)
 
 
 def test_tank_frame_velocity_is_the_body_velocity_rotated_by_the_heading(coast):
@@ -70,7 +72,8 @@ def test_heading_rate_is_the_yaw_rate(coast):
 
 def test_pure_sway_at_heading_ninety_degrees_moves_towards_tank_minus_x():
     """Heading +y (psi = 90 deg): the body's starboard axis points along the tank's -x."""
-    run = simulate(glide(InitialState(x=1.0, y=0.3, psi=math.pi / 2, u=0.0, v=0.05), duration_s=0.2), P)
+    run = simulate(glide(InitialState(x=1.0, y=0.3, psi=math.pi / 2, u=0.0, v=0.05), duration_s=0.2, model="paper"),
+                   P)
     dx, dy = run.x[-1] - run.x[0], run.y[-1] - run.y[0]
     # sway drag slows it (to 0.94 of the initial 0.05 m/s on average over 0.2 s)
     assert -0.05 * 0.2 <= dx <= -0.8 * 0.05 * 0.2
@@ -92,7 +95,7 @@ def _mass_matrix_by_hand(p):
 @pytest.fixture(scope="module")
 def free_glide():
     initial = InitialState(x=0.5, y=0.3, psi=0.4, u=0.12, v=-0.03, r=0.8)
-    return simulate(glide(initial, duration_s=6.0, output_rate_hz=50.0), FREE)
+    return simulate(glide(initial, duration_s=6.0, output_rate_hz=50.0, model="paper"), FREE)
 
 
 def _impulses(run, p):
@@ -183,7 +186,7 @@ def _rk4(f, y0, t_end, dt):
 def test_glide_with_drag_matches_an_independent_rk4():
     initial = InitialState(x=0.3, y=0.2, psi=0.3, u=0.1, v=0.03, r=0.5)
     t_end = 3.0
-    run = simulate(glide(initial, duration_s=t_end), P)
+    run = simulate(glide(initial, duration_s=t_end, model="paper"), P)
     reference = _rk4(lambda s: _glide_rhs_by_hand(P, s), initial.as_state(), t_end, 0.005)
     final = np.array([run.x[-1], run.y[-1], run.psi[-1], run.u[-1], run.v[-1], run.r[-1]])
     # RK4 at 5 ms: global error ~ (dt/tau)^4 with tau ~ 0.5 s: about 1e-8

@@ -16,7 +16,7 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 
 # an absolute path whose first component is a machine's work, home or temporary folder; the look-behind
-# keeps relative paths (``tests/work/...``, ``./tmp/``) and URLs' path parts out
+# keeps relative paths (``tests/tmp/...``, ``./tmp/``) and URLs' path parts out
 MACHINE_PATH = re.compile(
     r"(?<![\w.~/-])/(?:work|root|scratch|tmp|var/tmp|home/[A-Za-z_][\w.-]*|Users/[A-Za-z_][\w.-]*)/"
     r"|\b[A-Za-z]:\\\\?(?:Users|Documents and Settings)\\\\?"
@@ -41,7 +41,7 @@ def find_machine_paths(text: str) -> list[str]:
     ("written to " + "/t" + "mp/run/out.csv", True),
     (r"C:" + "\\" + r"Users\bob\thunnus", True),
     ("../shared/reference/paper_results.json", False),
-    ("tests/work/x.py and src/thunnus/data/tmp/", False),
+    ("tests/tmp/x.py and src/thunnus/data/tmp/", False),
     ("https://example.org/home/page/", False),
     ("a ratio 1/tmp/2 in prose", False),
 ])

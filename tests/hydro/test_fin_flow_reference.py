@@ -108,10 +108,11 @@ def test_tail_drag_magnitude_in_pure_sway_by_hand():
 # ----------------------------------------------------------------------------------------------
 
 def _spin_coast(r0):
-    """Coast (no thrust input) from u = v = 0 while spinning at r0, tail deflected 1 deg to starboard."""
+    """Coast (no thrust input) from u = v = 0 while spinning at r0, tail deflected 1 deg to starboard,
+    in the paper's model (its fin: a constant Clift on the local flow)."""
     params = with_overrides(P, {"coast_impulse_duration": 0.0})
     sc = Scenario("coasted", 0.3, tail_angle_deg=1.0, turn_at_s=0.0, output_rate_hz=100.0,
-                  initial=InitialState(r=r0))
+                  initial=InitialState(r=r0), model="paper")
     return simulate(sc, params)
 
 
