@@ -36,9 +36,16 @@ MODULE         ?=
 MUTATION_JOBS  ?= 1
 MUTANT_PATTERN := $(if $(MODULE),'$(subst /,.,$(patsubst src/%,%,$(patsubst %/,%,$(patsubst %.py,%,$(MODULE))))).*')
 
+# mutmut runs in a fresh copy of the project whose Numba decorators are removed (tools/mutation_tree.py:
+# mutmut skips decorated functions), so the compiled kernels are mutated too and run interpreted
+MUTATION_DIR   := build/mutation
+
 mutation: $(STAMP)
-	THUNNUS_SHARED=$(abspath ../shared) $(BIN)/mutmut run --max-children $(MUTATION_JOBS) $(MUTANT_PATTERN)
-	$(BIN)/mutmut export-cicd-stats
+	$(BIN)/python tools/mutation_tree.py $(MUTATION_DIR)
+	cd $(MUTATION_DIR) && NUMBA_DISABLE_JIT=1 THUNNUS_SHARED=$(abspath ../shared) \
+		$(abspath $(BIN))/mutmut run --max-children $(MUTATION_JOBS) $(MUTANT_PATTERN)
+	cd $(MUTATION_DIR) && $(abspath $(BIN))/mutmut export-cicd-stats
+	@cat $(MUTATION_DIR)/mutants/mutmut-cicd-stats.json; echo
 
 # the property-based tests with many more examples than `make test` runs (minutes, not seconds)
 FUZZ_EXAMPLES ?= 300
@@ -46,7 +53,7 @@ fuzz: $(STAMP)
 	THUNNUS_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) $(BIN)/python -m pytest -q tests/fuzz
 
 mutation-results: $(STAMP)
-	$(BIN)/mutmut results
+	cd $(MUTATION_DIR) && $(abspath $(BIN))/mutmut results
 
 clean:
 	rm -rf $(VENV) reports build src/*.egg-info .pytest_cache .ruff_cache mutants

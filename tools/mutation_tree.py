@@ -1,0 +1,60 @@
+"""Prepare the tree that ``make mutation`` runs mutmut in (docs/testing.md).
+
+mutmut 3 never mutates a decorated function (it cannot wrap one in its trampoline), so the Numba
+kernels of the core (``@njit(cache=True)`` in ``hydro/`` and ``models/``) would be left out of the
+score. This tool copies the project into a scratch folder (default ``build/mutation``) and deletes
+the ``@njit(...)`` decorator lines in the copy's ``src/``: there the kernels are plain Python, exactly
+what Numba compiles, so mutmut can mutate them and the tests run them interpreted (``make mutation``
+also sets ``NUMBA_DISABLE_JIT=1`` for any ``njit`` call left). The repository itself is not touched.
+
+Usage (from the repository root)::
+
+    python tools/mutation_tree.py [build/mutation]
+"""
+
+from __future__ import annotations
+
+import re
+import shutil
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+COPIED = ("src", "tests", "examples", "docs", "tools", "pyproject.toml", "README.md")
+DECORATOR = re.compile(r"^\s*@(?:numba\.)?n?jit\b.*$\n", re.MULTILINE)
+
+
+def strip_jit_decorators(text: str) -> tuple[str, int]:
+    """``text`` without its ``@njit``/``@jit`` decorator lines, and how many were removed."""
+    return DECORATOR.subn("", text)
+
+
+def prepare(target: Path) -> int:
+    """Copy the project into ``target`` (replacing an earlier copy) and strip the decorators; return
+    how many were removed."""
+    target = target.resolve()
+    if ROOT == target or ROOT in target.parents and target.parent == ROOT:
+        raise SystemExit(f"{target}: refusing to use the repository root or a top-level folder of it")
+    if target.exists():
+        shutil.rmtree(target)
+    target.mkdir(parents=True)
+    ignore = shutil.ignore_patterns("__pycache__", "*.egg-info", "*.pyc", "mutants")
+    for name in COPIED:
+        src = ROOT / name
+        if src.is_dir():
+            shutil.copytree(src, target / name, ignore=ignore)
+        elif src.is_file():
+            shutil.copy2(src, target / name)
+    removed = 0
+    for path in (target / "src").rglob("*.py"):
+        text, n = strip_jit_decorators(path.read_text(encoding="utf-8"))
+        if n:
+            path.write_text(text, encoding="utf-8")
+            removed += n
+    return removed
+
+
+if __name__ == "__main__":
+    where = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "build" / "mutation"
+    n = prepare(where)
+    print(f"{where}: project copied, {n} jit decorators removed")
