@@ -183,6 +183,24 @@ def _rk4(f, y0, t_end, dt):
     return y
 
 
+@pytest.mark.parametrize("nu", [(0.1, 0.0, 0.5), (0.0, 0.05, 0.5), (0.12, -0.03, 0.8), (-0.05, 0.02, -0.3)])
+def test_coriolis_forces_are_kirchhoffs_cross_products(nu):
+    """-C(nu) nu from the impulse p = M nu: (-(omega x p)_x, -(omega x p)_y, -(V x p)_z), by np.cross.
+
+    At (u, v, r) = (0.1, 0, 0.5) by hand: p = (0.0417, -0.00105) (m26 r = -0.00105), so the surge term is
+    r p_y = -5.25e-4 N (m26 r^2) and the yaw term -(u p_y - v p_x) = +1.05e-4 N m (-m26 u r)."""
+    from thunnus.dynamics import coriolis_forces
+
+    u, v, r = nu
+    M = _mass_matrix_by_hand(P)
+    p = M @ np.array(nu)
+    lin = np.array([p[0], p[1], 0.0])
+    expected = [-np.cross([0, 0, r], lin)[0], -np.cross([0, 0, r], lin)[1], -np.cross([u, v, 0], lin)[2]]
+    np.testing.assert_allclose(coriolis_forces(P, np.array(nu)), expected, rtol=1e-12, atol=1e-18)
+    if nu == (0.1, 0.0, 0.5):
+        np.testing.assert_allclose(coriolis_forces(P, np.array(nu))[[0, 2]], [-5.25e-4, 1.05e-4], rtol=1e-9)
+
+
 def test_glide_with_drag_matches_an_independent_rk4():
     initial = InitialState(x=0.3, y=0.2, psi=0.3, u=0.1, v=0.03, r=0.5)
     t_end = 3.0
