@@ -41,7 +41,7 @@ MUTANT_PATTERN := $(if $(MODULE),'$(subst /,.,$(patsubst src/%,%,$(patsubst %/,%
 MUTATION_DIR   := build/mutation
 
 mutation: $(STAMP)
-	$(BIN)/python tools/mutation_tree.py $(MUTATION_DIR)
+	$(BIN)/python tools/mutation_tree.py $(MUTATION_DIR) $(if $(MODULE),--only $(MODULE))
 	cd $(MUTATION_DIR) && NUMBA_DISABLE_JIT=1 THUNNUS_SHARED=$(abspath ../shared) \
 		$(abspath $(BIN))/mutmut run --max-children $(MUTATION_JOBS) $(MUTANT_PATTERN)
 	cd $(MUTATION_DIR) && $(abspath $(BIN))/mutmut export-cicd-stats

@@ -7,9 +7,12 @@ the ``@njit(...)`` decorator lines in the copy's ``src/``: there the kernels are
 what Numba compiles, so mutmut can mutate them and the tests run them interpreted (``make mutation``
 also sets ``NUMBA_DISABLE_JIT=1`` for any ``njit`` call left). The repository itself is not touched.
 
+With ``--only MODULE`` (``thunnus/gaits.py``, ``thunnus/hydro``) the copy's ``[tool.mutmut]
+only_mutate`` is narrowed to that module, so mutmut generates only its mutants.
+
 Usage (from the repository root)::
 
-    python tools/mutation_tree.py [build/mutation]
+    python tools/mutation_tree.py [build/mutation] [--only thunnus/gaits.py]
 """
 
 from __future__ import annotations
@@ -29,9 +32,26 @@ def strip_jit_decorators(text: str) -> tuple[str, int]:
     return DECORATOR.subn("", text)
 
 
-def prepare(target: Path) -> int:
+def only_mutate_pattern(module: str) -> str:
+    """The ``only_mutate`` glob of a module given as ``thunnus/gaits.py``, ``src/thunnus/hydro/`` ..."""
+    module = module.strip().rstrip("/")
+    if module.startswith("src/"):
+        module = module[len("src/"):]
+    return f"src/{module}" if module.endswith(".py") else f"src/{module}/*"
+
+
+def narrow(pyproject: Path, pattern: str) -> None:
+    """Replace the ``only_mutate = [...]`` list of ``pyproject`` by ``[pattern]``."""
+    text = pyproject.read_text(encoding="utf-8")
+    new, n = re.subn(r"^only_mutate = \[.*?^\]\n", f'only_mutate = ["{pattern}"]\n', text, flags=re.M | re.S)
+    if n != 1:
+        raise SystemExit(f"{pyproject}: no only_mutate list in [tool.mutmut]")
+    pyproject.write_text(new, encoding="utf-8")
+
+
+def prepare(target: Path, only: str | None = None) -> int:
     """Copy the project into ``target`` (replacing an earlier copy) and strip the decorators; return
-    how many were removed."""
+    how many were removed. ``only`` narrows the mutated files to one module."""
     target = target.resolve()
     if ROOT == target or ROOT in target.parents and target.parent == ROOT:
         raise SystemExit(f"{target}: refusing to use the repository root or a top-level folder of it")
@@ -51,10 +71,19 @@ def prepare(target: Path) -> int:
         if n:
             path.write_text(text, encoding="utf-8")
             removed += n
+    if only:
+        narrow(target / "pyproject.toml", only_mutate_pattern(only))
     return removed
 
 
 if __name__ == "__main__":
-    where = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "build" / "mutation"
-    n = prepare(where)
-    print(f"{where}: project copied, {n} jit decorators removed")
+    args = sys.argv[1:]
+    only = None
+    if "--only" in args:
+        i = args.index("--only")
+        only = args[i + 1] if i + 1 < len(args) and args[i + 1] else None
+        del args[i:i + 2]
+    where = Path(args[0]) if args else ROOT / "build" / "mutation"
+    n = prepare(where, only)
+    print(f"{where}: project copied, {n} jit decorators removed"
+          + (f", mutating only {only_mutate_pattern(only)}" if only else ""))
