@@ -8,7 +8,9 @@ what Numba compiles, so mutmut can mutate them and the tests run them interprete
 also sets ``NUMBA_DISABLE_JIT=1`` for any ``njit`` call left). The repository itself is not touched.
 
 With ``--only MODULE`` (``thunnus/gaits.py``, ``thunnus/hydro``) the copy's ``[tool.mutmut]
-only_mutate`` is narrowed to that module, so mutmut generates only its mutants.
+only_mutate`` is narrowed to that module, so mutmut generates only its mutants; the decorators are
+then removed only when that module has compiled kernels (interpreted, the suite runs several times
+slower).
 
 Usage (from the repository root)::
 
@@ -66,14 +68,21 @@ def prepare(target: Path, only: str | None = None) -> int:
         elif src.is_file():
             shutil.copy2(src, target / name)
     removed = 0
-    for path in (target / "src").rglob("*.py"):
-        text, n = strip_jit_decorators(path.read_text(encoding="utf-8"))
-        if n:
-            path.write_text(text, encoding="utf-8")
-            removed += n
+    if only is None or _has_jit(target, only_mutate_pattern(only)):
+        # interpreted kernels make the whole suite several times slower: only when they are mutated
+        for path in (target / "src").rglob("*.py"):
+            text, n = strip_jit_decorators(path.read_text(encoding="utf-8"))
+            if n:
+                path.write_text(text, encoding="utf-8")
+                removed += n
     if only:
         narrow(target / "pyproject.toml", only_mutate_pattern(only))
     return removed
+
+
+def _has_jit(target: Path, pattern: str) -> bool:
+    files = [target / pattern] if pattern.endswith(".py") else list((target / pattern[:-2]).rglob("*.py"))
+    return any(DECORATOR.search(f.read_text(encoding="utf-8")) for f in files if f.is_file())
 
 
 if __name__ == "__main__":
