@@ -34,7 +34,9 @@ bench: $(STAMP)
 # mutmut names mutants after the dotted module: thunnus/gaits.py -> thunnus.gaits.*
 MODULE         ?=
 MUTATION_JOBS  ?= 1
-MUTANT_PATTERN := $(if $(MODULE),'$(subst /,.,$(patsubst src/%,%,$(patsubst %/,%,$(patsubst %.py,%,$(MODULE))))).*')
+# MUTANTS=<glob> picks mutants by name instead (e.g. a sample: 'thunnus.hydro.*__mutmut_?', the first
+# nine of every function)
+MUTANT_PATTERN := $(if $(MUTANTS),'$(MUTANTS)',$(if $(MODULE),'$(subst /,.,$(patsubst src/%,%,$(patsubst %/,%,$(patsubst %.py,%,$(MODULE))))).*'))
 
 # mutmut runs in a fresh copy of the project whose Numba decorators are removed (tools/mutation_tree.py:
 # mutmut skips decorated functions), so the compiled kernels are mutated too and run interpreted
