@@ -110,7 +110,12 @@ def _control_figures(scenario, result) -> dict:
     from thunnus.scenarios import ScenarioKind
 
     if scenario.kind is ScenarioKind.HEADING:
-        return {"heading_step": heading_step_info(result.t, result.psi, math.radians(scenario.heading_deg))}
+        from thunnus.errors import ScenarioError
+
+        try:
+            return {"heading_step": heading_step_info(result.t, result.psi, math.radians(scenario.heading_deg))}
+        except ScenarioError:  # the reference is the initial heading: a course held, no step to measure
+            return {"heading_step": None}
     if scenario.kind is ScenarioKind.WAYPOINTS:
         e = cross_track_errors(result.x, result.y, scenario.controller(None).guidance)
         return {"cross_track_error_rms_m": float(np.sqrt(np.mean(e**2))),

@@ -46,3 +46,15 @@ def test_a_track_whose_time_is_not_finite_is_analyzed_with_that_sample_as_a_gap(
         assert metrics["n_samples"] == 29
         assert metrics["duration_s"] == __import__("pytest").approx(2.8, abs=1e-9)
         assert Path(out / "trajectory.png").stat().st_size > 0
+
+
+def test_a_heading_scenario_that_holds_the_initial_heading_simulates(tmp_path):
+    """heading_deg equal to the initial heading was refused ("the reference equals the initial
+    heading") although holding a course is a valid request; it simulates, with no step figures."""
+    path = tmp_path / "hold.toml"
+    path.write_text('[scenario]\nkind = "heading"\nduration_s = 2.0\nheading_deg = 0.0\n')
+    code, _, err = run_cli(["simulate", path, "--out", tmp_path / "o", "--no-plots"])
+    assert code == 0, err
+    metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
+    assert metrics["heading_step"] is None
+    assert abs(metrics["heading_change_deg"]) < 1e-6
