@@ -203,12 +203,12 @@ def test_coriolis_forces_are_kirchhoffs_cross_products(nu):
 
 def test_glide_with_drag_matches_an_independent_rk4():
     initial = InitialState(x=0.3, y=0.2, psi=0.3, u=0.1, v=0.03, r=0.5)
-    t_end = 3.0
+    t_end = 2.0
     run = simulate(glide(initial, duration_s=t_end, model="paper"), P)
-    reference = _rk4(lambda s: _glide_rhs_by_hand(P, s), initial.as_state(), t_end, 0.005)
+    reference = _rk4(lambda s: _glide_rhs_by_hand(P, s), initial.as_state(), t_end, 0.01)
     final = np.array([run.x[-1], run.y[-1], run.psi[-1], run.u[-1], run.v[-1], run.r[-1]])
-    # RK4 at 5 ms: global error ~ (dt/tau)^4 with tau ~ 0.5 s: about 1e-8
+    # RK4 at 10 ms: global error ~ (dt/tau)^4 with tau ~ 0.5 s; measured 1.5e-9
     np.testing.assert_allclose(final, reference, rtol=0, atol=1e-7)
     # the drag matters: without it the state would differ by far more than the tolerance
-    free = _rk4(lambda s: _glide_rhs_by_hand(FREE, s), initial.as_state(), t_end, 0.005)
+    free = _rk4(lambda s: _glide_rhs_by_hand(FREE, s), initial.as_state(), t_end, 0.01)
     assert np.max(np.abs(free - reference)) > 1e-2

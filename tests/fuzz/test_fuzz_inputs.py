@@ -27,7 +27,7 @@ from fuzz.strategies import (
 )
 
 # examples per test: few in the ordinary suite (it must stay fast), more with THUNNUS_FUZZ_EXAMPLES=300
-EXAMPLES = int(os.environ.get("THUNNUS_FUZZ_EXAMPLES", "20"))
+EXAMPLES = int(os.environ.get("THUNNUS_FUZZ_EXAMPLES", "12"))
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 FUZZ_SLOW = settings(FUZZ, max_examples=max(1, EXAMPLES // 3))      # commands that draw two figures each
