@@ -41,3 +41,25 @@ def test_nominal_scale_is_the_local_scale_at_the_tank_centre_under_perspective()
     uvw = h @ X
     jac = (h[:2, :2] * uvw[2] - np.outer(uvw[:2], h[2, :2])) / uvw[2] ** 2
     assert abs(np.hypot(*jac[:, 0]) / np.hypot(*jac[:, 1]) - 1) > 0.01
+
+
+def test_convexity_is_judged_relative_to_the_quadrilaterals_size():
+    """A corner bent by 1e-6 of the side (cross product 2e-3 px^2 on a 1000 px quad) is convex, as is
+    the same shape in metres; a flat corner (delta = 0) is not."""
+    from thunnus.video.camera import convex_in_order
+
+    def quad(delta, unit=1.0):
+        return unit * np.array([[0.0, 0.0], [1000.0, 0.0], [1000.0, 1000.0], [500.0 - delta, 500.0 + delta]])
+
+    assert convex_in_order(quad(1e-6))
+    assert convex_in_order(quad(1e-6, unit=1e-3))
+    assert not convex_in_order(quad(0.0))
+    assert not convex_in_order(quad(-1e-3))                 # bent the other way: not convex
+
+
+def test_default_corners_of_a_small_scale_by_hand():
+    """A 20 m x 5 m tank in a 30 x 30 px image with a 10 px margin: 0.5 px/m, centred on (14.5, 14.5)."""
+    from thunnus.video.camera import default_tank_corners_px
+
+    corners = default_tank_corners_px(30, 30, 20.0, 5.0, margin_px=10)
+    np.testing.assert_allclose(corners, [[9.5, 13.25], [19.5, 13.25], [19.5, 15.75], [9.5, 15.75]], rtol=1e-12)
