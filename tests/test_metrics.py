@@ -447,13 +447,13 @@ def test_to_dict_keys_and_types() -> None:
     t = np.arange(0.0, 4.0, 0.1)
     m = maneuver_metrics(t, 0.1 * t, 0.0 * t, 0.0 * t, body_length_m=BODY_LENGTH)
     d = m.to_dict()
-    assert list(d) == [*METRIC_KEYS, "n_samples", "polynomial_degree", "method"]
+    assert list(d) == [*METRIC_KEYS, "n_samples", "polynomial_degree"]
     for key in METRIC_KEYS:
         assert type(d[key]) is float
     assert type(d["n_samples"]) is int and type(d["polynomial_degree"]) is int
     assert math.isinf(d["turning_radius_BL"]) and math.isinf(d["turning_radius_circle_fit_BL"])
-    assert d["method"] == "polyfit"
-    json.dumps({k: v for k, v in d.items() if not isinstance(v, float) or math.isfinite(v)})
+    assert m.method == "polyfit"
+    json.dumps({k: v for k, v in d.items() if math.isfinite(v)})
     with pytest.raises(AttributeError):
         m.distance_m = 1.0  # type: ignore[misc]
 

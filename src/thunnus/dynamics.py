@@ -154,6 +154,13 @@ class ManeuveringModel:
         reach = self.parameters.l_tail + xh
         return xh - reach * np.cos(th), reach * np.sin(th)
 
+    def tail_centroid_point(self, tail_angle: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Body-frame position of the deflected rear body's centroid (half-way to the tip) [m]."""
+        p = self.parameters
+        th = np.asarray(tail_angle, dtype=float)
+        reach = 0.5 * (p.body_length - p.actuation_from_nose)
+        return self.hinge_x() - reach * np.cos(th), reach * np.sin(th)
+
 
 def mass_matrix(parameters: RobotParameters) -> np.ndarray:
     """Rigid-body plus added mass matrix ``M`` (3 x 3) of the planar model [kg, kg m, kg m^2]."""

@@ -154,7 +154,6 @@ class ManeuverMetrics:
             "turning_radius_circle_fit_BL": float(self.turning_radius_circle_fit_BL),
             "n_samples": int(self.n_samples),
             "polynomial_degree": int(self.polynomial_degree),
-            "method": self.method,
         }
 
 

@@ -58,10 +58,10 @@ def sideslip_deg(result: SimulationResult) -> float:
 
 
 def with_polyfit(exact: ManeuverMetrics, polyfit: ManeuverMetrics) -> dict[str, Any]:
-    """``exact.to_dict()`` plus every metric of ``polyfit`` under ``<key>_polyfit``."""
-    out: dict[str, Any] = exact.to_dict()
+    """``exact.to_dict()`` and its ``method``, plus every metric of ``polyfit`` under ``<key>_polyfit``."""
+    out: dict[str, Any] = {**exact.to_dict(), "method": exact.method}
     for key, value in polyfit.to_dict().items():
-        if key not in ("method", "n_samples"):
+        if key != "n_samples":
             out[f"{key}_polyfit"] = value
     return out
 
