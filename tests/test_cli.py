@@ -171,3 +171,10 @@ def test_unknown_model_is_one_line_and_exit_2(tmp_path, capsys, argv_tail):
     code, _, err = run(["simulate", sc, "--out", tmp_path / "out", *argv_tail], capsys)
     assert code == 2 and "model.name" in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_gait_model_option(tmp_path, capsys):
+    code, _, err = run(["gait", SCENARIOS / "coasted.toml", "--out", tmp_path / "p.csv", "--model", "paper"], capsys)
+    assert code == 0, err
+    code, _, err = run(["gait", SCENARIOS / "coasted.toml", "--out", tmp_path / "x.csv", "--model", "none"], capsys)
+    assert code == 2 and "model.name" in err and not (tmp_path / "x.csv").exists()
