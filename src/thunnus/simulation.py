@@ -30,7 +30,8 @@ class SimulationResult:
     u, v, r : ndarray, shape (N,)
         Surge velocity [m/s], sway velocity [m/s], yaw rate [rad/s] in the body frame.
     tail_angle : ndarray, shape (N,)
-        Mean tail deflection in force, positive to starboard [rad].
+        Mean tail deflection in force, positive to starboard [rad] (during the consistent model's
+        coast impulse, the stroke's instantaneous angle).
     tail_amplitude : ndarray, shape (N,)
         Tail-tip beat amplitude H of eq. (6) [m]; zero while the tail does not beat.
     phase : ndarray of int, shape (N,)
@@ -187,6 +188,7 @@ def _tail_angles_in_force(model, phases, t_out, phase_index, thetas):
 def _integrate_one(model, scenario, tail_angle: float, options: SolverOptions):
     """Integrate ``scenario`` with its tail angle replaced by ``tail_angle`` [rad]."""
     from thunnus.errors import SimulationError
+    from thunnus.models import MODE_COAST_IMPULSE
 
     phases = scenario.phases(model.parameters)
     t_out = _output_grid(scenario.duration_s, scenario.output_rate_hz)
@@ -213,7 +215,10 @@ def _integrate_one(model, scenario, tail_angle: float, options: SolverOptions):
         in_phase = (t_out >= phase.start_s - 1e-12) & (
             (t_out <= phase.end_s + 1e-12) if last else (t_out < phase.end_s - 1e-12))
         phase_index[in_phase] = k
-        if phase.command.mode.thrust:
+        # the tail beats while swimming (and, in the paper model, during its coast thrust input; the
+        # consistent model's coast impulse is one stroke, whose angle is in tail_angle)
+        stroke = model.name == "consistent" and phase.command.mode.code == MODE_COAST_IMPULSE
+        if phase.command.mode.thrust and not stroke:
             amplitudes[in_phase] = model.tail.amplitude
         if phase.controller is None:
             # the phase's angle is the scenario's angle (or zero for straight swimming before a coast)

@@ -36,7 +36,15 @@ Every function below is a Numba ``@njit(cache=True)`` function, callable from Py
   ``derivative`` allocates its result, for ``solve_ivp``).
 
 The right-hand side is smooth within a phase (the stall of the consistent model's fin is smoothed
-over 2 degrees), so an integrator should stop at phase boundaries, as ``thunnus.simulation`` does.
+over 2 degrees) and may jump between phases, so an integrator should stop at phase boundaries, as
+``thunnus.simulation`` does. Within a ``MODE_COAST_IMPULSE`` phase the consistent model swings the
+tail from the beat's extreme to ``tail_angle`` over ``p[P_IMPULSE_DURATION]`` seconds from
+``phase_start`` (``tail_angle_in_force(t, mode, tail_angle, phase_start, p)`` gives the angle it
+uses); with ``THRUST_TIME_RESOLVED`` the beat's phase is ``omega (t - phase_start) - phi``, so a
+phase split into segments (a sampled controller) must keep passing the phase's own start.
+
+``body_forces`` returns the external forces only (drag, thrust, fin); ``rhs`` adds the Coriolis
+terms (``coriolis_terms(m, m11, m22, m26, u, v, r)``) and applies ``M^-1``.
 
 Packed vector layout
 --------------------
