@@ -1,0 +1,107 @@
+"""The consistent model's force terms against analytic cases: cross-flow drag of a plate, the fin as
+a wing (linear limit, slender-body limit, flat plate past the stall), Helmbold's limits, the stroke."""
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from thunnus.hydro.drag import crossflow_drag, crossflow_quadrature
+from thunnus.hydro.rudder import fin_force, helmbold_lift_slope
+from thunnus.hydro.thrust import tail_apparent_mass, tail_swing
+
+
+@dataclass
+class Plate:
+    """A uniform side outline: depth h from the nose to the tail."""
+
+    length_m: float = 0.3
+    h: float = 0.05
+
+    @property
+    def x_m(self):
+        return np.array([0.0, self.length_m])
+
+    @property
+    def depth_m(self):
+        return np.array([self.h, self.h])
+
+
+def _plate_nodes(cg=0.1, n=2000, rho=1000.0, cd=1.2):
+    plate = Plate()
+    return plate, crossflow_quadrature(plate, plate.length_m, cg, plate.length_m, rho, cd, n)
+
+
+def test_crossflow_drag_of_a_uniform_plate_in_pure_yaw_and_pure_sway():
+    plate, (x, w) = _plate_nodes()
+    a, b = 0.1, 0.2      # forward and aft of the centre of mass
+    r, v = 0.4, 0.05
+    q = 0.5 * 1000.0 * 1.2 * plate.h
+    # pure yaw: N = -q |r| r (a^4 + b^4) / 4 (the uniform plate's 1/4 of eq. 5), Y = -q |r| r (a^3 - b^3)/3
+    X, Y, N = crossflow_drag(0.1, 0.0, r, 0.0, -1.0, x, w)      # hinge behind the tail: nothing deflects
+    assert N == pytest.approx(-q * r * r * (a**4 + b**4) / 4, rel=1e-5)
+    assert Y == pytest.approx(-q * r * r * (a**3 - b**3) / 3, rel=1e-5)
+    assert X == 0.0
+    # pure sway: the flat plate's -1/2 rho Cd A |v| v at the area's centroid
+    X, Y, N = crossflow_drag(0.1, v, 0.0, 0.0, -1.0, x, w)
+    assert Y == pytest.approx(-q * plate.length_m * v * v, rel=1e-9)
+    assert N == pytest.approx(Y * (a - b) / 2, rel=1e-9)
+
+
+def test_crossflow_drag_of_the_deflected_part_is_normal_to_it_and_dissipative():
+    plate, (x, w) = _plate_nodes(n=400)
+    hinge = -0.05
+    for theta in (0.2, -0.4):
+        X, Y, N = crossflow_drag(0.12, 0.0, 0.0, theta, hinge, x, w)
+        assert X < 0 and np.sign(Y) == -np.sign(theta)          # drag, pushed away from the deflection
+        # only the part aft of the hinge loads, normal to itself: |F| = q L_aft (u sin theta)^2
+        aft = plate.length_m - (0.1 - hinge)
+        q = 0.5 * 1000.0 * 1.2 * plate.h
+        assert math.hypot(X, Y) == pytest.approx(q * aft * (0.12 * math.sin(theta)) ** 2, rel=1e-3)
+        assert X / Y == pytest.approx(math.tan(theta), rel=1e-9)
+
+
+def test_helmbold_slope_limits():
+    assert helmbold_lift_slope(1e-4) == pytest.approx(math.pi * 1e-4 / 2, rel=1e-4)     # slender wing
+    assert helmbold_lift_slope(1e5) == pytest.approx(2 * math.pi, rel=1e-4)              # 2-D thin aerofoil
+    assert helmbold_lift_slope(3.75) == pytest.approx(3.770, abs=1e-3)
+
+
+def test_fin_force_linear_limit_is_the_trailing_edge_damping():
+    rho, span, area = 1000.0, 0.075, 1.5e-3
+    slope = helmbold_lift_slope(span**2 / area)
+    u, v, r, px = 0.115, 1e-5, 2e-5, -0.16
+    X, Y, N = fin_force(u, v, r, 0.0, px, 0.0, rho, area, slope, math.radians(15), 1.2)
+    wn = v + r * px
+    # (the smoothed stall leaves 1 / (1 + exp(7.5)) = 5.5e-4 of the plate's coefficient at alpha = 0)
+    assert Y == pytest.approx(-0.5 * rho * area * slope * u * wn, rel=1e-3)
+    assert N == pytest.approx(px * Y, rel=1e-12)
+    # with the slender-wing slope pi AR / 2 it is Newman's -m(l) u (v + r x_T), Lighthill's m(l)
+    slender = math.pi * (span**2 / area) / 2
+    _, Y, _ = fin_force(u, v, r, 0.0, px, 0.0, rho, area, slender, math.radians(15), 1.2)
+    assert Y == pytest.approx(-tail_apparent_mass(span, rho) * u * wn, rel=1e-3)
+
+
+def test_fin_force_past_the_stall_is_the_flat_plates_normal_force():
+    rho, area = 1000.0, 1.5e-3
+    theta, speed = math.radians(60), 0.1
+    X, Y, N = fin_force(speed, 0.0, 0.0, theta, -0.16, 0.0, rho, area, 3.77, math.radians(15), 1.2)
+    # the flow meets the plate at 60 degrees: normal force 1/2 rho A C_N90 sin(60) U^2, along -n
+    magnitude = 0.5 * rho * area * 1.2 * math.sin(theta) * speed**2
+    assert math.hypot(X, Y) == pytest.approx(magnitude, rel=1e-9)
+    assert (X, Y) == pytest.approx((-magnitude * math.sin(theta), -magnitude * math.cos(theta)), rel=1e-9)
+    # flow along the chord: no force
+    assert fin_force(speed * math.cos(theta), -speed * math.sin(theta), 0.0, theta, -0.16, 0.0, rho, area,
+                     3.77, math.radians(15), 1.2)[1] == pytest.approx(0.0, abs=1e-18)
+
+
+def test_tail_stroke_starts_and_ends_at_rest():
+    d, start, end = 0.25, -0.18, 0.4
+    assert tail_swing(0.0, d, start, end) == (start, 0.0)
+    theta, rate = tail_swing(d, d, start, end)
+    assert theta == pytest.approx(end) and rate == pytest.approx(0.0, abs=1e-12)
+    t = np.linspace(0.0, d, 2001)
+    rates = np.array([tail_swing(s, d, start, end)[1] for s in t])
+    assert np.trapezoid(rates, t) == pytest.approx(end - start, rel=1e-6)
+    assert tail_swing(1.0, 0.0, start, end) == (end, 0.0)
