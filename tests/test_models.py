@@ -216,3 +216,24 @@ def test_consistent_biased_turns_small_angles_slow_and_growing_faster_than_sqrt(
         rates[angle] = measure(simulate(sc, P), sc).average_turning_rate_deg_per_s
     assert 0.0 < rates[3.0] < 2.5
     assert rates[12.5] >= 2.5 * rates[3.0]
+
+
+@pytest.mark.parametrize("name", models.MODEL_NAMES)
+def test_compiled_rhs_conserves_kinetic_energy_without_forces(name):
+    """With every drag, lift and thrust coefficient of the packed vector zeroed, the compiled right-hand
+    side keeps nu^T M nu / 2 constant (the Coriolis and Munk terms do no work)."""
+    from scipy.integrate import solve_ivp
+
+    from thunnus.dynamics import kinetic_energy
+
+    p = models.pack_parameters(P, name).copy()
+    for index in (models.P_CDX, models.P_CDY, models.P_CLIFT, models.P_FIN_AREA):
+        p[index] = 0.0
+    nq = models.QUADRATURE_NODES
+    p[models.P_Q0 + nq:models.P_Q0 + 2 * nq] = 0.0
+    y0 = np.array([0.0, 0.0, 0.0, 0.1, 0.03, 0.5])
+    sol = solve_ivp(lambda t, y: models.derivative(t, y, models.MODE_GLIDE, 0.0, 0.0, p), (0.0, 20.0), y0,
+                    method="DOP853", rtol=1e-11, atol=1e-13)
+    energy = kinetic_energy(P, sol.y[3:].T)
+    np.testing.assert_allclose(energy, energy[0], rtol=1e-8)
+    assert np.ptp(sol.y[5]) > 0.1          # the Munk moment does change the motion
