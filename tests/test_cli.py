@@ -20,8 +20,9 @@ def test_simulate_writes_trajectory_metrics_and_plots(tmp_path, capsys):
     out = tmp_path / "run"
     code, _, err = run(["simulate", SCENARIOS / "coasted.toml", "--out", out], capsys)
     assert code == 0, err
-    header = [ln for ln in (out / "trajectory.csv").read_text().splitlines() if not ln.startswith("#")][0]
-    assert header.split(",")[:7] == ["t", "x", "y", "psi", "u", "v", "r"]
+    header = (out / "trajectory.csv").read_text().splitlines()[0]
+    assert header.split(",") == ["t_s", "x_m", "y_m", "psi_rad", "u_m_per_s", "v_m_per_s", "r_rad_per_s",
+                                 "tail_angle_rad", "tail_amplitude_m", "phase"]
     metrics = json.loads((out / "metrics.json").read_text())
     for key in ("distance_m", "duration_s", "speed_BL_per_s", "heading_change_deg",
                 "average_turning_rate_deg_per_s", "peak_turning_rate_deg_per_s", "turning_radius_BL",
@@ -45,10 +46,8 @@ def test_straight_run_writes_null_radius(tmp_path, capsys):
     assert json.loads((out / "metrics.json").read_text())["turning_radius_BL"] is None
 
 
-def test_reproduce_writes_summary_figures_report(tmp_path, capsys):
-    out = tmp_path / "repro"
-    code, _, err = run(["reproduce", "--out", out], capsys)
-    assert code == 0, err
+def test_reproduce_writes_summary_figures_report(reproduction_dir):
+    out = reproduction_dir
     summary = json.loads((out / "summary.json").read_text())
     assert summary["steady_speed_BL_per_s"] == pytest.approx(0.43, abs=0.02)
     report = (out / "report.md").read_text()

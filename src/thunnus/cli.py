@@ -218,7 +218,7 @@ def gait_command(
 ) -> None:
     """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
     from thunnus.gaits import pulse_schedule, to_c_header
-    from thunnus.io import atomic_output_files, atomic_write_text, write_csv_columns
+    from thunnus.io import atomic_output_files, atomic_write_text, write_table
 
     paths = [out] + ([c_header] if c_header is not None else [])
     options = ["--out", "--c-header"][:len(paths)]
@@ -227,10 +227,14 @@ def gait_command(
         schedule = pulse_schedule(run, params)
         if c_header is not None:
             atomic_write_text(staged[1], to_c_header(schedule))
-        write_csv_columns(staged[0], {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
-                                      "pulse_us": schedule.pulse_us},
-                          comments=("servo pulses, one per PWM frame: t_s [s], servo_angle_deg [deg, positive "
-                                    "deflects the tail to starboard], pulse_us [us]",))
+        write_table(staged[0], {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
+                                "pulse_us": schedule.pulse_us},
+                    {"description": "servo pulses, one per PWM frame (docs/data-formats.md)",
+                     "columns": {"t_s": "start of the PWM frame [s]",
+                                 "servo_angle_deg": "servo angle played, positive deflects the tail to starboard "
+                                                    "[deg]",
+                                 "pulse_us": "pulse width [us]"},
+                     "frame_period_s": schedule.frame_period_s, "source": str(source)})
     typer.echo(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
                f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us")
 

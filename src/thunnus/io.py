@@ -166,12 +166,19 @@ def read_csv_columns(path: str | os.PathLike[str], required: Sequence[str] = ())
 # Scenarios, parameters, outlines and simulated runs
 # ----------------------------------------------------------------------------------------------
 
-TRAJECTORY_COMMENTS = (
-    "thunnus simulated run: centre of mass in the tank frame (x along the tank, y across, z down)",
-    "units: t [s], x y [m], psi [rad, from tank +x towards +y], u v [m/s], r [rad/s], "
-    "tail_angle [rad, positive to starboard], tail_amplitude [m], phase [index]",
-)
-
+#: Columns of ``trajectory.csv``: file column -> (SimulationResult field, meaning with unit).
+TRAJECTORY_COLUMNS: dict[str, tuple[str, str]] = {
+    "t_s": ("t", "time [s]"),
+    "x_m": ("x", "centre of mass in the tank frame, along the tank [m]"),
+    "y_m": ("y", "centre of mass in the tank frame, across the tank [m]"),
+    "psi_rad": ("psi", "heading from the tank's +x axis towards +y, unwrapped [rad]"),
+    "u_m_per_s": ("u", "surge velocity, body frame [m/s]"),
+    "v_m_per_s": ("v", "sway velocity, body frame, positive to starboard [m/s]"),
+    "r_rad_per_s": ("r", "yaw rate, positive turning to starboard [rad/s]"),
+    "tail_angle_rad": ("tail_angle", "mean tail deflection in force, positive to starboard [rad]"),
+    "tail_amplitude_m": ("tail_amplitude", "tail-tip beat amplitude H, 0 when the tail is not beating [m]"),
+    "phase": ("phase", "index of the scenario phase active at the sample (run.json lists the phases)"),
+}
 
 def read_parameters(path: str | os.PathLike[str], base=None):
     """Read a parameter TOML (``key = value`` or ``[key] value = ...``) over ``base`` (the defaults)."""
@@ -213,10 +220,19 @@ def read_body_outline(path: str | os.PathLike[str]):
 
 
 def write_run_dir(result, directory: str | os.PathLike[str]) -> Path:
-    """Write a run's ``trajectory.csv`` and ``run.json`` (metadata) into ``directory``."""
+    """Write a run's ``trajectory.csv`` (with ``trajectory.json``) and ``run.json`` into ``directory``.
+
+    ``directory`` is written into directly: give it a staging directory of :func:`atomic_output_dir`.
+    """
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
-    write_csv_columns(directory / "trajectory.csv", result.columns(), comments=TRAJECTORY_COMMENTS)
+    write_table(
+        directory / "trajectory.csv",
+        {name: getattr(result, field) for name, (field, _) in TRAJECTORY_COLUMNS.items()},
+        {"description": "thunnus simulated run: centre of mass in the tank frame (x along the tank, y across, "
+                        "z down), body-frame velocities; docs/data-formats.md",
+         "columns": {name: meaning for name, (_, meaning) in TRAJECTORY_COLUMNS.items()}},
+    )
     write_json(directory / "run.json", {
         "tail_frequency_hz": result.tail_frequency_hz,
         "tail_wave_number_rad_per_m": result.tail_wave_number,
@@ -234,7 +250,18 @@ def read_run_dir(directory: str | os.PathLike[str]):
     directory = Path(directory)
     if not directory.is_dir():
         raise InputFileError(f"{directory}: run directory not found")
-    cols = read_csv_columns(directory / "trajectory.csv", required=("t", "x", "y", "psi", "u", "v", "r"))
+    path = directory / "trajectory.csv"
+    table = read_csv_columns(path)
+    cols: dict[str, np.ndarray] = {}
+    for name, (field, _) in TRAJECTORY_COLUMNS.items():
+        if name in table:
+            cols[field] = table[name]
+        elif field in table:  # the previous (comment-header) format named the columns by the field
+            cols[field] = table[field]
+    for field in ("t", "x", "y", "psi", "u", "v", "r"):
+        if field not in cols:
+            new = next(n for n, (f, _) in TRAJECTORY_COLUMNS.items() if f == field)
+            raise InputFileError(f"{path}: missing column {new!r} (has {', '.join(table)})")
     meta_path = directory / "run.json"
     meta: dict[str, Any] = {}
     if meta_path.is_file():

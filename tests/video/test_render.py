@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -10,11 +11,18 @@ import numpy as np
 import pytest
 
 from thunnus.errors import InputFileError, ParameterError, ThunnusError
-from thunnus.io import read_csv_columns, write_run_dir
+from thunnus.io import write_run_dir
 from thunnus.simulation import SimulationResult
 from thunnus.video.body_kinematics import BodyGeometry, TailState, body_shape, body_to_tank
 from thunnus.video.camera import CameraSpec, tank_to_pixels
-from thunnus.video.render import TRUTH_COLUMNS, frame_times, render_frames, render_video, synthetic_result
+from thunnus.video.render import (
+    TRUTH_COLUMNS,
+    frame_times,
+    read_truth,
+    render_frames,
+    render_video,
+    synthetic_result,
+)
 
 FPS = 29.97
 
@@ -124,12 +132,12 @@ def test_truth_csv_columns_units_and_consistency(tmp_path: Path) -> None:
     table = render_video(result, tmp_path / "v.mp4", spec, truth_path=tmp_path / "truth.csv")
     assert tuple(table) == TRUTH_COLUMNS
     text = (tmp_path / "truth.csv").read_text()
-    header = next(line for line in text.splitlines() if not line.startswith("#"))
-    assert header == (
-        "frame,t,nose_x_px,nose_y_px,mid_x_px,mid_y_px,tail_x_px,tail_y_px,"
-        "nose_x_m,nose_y_m,mid_x_m,mid_y_m,tail_x_m,tail_y_m,heading,tail_angle"
+    assert text.splitlines()[0] == (
+        "frame,t_s,nose_x_px,nose_y_px,mid_x_px,mid_y_px,tail_x_px,tail_y_px,"
+        "nose_x_m,nose_y_m,mid_x_m,mid_y_m,tail_x_m,tail_y_m,heading_rad,tail_angle_rad"
     )
-    cols = read_csv_columns(tmp_path / "truth.csv", required=TRUTH_COLUMNS)
+    assert json.loads((tmp_path / "truth.json").read_text())["camera"]["fps"] == spec.fps
+    cols = read_truth(tmp_path / "truth.csv")
     n = len(frame_times(result, FPS))
     assert cols["frame"].size == n
     np.testing.assert_allclose(cols["t"], np.arange(n) / FPS, atol=1e-8)
@@ -360,7 +368,7 @@ def test_cli_renders_a_run_directory(tmp_path: Path, capsys) -> None:
         ]
     )
     assert code == 0, capsys.readouterr().err
-    cols = read_csv_columns(truth, required=TRUTH_COLUMNS)
+    cols = read_truth(truth)
     assert cols["frame"].size == 11
     cap = cv2.VideoCapture(str(out))
     assert (cap.get(cv2.CAP_PROP_FRAME_WIDTH), cap.get(cv2.CAP_PROP_FRAME_HEIGHT)) == (360, 240)

@@ -38,7 +38,9 @@ from thunnus.video.camera import CameraSpec, apply_homography, tank_to_pixel_hom
 __all__ = [
     "CODECS",
     "TRUTH_COLUMNS",
+    "TRUTH_FILE_COLUMNS",
     "frame_times",
+    "read_truth",
     "render_frames",
     "render_video",
     "synthetic_result",
@@ -65,6 +67,14 @@ TRUTH_COLUMNS: tuple[str, ...] = (
     "heading",
     "tail_angle",
 )
+
+#: Column names of the truth CSV (units in the names, docs/data-formats.md) for each truth column.
+TRUTH_FILE_COLUMNS: dict[str, str] = {
+    **{name: name for name in TRUTH_COLUMNS},
+    "t": "t_s",
+    "heading": "heading_rad",
+    "tail_angle": "tail_angle_rad",
+}
 
 #: Video container by file extension: default FourCC and the FourCCs accepted.
 CODECS: dict[str, tuple[str, tuple[str, ...]]] = {
@@ -349,8 +359,43 @@ def render_frames(
     yield from _Renderer(result, spec, outline).frames()
 
 
+def truth_metadata(spec: CameraSpec) -> dict[str, Any]:
+    """The metadata of a truth CSV, written as JSON beside it (``truth.json`` for ``truth.csv``)."""
+    return {
+        "description": "thunnus render truth: body landmarks of docs/architecture.md, one row per video frame",
+        "columns": {
+            "frame": "frame index from 0",
+            "t_s": "time of the frame = frame / fps [s]",
+            "*_px": "image pixels, OpenCV convention (centre of the top-left pixel at 0,0; x right, y down)",
+            "*_m": "tank frame [m] (origin at the tank corner (0,0), x along the tank, y across it)",
+            "heading_rad": "angle of mid-body -> nose against the tank +x axis towards +y, unwrapped [rad]",
+            "tail_angle_rad": "body line minus reversed tail line (0.75 L -> tip), positive to starboard [rad]",
+        },
+        "camera": {"width_px": spec.width_px, "height_px": spec.height_px, "fps": spec.fps,
+                   "tank_length_m": spec.tank_length_m, "tank_width_m": spec.tank_width_m,
+                   "tank_corners_px": [list(c) for c in spec.corners_px]},
+    }
+
+
+def read_truth(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
+    """Read a truth CSV (this format or the previous ``#``-comment one) by :data:`TRUTH_COLUMNS` names."""
+    from thunnus.io import read_table
+
+    table, _ = read_table(path)
+    columns = {}
+    for name, file_name in TRUTH_FILE_COLUMNS.items():
+        if file_name in table:
+            columns[name] = table[file_name]
+        elif name in table:
+            columns[name] = table[name]
+        else:
+            raise InputFileError(f"{path}: missing column {file_name!r} (has {', '.join(table)})")
+    columns["frame"] = columns["frame"].astype(np.int64)
+    return columns
+
+
 def truth_comments(spec: CameraSpec) -> list[str]:
-    """The comment lines written at the top of a truth CSV (units, conventions, camera)."""
+    """The comment lines of the previous truth CSV format (units, conventions, camera)."""
     corners = ";".join(f"{x:.6g},{y:.6g}" for x, y in spec.corners_px)
     return [
         "thunnus render truth: body landmarks of docs/architecture.md, one row per video frame",
@@ -400,7 +445,8 @@ def render_video(
     outline : BodyOutline, optional
         Top-view outline (default: the packaged one).
     truth_path : path-like, optional
-        Where to write the truth CSV (:data:`TRUTH_COLUMNS`, ``#`` comment lines first).
+        Where to write the truth CSV (:data:`TRUTH_FILE_COLUMNS`, header first) and, beside it, its
+        metadata JSON (:func:`truth_metadata`).
     progress : callable, optional
         Called as ``progress(frames_done, frames_total)`` after every frame.
     codec : str, optional
@@ -450,9 +496,10 @@ def render_video(
             raise InputFileError(f"{final}: the video writer produced no data")
         truth = _truth_table(rows)
         if truth_path is not None:
-            from thunnus.io import write_csv_columns
+            from thunnus.io import write_table
 
-            write_csv_columns(truth_path, truth, comments=truth_comments(spec))
+            write_table(truth_path, {TRUTH_FILE_COLUMNS[name]: col for name, col in truth.items()},
+                        truth_metadata(spec))
         os.replace(tmp, final)
     except BaseException:
         writer.release()
