@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 reproduce: $(STAMP)
-	$(BIN)/thunnus reproduce --out $(OUT)
+	$(BIN)/thunnus reproduce --out $(OUT) --overwrite
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests examples bench

@@ -117,13 +117,15 @@ def simulate_command(
 ) -> None:
     """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
     from thunnus.io import atomic_output_dir, write_json, write_run_dir
+    from thunnus.progress import progress_bar
     from thunnus.reproduce import measure
     from thunnus.simulation import simulate
 
     inputs = (scenario_file, params_file)
     with atomic_output_dir(out, command="simulate", inputs=inputs, overwrite=overwrite) as staging:
         scenario, params = scenario_and_parameters(scenario_file, params_file, assignments)
-        result = simulate(scenario, params)
+        with progress_bar("simulating"):
+            result = simulate(scenario, params)
         metrics = measure(result, scenario)
         write_run_dir(result, staging)
         write_json(staging / "metrics.json", {**metrics.to_dict(), "units": "m",
@@ -159,10 +161,14 @@ def reproduce_command(
 
     inputs = (params_file, paper_results)
     check_output_dir(out, inputs=inputs, overwrite=overwrite)
+    from thunnus.progress import progress_bar
+
     params = _parameters(params_file, assignments)
     paper = load_paper_results(paper_results)
-    rep = reproduce_paper(params)
-    write_reproduction(rep, out, paper, inputs=inputs, overwrite=overwrite)
+    with progress_bar("simulating the paper's experiments") as update:
+        rep = reproduce_paper(params, progress=update)
+    with progress_bar("writing the report"):
+        write_reproduction(rep, out, paper, inputs=inputs, overwrite=overwrite)
     c = rep.coasted_metrics
     typer.echo(f"steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
                f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")

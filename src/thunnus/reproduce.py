@@ -6,6 +6,7 @@ This module computes; :mod:`thunnus.report` draws and writes.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -97,7 +98,8 @@ def reproduce_paper(parameters: RobotParameters | None = None, *,
                     biased_tail_angles_deg: tuple[float, ...] = BIASED_TAIL_ANGLES_DEG,
                     biased_duration_s: float = 10.0, steady_duration_s: float = 20.0,
                     coast_tail_angle_deg: float | None = None, turn_at_s: float = 5.0,
-                    coast_duration_s: float = 7.47) -> PaperReproduction:
+                    coast_duration_s: float = 7.47,
+                    progress: Callable[[int, int], None] | None = None) -> PaperReproduction:
     """Run the paper's experiments.
 
     Parameters
@@ -116,17 +118,25 @@ def reproduce_paper(parameters: RobotParameters | None = None, *,
         omitted, as in the paper.
     turn_at_s, coast_duration_s : float
         Time of the coast command and the coast's length (the paper's measured 7.47 s) [s].
+    progress : callable, optional
+        Called as ``progress(done, 3)`` after each of the three experiments.
     """
     params = parameters or default_parameters()
     coast_angle = params.max_tail_deflection if coast_tail_angle_deg is None else coast_tail_angle_deg
     steady_sc = steady_swimming(steady_duration_s)
     steady = simulate(steady_sc, params)
+    if progress is not None:
+        progress(1, 3)
     angles = tuple(sorted(set(float(a) for a in biased_tail_angles_deg)))
     template = biased_turn(angles[-1] if angles else 0.0, biased_duration_s)
     runs = tuple(simulate_tail_angle_sweep(template, angles, params))
     scenarios = [biased_turn(a, biased_duration_s) for a in angles]
+    if progress is not None:
+        progress(2, 3)
     coast_sc = coasted_turn(coast_angle, turn_at_s, coast_duration_s)
     coasted = simulate(coast_sc, params)
+    if progress is not None:
+        progress(3, 3)
     return PaperReproduction(
         parameters=params,
         steady=steady, steady_metrics=measure(steady, steady_sc),

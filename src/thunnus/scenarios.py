@@ -34,7 +34,8 @@ from types import MappingProxyType
 from typing import Any
 
 from thunnus.dynamics import TailCommand, TailMode
-from thunnus.errors import ScenarioError
+from thunnus.errors import LimitError, ScenarioError
+from thunnus.limits import check_simulation_work
 from thunnus.parameters import RobotParameters
 
 __all__ = [
@@ -181,6 +182,7 @@ class Scenario:
         _check_finite("scenario.duration_s", self.duration_s, positive=True)
         _check_finite("scenario.tail_angle_deg", self.tail_angle_deg)
         _check_finite("scenario.output_rate_hz", self.output_rate_hz, positive=True)
+        check_simulation_work(self.duration_s, self.output_rate_hz)  # before anything is allocated
         if abs(self.tail_angle_deg) >= 90:
             raise ScenarioError(f"scenario.tail_angle_deg = {self.tail_angle_deg}: must lie within +-90")
         for name in ("x", "y", "psi", "u", "v", "r"):
@@ -415,5 +417,5 @@ def scenario_from_mapping(table: Mapping[str, Any], origin: str = "scenario") ->
             raise ScenarioError("scenario.name: must be a string")
         return Scenario(kind=sc["kind"], duration_s=sc["duration_s"], initial=InitialState(**ini),
                         parameter_overrides=dict(overrides), control=dict(control), **kwargs)
-    except ScenarioError as exc:
-        raise ScenarioError(f"{origin}: {exc}") from None
+    except (ScenarioError, LimitError) as exc:
+        raise type(exc)(f"{origin}: {exc}") from None

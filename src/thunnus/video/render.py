@@ -472,6 +472,9 @@ def render_video(
     spec = CameraSpec() if spec is None else spec
     final = Path(path)
     fourcc = _resolve_codec(final, codec)
+    from thunnus.limits import check_render_work
+
+    check_render_work(spec.width_px, spec.height_px, float(result.t[-1] - result.t[0]), spec.fps)
     renderer = _Renderer(result, spec, outline)  # validates before any file is touched
     n_total = len(frame_times(result, spec.fps))
     try:

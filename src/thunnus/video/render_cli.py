@@ -119,6 +119,9 @@ def render_command(
         )
     except ParameterError as exc:
         raise ParameterError(_option_message(str(exc))) from None
+    from thunnus.limits import check_render_work
+
+    check_render_work(spec.width_px, spec.height_px)  # the image size, before simulating
     from thunnus.io import atomic_output_files
     from thunnus.progress import progress_bar
 
