@@ -1,5 +1,6 @@
 """Every example script runs (so the README's and examples' code never rots)."""
 
+import json
 import os
 import runpy
 import subprocess
@@ -24,7 +25,9 @@ def test_example_scenarios_simulate(scenario, tmp_path):
     done = subprocess.run([*cmd, "simulate", str(EXAMPLES / scenario), "--out", str(tmp_path / "run"),
                            "--no-plots"], capture_output=True, text=True, env={**os.environ}, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert (tmp_path / "run" / "metrics.json").is_file()
+    assert "warning" not in done.stderr.lower() and "WARNING" not in done.stdout  # e.g. leaving the tank
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
+    assert metrics["tank"]["inside"] is True and metrics["warnings"] == []
 
 
 def test_package_imports_without_matplotlib_loaded():

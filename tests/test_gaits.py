@@ -54,3 +54,33 @@ def test_c_header_compiles_and_holds_the_same_table(tmp_path):
     n, total, period = map(int, subprocess.run([str(tmp_path / "g")], capture_output=True, text=True,
                                                check=True).stdout.split())
     assert (n, total, period) == (s.pulse_us.size, int(s.pulse_us.sum()), 20000)
+
+
+def test_saturation_is_counted_against_the_servo_travel():
+    # bias b = angle * travel / max deflection plus the swing A: saturated where |b + A sin| > travel
+    angle = 12.5
+    s = pulse_schedule(simulate(biased_turn(angle, 2.0)), P)
+    bias = angle * P.servo_max_angle / P.max_tail_deflection
+    requested = bias + P.servo_beat_amplitude * np.sin(2 * math.pi * P.tail_frequency * s.t)
+    expected = int(np.sum(np.abs(requested) > P.servo_max_angle))
+    sat = s.saturation
+    assert sat.saturated and sat.frames == expected > 0 and sat.total_frames == s.t.size
+    assert sat.max_requested_deg == pytest.approx(bias + P.servo_beat_amplitude, abs=0.05)
+    assert sat.max_played_deg == pytest.approx(P.servo_max_angle)
+    assert f"{sat.frames} of {sat.total_frames} frames" in sat.message()
+    # a gentle bias never reaches the travel
+    assert not pulse_schedule(simulate(biased_turn(5.0, 2.0)), P).saturation.saturated
+
+
+def test_gait_command_warns_and_records_saturation(tmp_path, capsys):
+    import json
+
+    from thunnus.cli import main
+
+    scenario = tmp_path / "b.toml"
+    scenario.write_text('[scenario]\nkind = "biased"\nduration_s = 2.0\ntail_angle_deg = 12.5\n')
+    assert main(["gait", str(scenario), "--out", str(tmp_path / "g.csv")]) == 0
+    out, err = capsys.readouterr()
+    assert "WARNING: servo saturated" in out and err.startswith("thunnus: warning:") and "deg asked for" in err
+    meta = json.loads((tmp_path / "g.json").read_text())
+    assert meta["servo_saturation"]["saturated"] and meta["servo_saturation"]["frames"] > 0 and meta["warnings"]

@@ -120,6 +120,7 @@ def simulate_command(
     from thunnus.progress import progress_bar
     from thunnus.reproduce import measure
     from thunnus.simulation import simulate
+    from thunnus.tank import run_tank_check
 
     inputs = (scenario_file, params_file)
     with atomic_output_dir(out, command="simulate", inputs=inputs, overwrite=overwrite) as staging:
@@ -127,20 +128,25 @@ def simulate_command(
         with progress_bar("simulating"):
             result = simulate(scenario, params)
         metrics = measure(result, scenario)
+        tank = run_tank_check(result, params)
+        warnings = [] if tank.inside else [f"the robot {tank.message()}"]
         write_run_dir(result, staging)
         write_json(staging / "metrics.json", {**metrics.to_dict(), "units": "m",
                                               "body_length_m": params.body_length,
                                               "window_s": list(scenario.metrics_window()),
-                                              **_control_figures(scenario, result)})
+                                              **_control_figures(scenario, result),
+                                              "tank": tank.to_dict(), "warnings": warnings})
         if plots:
             from thunnus.plotting import figure_headings, figure_trajectories, save_figure, series_from_result
 
             series = [series_from_result(result, scenario.name)]
             save_figure(figure_trajectories(series, title=scenario.name), staging / "trajectory.png")
             save_figure(figure_headings(series, title=scenario.name), staging / "heading.png")
+    for warning in warnings:
+        typer.echo(f"thunnus: warning: {scenario_file}: {warning}", err=True)
     typer.echo(f"wrote {out}: distance {metrics.distance_m:.3f} m, speed {metrics.speed_BL_per_s:.3f} BL/s, "
                f"turning rate {metrics.average_turning_rate_deg_per_s:.2f} deg/s, "
-               f"radius {metrics.turning_radius_BL:.3g} BL")
+               f"radius {metrics.turning_radius_BL:.3g} BL" + ("; WARNING: leaves the tank" if warnings else ""))
 
 
 @app.command("reproduce")
@@ -240,9 +246,15 @@ def gait_command(
                                  "servo_angle_deg": "servo angle played, positive deflects the tail to starboard "
                                                     "[deg]",
                                  "pulse_us": "pulse width [us]"},
-                     "frame_period_s": schedule.frame_period_s, "source": str(source)})
+                     "frame_period_s": schedule.frame_period_s, "source": str(source),
+                     "servo_saturation": schedule.saturation.to_dict(),
+                     "warnings": [schedule.saturation.message()] if schedule.saturation.saturated else []})
+    sat = schedule.saturation
+    if sat.saturated:
+        typer.echo(f"thunnus: warning: {source}: {sat.message()}", err=True)
     typer.echo(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
-               f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us")
+               f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us"
+               + (f"; WARNING: servo saturated in {sat.frames} frames" if sat.saturated else ""))
 
 
 @app.command("parameters")

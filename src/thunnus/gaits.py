@@ -10,7 +10,9 @@ behaviours are:
 * **coast**: the servo held at full travel, the "signal for maximum tail deflection".
 
 A mean tail angle maps linearly to a servo bias: full servo travel (``servo_max_angle``) holds the
-tail at ``max_tail_deflection``. Servo angles are clipped to the travel. :func:`pulse_schedule`
+tail at ``max_tail_deflection``. Servo angles are clipped to the travel, and the clipped frames are
+counted (:class:`ServoSaturation`): a biased gait whose bias plus swing exceeds the travel turns the
+real robot less than the simulation predicts. :func:`pulse_schedule`
 derives the pulses from any simulated run's tail command (``tail_angle`` and whether the tail beats).
 The same scenario therefore gives both the simulated maneuver and the PWM the robot must play for
 it, closed-loop runs included.
@@ -26,7 +28,48 @@ import numpy as np
 from thunnus.parameters import RobotParameters
 from thunnus.simulation import SimulationResult
 
-__all__ = ["PulseSchedule", "pulse_schedule", "servo_angle_for_tail_angle", "to_c_header"]
+__all__ = ["PulseSchedule", "ServoSaturation", "pulse_schedule", "servo_angle_for_tail_angle", "to_c_header"]
+
+
+@dataclass(frozen=True)
+class ServoSaturation:
+    """Frames where the gait asks for more servo travel than the servo has (the angle is clipped).
+
+    Attributes
+    ----------
+    frames : int
+        PWM frames whose requested angle lies beyond ``servo_max_angle``.
+    total_frames : int
+        All frames of the schedule.
+    max_requested_deg : float
+        Largest requested servo angle, in magnitude [deg].
+    max_played_deg : float
+        Largest angle played, in magnitude (at most the servo's travel) [deg].
+    first_s : float or None
+        Start of the first saturated frame [s].
+    """
+
+    frames: int
+    total_frames: int
+    max_requested_deg: float
+    max_played_deg: float
+    first_s: float | None
+
+    @property
+    def saturated(self) -> bool:
+        return self.frames > 0
+
+    def to_dict(self) -> dict:
+        """The JSON form recorded beside the pulse table (``servo_saturation``)."""
+        return {"saturated": self.saturated, "frames": self.frames, "total_frames": self.total_frames,
+                "max_requested_deg": self.max_requested_deg, "max_played_deg": self.max_played_deg,
+                "first_s": self.first_s}
+
+    def message(self) -> str:
+        """One line for a warning."""
+        return (f"the servo saturates in {self.frames} of {self.total_frames} frames (from t = {self.first_s:.3g} s): "
+                f"up to {self.max_requested_deg:.3g} deg asked for, {self.max_played_deg:.3g} deg played (the servo's "
+                "travel); the robot cannot follow the simulated tail command there")
 
 
 def servo_angle_for_tail_angle(tail_angle_rad: float | np.ndarray, parameters: RobotParameters) -> np.ndarray:
@@ -49,12 +92,15 @@ class PulseSchedule:
         Pulse width [us].
     frame_period_s : float
         PWM frame period [s].
+    saturation : ServoSaturation or None
+        Frames clipped to the servo's travel.
     """
 
     t: np.ndarray
     servo_angle_deg: np.ndarray
     pulse_us: np.ndarray
     frame_period_s: float
+    saturation: ServoSaturation | None = None
 
 
 def pulse_schedule(result: SimulationResult, parameters: RobotParameters) -> PulseSchedule:
@@ -70,9 +116,16 @@ def pulse_schedule(result: SimulationResult, parameters: RobotParameters) -> Pul
     bias = servo_angle_for_tail_angle(result.tail_angle[idx], p)
     beating = result.tail_amplitude[idx] > 0
     swing = p.servo_beat_amplitude * np.sin(2.0 * math.pi * result.tail_frequency_hz * frames)
-    angle = np.clip(bias + np.where(beating, swing, 0.0), -p.servo_max_angle, p.servo_max_angle)
+    requested = bias + np.where(beating, swing, 0.0)
+    angle = np.clip(requested, -p.servo_max_angle, p.servo_max_angle)
     pulse = np.rint(p.servo_neutral_pulse + p.servo_pulse_per_degree * angle).astype(int)
-    return PulseSchedule(frames, angle, pulse, p.pwm_frame_period)
+    clipped = np.abs(requested) > p.servo_max_angle * (1 + 1e-12)
+    saturation = ServoSaturation(
+        frames=int(clipped.sum()), total_frames=int(frames.size),
+        max_requested_deg=float(np.max(np.abs(requested))) if requested.size else 0.0,
+        max_played_deg=float(np.max(np.abs(angle))) if angle.size else 0.0,
+        first_s=float(frames[np.argmax(clipped)]) if clipped.any() else None)
+    return PulseSchedule(frames, angle, pulse, p.pwm_frame_period, saturation)
 
 
 def to_c_header(schedule: PulseSchedule, name: str = "thunnus_gait") -> str:

@@ -95,6 +95,8 @@ class RobotParameters(BaseModel):
     servo_max_angle: float = Field(gt=0, lt=90, description="servo travel that holds max_tail_deflection [deg]")
     servo_beat_amplitude: float = Field(ge=0, lt=90, description="servo swing of the swimming gait [deg]")
     pwm_frame_period: float = _pos("servo PWM frame period [s]")
+    tank_length: float = _pos("length of the test tank, along its x axis [m]")
+    tank_width: float = _pos("width of the test tank, along its y axis [m]")
 
     @model_validator(mode="after")
     def _geometry_is_consistent(self) -> RobotParameters:
