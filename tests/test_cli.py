@@ -53,6 +53,10 @@ def test_reproduce_writes_summary_figures_report(reproduction_dir):
     report = (out / "report.md").read_text()
     assert "Maneuverability of a Robotic Tuna with Compliant Body" in report
     assert "paper_results.json" not in report and "../shared" not in report and ".txt" not in report
+    # runs that leave the tank are listed in the report (the model's 20 s steady run swims 2.3 m from x = 0.3 m)
+    leaving = [name for name, check in summary["tank"].items() if not check["inside"]]
+    assert "steady" in leaving and "coasted" not in leaving
+    assert all(f"`{name}`" in report for name in leaving)
     for n in range(5, 11):
         figure = next(out.glob(f"fig{n}_*.png"))
         assert f"]({figure.name})" in report and figure.stat().st_size > 5000

@@ -162,7 +162,7 @@ def reproduce_command(
 ) -> None:
     """Run the paper's experiments and write summary.json, the figures and report.md."""
     from thunnus.io import check_output_dir
-    from thunnus.report import load_paper_results, write_reproduction
+    from thunnus.report import load_paper_results, tank_warning, write_reproduction
     from thunnus.reproduce import reproduce_paper
 
     inputs = (params_file, paper_results)
@@ -175,10 +175,13 @@ def reproduce_command(
         rep = reproduce_paper(params, progress=update)
     with progress_bar("writing the report"):
         write_reproduction(rep, out, paper, inputs=inputs, overwrite=overwrite)
+    warning = tank_warning(rep)
+    if warning:
+        typer.echo(f"thunnus: warning: {warning}", err=True)
     c = rep.coasted_metrics
     typer.echo(f"steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
                f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")
-    typer.echo(f"report: {out / 'report.md'}")
+    typer.echo(f"report: {out / 'report.md'}" + ("; WARNING: runs leave the tank" if warning else ""))
 
 
 @app.command("hydro")

@@ -27,7 +27,7 @@ from thunnus.plotting import (
 )
 from thunnus.reproduce import PaperReproduction
 
-__all__ = ["PAPER_TITLE", "load_paper_results", "write_reproduction"]
+__all__ = ["PAPER_TITLE", "load_paper_results", "tank_warning", "write_reproduction"]
 
 
 #: The paper the report reproduces, cited by title.
@@ -176,7 +176,8 @@ def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
     previous output is replaced only with ``overwrite``).
     """
     with atomic_output_dir(out_dir, command="reproduce", inputs=inputs, overwrite=overwrite) as staging:
-        write_json(staging / "summary.json", rep.summary())
+        write_json(staging / "summary.json", {**rep.summary(), "tank": {
+            name: check.to_dict() for name, check in _tank_checks(rep).items()}})
         figures = _figures(rep, paper, staging)
         write_run_dir(rep.steady, staging / "runs" / "steady")
         write_run_dir(rep.coasted, staging / "runs" / "coasted")
@@ -184,6 +185,38 @@ def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
             write_run_dir(run, staging / "runs" / f"biased_{angle:g}deg")
         atomic_write_text(staging / "report.md", _markdown(rep, paper, figures))
     return Path(out_dir)
+
+
+def _tank_checks(rep: PaperReproduction) -> dict[str, Any]:
+    """Whether each run stays inside the parameter set's tank (:mod:`thunnus.tank`)."""
+    from thunnus.tank import run_tank_check
+
+    runs = {"steady": rep.steady, "coasted": rep.coasted}
+    runs.update({f"biased_{a:g}deg": r for a, r in zip(rep.biased_tail_angles_deg, rep.biased)})
+    return {name: run_tank_check(run, rep.parameters) for name, run in runs.items()}
+
+
+def tank_warning(rep: PaperReproduction) -> str | None:
+    """One line naming the runs of a reproduction that leave the tank, or None."""
+    leaving = [name for name, c in _tank_checks(rep).items() if not c.inside]
+    if not leaving:
+        return None
+    p = rep.parameters
+    return (f"{len(leaving)} of the reproduction's runs leave the {p.tank_length:g} m x {p.tank_width:g} m tank "
+            f"({', '.join(leaving[:3])}{', ...' if len(leaving) > 3 else ''}); report.md lists them")
+
+
+def _tank_lines(rep: PaperReproduction) -> list[str]:
+    leaving = {name: c for name, c in _tank_checks(rep).items() if not c.inside}
+    p = rep.parameters
+    if not leaving:
+        return [f"Every run stays inside the {p.tank_length:g} m x {p.tank_width:g} m tank.", ""]
+    lines = [f"**Runs that leave the {p.tank_length:g} m x {p.tank_width:g} m tank** (started at the default "
+             "position, 0.3 m from the end wall on the centre line; the real robot could not have swum them "
+             "as simulated, so compare their later part with care):", ""]
+    lines += [f"- `{name}`: at t = {c.first_exit_s:.3g} s through the wall {c.wall}, up to {c.max_outside_m:.2g} m "
+              "beyond it" for name, c in leaving.items()]
+    return lines + [""]
 
 
 def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, str]) -> str:
@@ -221,6 +254,7 @@ def _markdown(rep: PaperReproduction, paper: dict[str, Any], figures: dict[str, 
         "predicts a larger radius and a higher speed than measured: the measured turns were erratic at "
         "small tail angles (paper, section V). Signs: positive tail angles turn the robot to starboard.",
         "",
+        *_tank_lines(rep),
         "## Figures",
         "",
     ]
