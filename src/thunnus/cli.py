@@ -18,7 +18,25 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: rich markup would eat the units in brackets, e.g. [m/s]
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        from thunnus import __version__
+
+        typer.echo(f"thunnus {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", callback=_show_version, is_eager=True,
+                                          help="Print the version and exit.")] = False,
+) -> None:
+    """Model, simulate and measure compliant-body robotic fish."""
 
 SetOption = Annotated[
     list[str] | None,
@@ -115,7 +133,13 @@ def simulate_command(
     plots: Annotated[bool, typer.Option(help="Write PNG plots.")] = True,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
+    """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT.
+
+    trajectory.csv columns: t_s [s], x_m, y_m [m, tank frame], psi_rad [rad], u_m_per_s, v_m_per_s [m/s],
+    r_rad_per_s [rad/s], tail_angle_rad [rad], tail_amplitude_m [m], phase. The summary gives distance [m],
+    speed [BL/s], turning rate [deg/s] and radius [BL], and warns when the robot leaves the tank
+    (tank_length x tank_width of the parameter set [m]).
+    """
     from thunnus.io import atomic_output_dir, write_json, write_run_dir
     from thunnus.progress import progress_bar
     from thunnus.reproduce import measure
@@ -160,7 +184,11 @@ def reproduce_command(
         "package).")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """Run the paper's experiments and write summary.json, the figures and report.md."""
+    """Run the paper's experiments and write summary.json, the figures and report.md.
+
+    Compares steady speed [BL/s], turning rates [deg/s] and turning radii [BL] with the paper's model and
+    measurements.
+    """
     from thunnus.io import check_output_dir
     from thunnus.report import load_paper_results, tank_warning, write_reproduction
     from thunnus.reproduce import reproduce_paper
@@ -197,7 +225,10 @@ def hydro_command(
     out: Annotated[Path | None, typer.Option("--out", help="Also write the values to this JSON file.")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """Added mass (strip theory), volume and areas of a body outline (default: the shipped robot's)."""
+    """Added mass (strip theory), volume and areas of a body outline (default: the shipped robot's).
+
+    Prints m11_kg, m22_kg [kg], m26_kg_m [kg m], m66_kg_m2 [kg m^2], volume_m3 [m^3] and areas [m^2].
+    """
     import json
 
     from thunnus.hydro.outline import default_body_outline
@@ -231,7 +262,10 @@ def gait_command(
     assignments: SetOption = None,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
+    """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run.
+
+    One pulse per PWM frame: t_s [s], servo_angle_deg [deg], pulse_us [us]; warns when the servo saturates.
+    """
     from thunnus.gaits import pulse_schedule, to_c_header
     from thunnus.io import atomic_output_files, atomic_write_text, write_table
 
@@ -269,7 +303,11 @@ def parameters_command(
         "--out", help="Also write the set as a parameter TOML file (usable with --params).")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """Show the parameter set in force (defaults, a TOML file, --set), with units and sources."""
+    """Show the parameter set in force (defaults, a TOML file, --set), with units and sources.
+
+    Values are SI (lengths [m], masses [kg], inertias [kg m^2], frequencies [Hz]) or degrees where the key
+    says so; each line shows its unit.
+    """
     import json
 
     from thunnus.io import atomic_output_file, atomic_write_text
@@ -304,24 +342,77 @@ def _register_command_modules() -> None:
                 raise
 
 
+def _click_exceptions():
+    """The option parser's exception module: Typer vendors click from 0.2x on, older Typer uses click."""
+    try:
+        from typer._click import exceptions
+    except ImportError:  # pragma: no cover - Typer with the external click
+        from click import exceptions
+    return exceptions
+
+
+def _nearest(name: str, candidates: list[str]) -> str | None:
+    import difflib
+
+    prefixed = [c for c in candidates if c.startswith(name)]
+    found = difflib.get_close_matches(name, prefixed or candidates, n=1, cutoff=0.0)
+    return found[0] if found else None
+
+
+def _usage_message(exc) -> str:
+    """One line for a usage error: the command, the problem and, for an unknown name, the nearest valid one."""
+    import re
+
+    NoSuchOption = _click_exceptions().NoSuchOption
+    ctx = exc.ctx
+    path = ctx.command_path if ctx is not None else "thunnus"
+    where = path.removeprefix("thunnus").strip()
+    prefix = f"{where}: " if where else ""
+    if isinstance(exc, NoSuchOption) and ctx is not None:
+        names = sorted({opt for p in ctx.command.params for opt in (*p.opts, *p.secondary_opts)
+                        if opt.startswith("--")} | {"--help"})
+        near = _nearest(exc.option_name, names)
+        hint = f"; the nearest is {near}" if near else ""
+        return f"{prefix}no such option {exc.option_name}{hint} ('{path} -h' lists them)"
+    text = " ".join(exc.format_message().split())
+    unknown = re.match(r"No such command '(.+?)'", text)
+    if unknown and ctx is not None and hasattr(ctx.command, "list_commands"):
+        near = _nearest(unknown.group(1), ctx.command.list_commands(ctx))
+        hint = f"; the nearest is {near}" if near else ""
+        return f"{prefix}no such command {unknown.group(1)!r}{hint} ('{path} -h' lists them)"
+    return f"{prefix}{text}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line and return its exit status.
 
     User errors (:class:`~thunnus.errors.ThunnusError`) print one line to stderr and give status 2;
-    usage errors (unknown option, missing argument, a value of the wrong type) are reported by the
-    option parser, also with status 2.
+    so do usage errors (unknown command or option, with the nearest valid name; missing argument; a
+    value of the wrong type). Ctrl-C prints one line and gives status 130.
     """
+    errors = _click_exceptions()
+    UsageError, NoArgsIsHelpError = errors.UsageError, getattr(errors, "NoArgsIsHelpError", ())
+
     _register_command_modules()
     try:
-        app(args=argv, prog_name="thunnus", standalone_mode=True)
+        code = app(args=argv, prog_name="thunnus", standalone_mode=False)
     except ThunnusError as exc:
         print(f"thunnus: error: {exc}", file=sys.stderr)
         return 2
+    except NoArgsIsHelpError as exc:
+        print(exc.ctx.get_help() if exc.ctx is not None else "thunnus -h", file=sys.stdout)
+        return 2
+    except UsageError as exc:
+        print(f"thunnus: error: {_usage_message(exc)}", file=sys.stderr)
+        return 2
+    except (typer.Abort, KeyboardInterrupt):
+        print("thunnus: interrupted; nothing was written", file=sys.stderr)
+        return 130
     except SystemExit as exc:
         if exc.code is None:
             return 0
         return exc.code if isinstance(exc.code, int) else 1
-    return 0
+    return code if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover
