@@ -158,11 +158,10 @@ def track_command(
     """Track a fish in a video: track.csv, metrics.json, problems.csv and an overlay in OUT."""
     from thunnus.io import atomic_output_dir, check_output_dir, write_csv_columns, write_json
     from thunnus.video.calibration import calibration_from_options
-
-    check_output_dir(out, inputs=(input_path, mask), overwrite=overwrite)
     from thunnus.video.source import open_source
     from thunnus.video.track import TrackerOptions, load_mask, track_source
 
+    check_output_dir(out, inputs=(input_path, mask), overwrite=overwrite)
     if overlay not in _OVERLAYS:
         raise ParameterError(f"--overlay: must be one of {', '.join(_OVERLAYS)}, got {overlay!r}")
     if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
