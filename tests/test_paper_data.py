@@ -26,8 +26,13 @@ def test_shipped_copy_cites_the_paper_by_title_and_no_path():
 
 def test_no_tracked_file_names_the_shared_folder_outside_the_test_helper():
     """Only tests/paper.py reaches ../shared; nothing else hard-codes it (or a machine path)."""
+    import shutil
     import subprocess
 
+    import pytest
+
+    if shutil.which("git") is None or not (REPO / ".git").exists():
+        pytest.skip("not a git checkout: no list of tracked files")
     files = subprocess.run(["git", "ls-files"], cwd=REPO, capture_output=True, text=True, check=True).stdout.split()
     offenders = []
     for name in files:

@@ -123,10 +123,11 @@ def write_csv_columns(
     comments: Sequence[str] = (),
     float_format: str = "%.9g",
 ) -> Path:
-    """Write equal-length columns to a CSV file with a header row.
+    """Write equal-length columns to a CSV file with a header row (the previous table format).
 
-    ``comments`` become leading ``# `` lines (units, frame conventions). Boolean columns are written
-    as 0/1, NaN as an empty field.
+    ``comments`` become leading ``# `` lines (units, frame conventions), which plain CSV readers do not
+    expect: new tables use :func:`write_table` (header first, metadata JSON beside). Boolean columns are
+    written as 0/1, NaN as an empty field.
     """
     names = list(columns)
     arrays = [np.asarray(columns[name]) for name in names]
