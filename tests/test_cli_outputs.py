@@ -179,3 +179,63 @@ def test_parent_is_a_file_and_unwritable_folder(tmp_path, capsys, monkeypatch):
     code, err = _run(["simulate", tmp_path / "s.toml", "--out", tmp_path / "run"], capsys)
     assert code == 2 and "permission denied" in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["f", "s.toml"]
+
+
+def test_ctrl_c_during_a_command_leaves_nothing_and_keeps_the_old_output(material, tmp_path, capsys, monkeypatch):
+    import thunnus.simulation
+
+    shutil.copy(material / "s.toml", tmp_path / "s.toml")
+    out = tmp_path / "run"
+    assert _run(["simulate", tmp_path / "s.toml", "--out", out, "--no-plots"], capsys)[0] == 0
+    before = snapshot(tmp_path)
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(thunnus.simulation, "simulate", interrupted)
+    for argv in (["simulate", tmp_path / "s.toml", "--out", out, "--overwrite"],
+                 ["simulate", tmp_path / "s.toml", "--out", tmp_path / "new" / "run"],
+                 ["gait", tmp_path / "s.toml", "--out", tmp_path / "g.csv"],
+                 ["render", tmp_path / "s.toml", "--out", tmp_path / "v.avi", "--truth", tmp_path / "t.csv"]):
+        code, err = _run(argv, capsys)
+        assert code == 130 and err.strip() == "thunnus: interrupted; nothing was written"
+        assert snapshot(tmp_path) == before
+
+
+def test_parameters_and_hydro_write_files_that_read_back(material, tmp_path, capsys):
+    import json
+
+    out = tmp_path / "set.toml"
+    code, err = _run(["parameters", "--set", "k=3.6", "--out", out, "--json"], capsys)
+    assert code == 0, err
+    code = main(["parameters", "--params", str(out), "--json"])
+    shown = json.loads(capsys.readouterr().out)
+    assert code == 0 and shown["k"] == 3.6 and shown["tank_width"] == 0.6
+    assert main(["hydro", "--outline", str(material / "outline.csv"), "--cg-from-nose", "0.1", "--json",
+                 "--out", str(tmp_path / "h.json")]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    written = json.loads((tmp_path / "h.json").read_text())
+    assert written["m22_kg"] == printed["m22_kg"] and written["cg_from_nose_m"] == 0.1
+
+
+def test_real_ctrl_c_of_a_running_simulation(tmp_path):
+    """SIGINT to a real process while it simulates: status 130, no staging or partial output left."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    (tmp_path / "long.toml").write_text('[scenario]\nkind = "steady"\nduration_s = 5000.0\n')
+    out = tmp_path / "run"
+    proc = subprocess.Popen([sys.executable, "-m", "thunnus.cli", "simulate", str(tmp_path / "long.toml"),
+                             "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not any(p.name.endswith(".thunnus-staging") for p in tmp_path.iterdir()):  # the work has started
+        assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read() if proc.poll() else ""
+        time.sleep(0.05)
+    time.sleep(0.3)
+    proc.send_signal(signal.SIGINT)
+    err = proc.communicate(timeout=60)[1]
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["long.toml"]

@@ -412,6 +412,8 @@ def main(argv: list[str] | None = None) -> int:
         if exc.code is None:
             return 0
         return exc.code if isinstance(exc.code, int) else 1
+    if code == 130:  # the parser turns Ctrl-C (KeyboardInterrupt) into exit status 130
+        print("thunnus: interrupted; nothing was written", file=sys.stderr)
     return code if isinstance(code, int) else 0
 
 
