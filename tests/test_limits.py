@@ -20,10 +20,12 @@ def _one_line(capsys) -> str:
                                                  "limit is 1e+07 output samples"]),
     ("duration_s = 1e5", ["scenario.duration_s = 100000", "limit is 1e+07 output samples"]),
     ("duration_s = 6e4", ["scenario.duration_s = 60000", "of memory", "limit is 2 GiB"]),
+    ('kind = "heading"\nheading_deg = 10.0\nduration_s = 30.0\n[control]\nsample_time_s = 1e-9',
+     ["s.toml", "control.sample_time_s = 1e-09", "3e+10 controller samples", "limit is 1e+06 controller samples"]),
 ])
 def test_oversized_scenarios_exit_2_naming_key_and_limit(tmp_path, capsys, body, words):
     scenario = tmp_path / "s.toml"
-    scenario.write_text(f'[scenario]\nkind = "steady"\n{body}\n')
+    scenario.write_text(f'[scenario]\n{body}\n' if "kind" in body else f'[scenario]\nkind = "steady"\n{body}\n')
     for argv in (["simulate", scenario, "--out", tmp_path / "o"], ["gait", scenario, "--out", tmp_path / "g.csv"],
                  ["render", scenario, "--out", tmp_path / "v.avi"]):
         assert main([str(a) for a in argv]) == 2

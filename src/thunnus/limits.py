@@ -10,6 +10,8 @@ Limits (``docs/cli.md``, "Limits"):
 - :data:`MAX_SAMPLES` = 10^7 output samples of a simulated run (summed over a batch's members);
 - :data:`MAX_DURATION_S` = 10^5 s of simulated time (the integrator steps at least a few dozen times
   per tail beat whatever the output rate);
+- :data:`MAX_CONTROL_STEPS` = 10^6 samples of a closed-loop controller (each one restarts the
+  integrator);
 - :data:`MAX_FRAMES` = 10^6 video frames (over 9 hours at 29.97 frames/s);
 - :data:`MAX_BYTES` = 2 GiB of estimated memory.
 
@@ -28,10 +30,12 @@ __all__ = [
     "BYTES_PER_PIXEL",
     "BYTES_PER_SAMPLE",
     "MAX_BYTES",
+    "MAX_CONTROL_STEPS",
     "MAX_DURATION_S",
     "MAX_FRAMES",
     "MAX_SAMPLES",
     "WorkEstimate",
+    "check_control_work",
     "check_render_work",
     "check_simulation_work",
     "check_work",
@@ -41,6 +45,7 @@ __all__ = [
 MAX_SAMPLES = 10**7
 MAX_DURATION_S = 1.0e5
 MAX_FRAMES = 10**6
+MAX_CONTROL_STEPS = 10**6
 MAX_BYTES = 2 * 1024**3
 
 #: Memory per output sample of a run: 10 float64 columns, about three copies while solving and
@@ -118,6 +123,20 @@ def check_simulation_work(duration_s: float, output_rate_hz: float, members: int
     what = f"{origin}.{key[0]} = {key[1]:g} (with {other}" + (f", {members} runs)" if members > 1 else ")")
     return check_work(what, samples=samples, bytes_=samples * BYTES_PER_SAMPLE, sample_limit=MAX_SAMPLES,
                       sample_word="output samples")
+
+
+def check_control_work(duration_s: float, sample_time_s: float, origin: str = "control") -> WorkEstimate:
+    """Bound the controller samples of a closed-loop run (``duration_s / sample_time_s``).
+
+    Raises
+    ------
+    LimitError
+        One line naming ``control.sample_time_s`` and the limit.
+    """
+    steps = math.floor(duration_s / sample_time_s) + 1 if sample_time_s > 0 else math.inf
+    return check_work(f"{origin}.sample_time_s = {sample_time_s:g} (over duration_s = {duration_s:g} s)",
+                      samples=steps, bytes_=steps * 4 * 8, sample_limit=MAX_CONTROL_STEPS,
+                      sample_word="controller samples")
 
 
 def check_render_work(width_px: int, height_px: int, duration_s: float | None = None,

@@ -35,7 +35,7 @@ from typing import Any
 
 from thunnus.dynamics import TailCommand, TailMode
 from thunnus.errors import LimitError, ScenarioError
-from thunnus.limits import check_simulation_work
+from thunnus.limits import check_control_work, check_simulation_work
 from thunnus.parameters import RobotParameters
 
 __all__ = [
@@ -225,6 +225,7 @@ class Scenario:
         object.__setattr__(self, "control", MappingProxyType(dict(self.control)))
         if kind.closed_loop:
             self.controller()  # validate the settings now
+            check_control_work(self.duration_s, float({**CONTROL_DEFAULTS, **self.control}["sample_time_s"]))
         if not self.name:
             object.__setattr__(self, "name", _default_name(self))
 
