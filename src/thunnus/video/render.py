@@ -390,6 +390,8 @@ def read_truth(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
             columns[name] = table[name]
         else:
             raise InputFileError(f"{path}: missing column {file_name!r} (has {', '.join(table)})")
+    known = set(TRUTH_FILE_COLUMNS) | set(TRUTH_FILE_COLUMNS.values())
+    columns.update({name: col for name, col in table.items() if name not in known})  # further columns as named
     columns["frame"] = columns["frame"].astype(np.int64)
     return columns
 
@@ -501,7 +503,7 @@ def render_video(
         if truth_path is not None:
             from thunnus.io import write_table
 
-            write_table(truth_path, {TRUTH_FILE_COLUMNS[name]: col for name, col in truth.items()},
+            write_table(truth_path, {TRUTH_FILE_COLUMNS.get(name, name): col for name, col in truth.items()},
                         truth_metadata(spec))
         os.replace(tmp, final)
     except BaseException:
