@@ -21,7 +21,8 @@ SCENARIO = '[scenario]\nkind = "coasted"\nduration_s = 2.0\ntail_angle_deg = 20.
 CORNERS = "9.5,155.5,709.5,155.5,709.5,323.5,9.5,323.5"
 #: A column name carries a unit suffix, or is one of the dimensionless counts/flags/indices.
 UNIT = re.compile(r".*_(s|m|px|rad|deg|Hz|us|m_per_s|rad_per_s|px_per_s|px2|m2)$")
-DIMENSIONLESS = {"frame", "phase", "ok", "found", "orientation_confidence"}
+DIMENSIONLESS = {"frame", "phase", "ok", "found", "truncated", "animal", "orientation_confidence", "width_evidence",
+                 "motion_evidence"}
 
 
 @pytest.fixture(scope="module")
@@ -53,11 +54,14 @@ def _tables(target: Path) -> list[Path]:
 
 def _check_plain(path: Path) -> None:
     frame = pandas.read_csv(path)
-    assert len(frame) > 0 and not any(str(c).startswith("#") for c in frame.columns), path
+    assert len(frame.columns) > 0 and not any(str(c).startswith("#") for c in frame.columns), path
     numeric = [c for c in frame.columns if frame[c].dtype != object]
+    if len(frame) == 0:  # a table without rows (no problem frames): the header alone must be plain
+        assert path.read_text().splitlines()[0] == ",".join(frame.columns)
+        return
     arr = np.genfromtxt(path, delimiter=",", names=True, usecols=[list(frame.columns).index(c) for c in numeric])
     assert arr.shape[0] == len(frame), path
-    for name in frame.columns:
+    for name in numeric:  # text columns (a problem's kind and detail) have no unit
         assert UNIT.match(name) or name in DIMENSIONLESS, f"{path}: column {name!r} has no unit in its name"
 
 
