@@ -256,7 +256,7 @@ def test_failure_inside_a_writer_keeps_the_old_output(tmp_path, monkeypatch):
         return Half()
 
     monkeypatch.setattr(tio.os, "fdopen", failing_fdopen)
-    with pytest.raises(OSError, match="No space"):
+    with pytest.raises(OutputError, match="writing the output failed, nothing was written: No space"):
         with atomic_output_dir(out, command="test", overwrite=True) as staging:
             write_table(staging / "t.csv", {"t_s": [5.0, 6.0]}, {"note": "new"})
     assert snapshot(tmp_path) == before

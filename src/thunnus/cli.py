@@ -99,10 +99,12 @@ def load_run(source: Path, params_file: Path | None = None, assignments: list[st
         return read_run_dir(source), _parameters(params_file, assignments)
     if source.suffix.lower() != ".toml":
         raise InputFileError(f"{source}: expected a scenario .toml file or a run directory")
+    from thunnus.progress import progress_bar
     from thunnus.simulation import simulate
 
     scenario, params = scenario_and_parameters(source, params_file, assignments)
-    return simulate(scenario, params), params
+    with progress_bar("simulating"):
+        return simulate(scenario, params), params
 
 
 def _control_figures(scenario, result) -> dict:

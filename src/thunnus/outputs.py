@@ -229,6 +229,16 @@ def _same_as_any(path: Path, others: list[Path]) -> bool:
     return False
 
 
+def _raise_as_output_error(exc: BaseException, final: Path) -> None:
+    """A plain OS error while writing (disk full, a file vanished) becomes one line naming the output."""
+    from thunnus.errors import ThunnusError
+
+    if isinstance(exc, OSError) and not isinstance(exc, ThunnusError):
+        where = f" ({exc.filename})" if getattr(exc, "filename", None) else ""
+        raise OutputError(f"{final}: writing the output failed, nothing was written: "
+                          f"{exc.strerror or exc}{where}") from exc
+
+
 # ------------------------------------------------------------------------------------------------
 # staging, commit and clean-up
 # ------------------------------------------------------------------------------------------------
@@ -382,11 +392,12 @@ def atomic_output_dir(
         with _interrupts_held():
             _, state = check_output_dir(final, inputs=inputs, overwrite=overwrite, option=option)
             _commit_dir(staging, final, state)
-    except BaseException:
+    except BaseException as exc:
         with _interrupts_held():
             _remove_tree(staging)
             if not final.exists():
                 _remove_folders(created)
+        _raise_as_output_error(exc, final)
         raise
 
 
@@ -429,11 +440,12 @@ def atomic_output_files(
         yield [stagings[f.parent] / f.name for f in finals]
         with _interrupts_held():
             _commit_files(stagings, finals, inputs, overwrite)
-    except BaseException:
+    except BaseException as exc:
         with _interrupts_held():
             for staging in stagings.values():
                 _remove_tree(staging)
             _remove_folders([c for c in created if not any(_is_within(f, c) and f.exists() for f in finals)])
+        _raise_as_output_error(exc, finals[0])
         raise
     finally:
         for staging in stagings.values():
