@@ -239,3 +239,23 @@ def test_real_ctrl_c_of_a_running_simulation(tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["long.toml"]
+
+
+def test_disk_full_while_writing_is_one_line_and_keeps_the_old_output(material, tmp_path, capsys, monkeypatch):
+    import errno
+
+    import thunnus.io
+
+    shutil.copy(material / "s.toml", tmp_path / "s.toml")
+    out = tmp_path / "run"
+    assert _run(["simulate", tmp_path / "s.toml", "--out", out, "--no-plots"], capsys)[0] == 0
+    before = snapshot(tmp_path)
+
+    def full(*args, **kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(thunnus.io, "write_json", full)
+    code, err = _run(["simulate", tmp_path / "s.toml", "--out", out, "--no-plots", "--overwrite"], capsys)
+    assert code == 2 and err.strip().splitlines() == [
+        f"thunnus: error: {out}: writing the output failed, nothing was written: No space left on device"]
+    assert snapshot(tmp_path) == before
