@@ -225,7 +225,7 @@ def test_real_ctrl_c_of_a_running_simulation(tmp_path):
     import sys
     import time
 
-    (tmp_path / "long.toml").write_text('[scenario]\nkind = "steady"\nduration_s = 5000.0\n')
+    (tmp_path / "long.toml").write_text('[scenario]\nkind = "steady"\nduration_s = 99000.0\noutput_rate_hz = 10.0\n')
     out = tmp_path / "run"
     proc = subprocess.Popen([sys.executable, "-m", "thunnus.cli", "simulate", str(tmp_path / "long.toml"),
                              "--out", str(out)], stderr=subprocess.PIPE, text=True)
@@ -233,7 +233,7 @@ def test_real_ctrl_c_of_a_running_simulation(tmp_path):
     while not any(p.name.endswith(".thunnus-staging") for p in tmp_path.iterdir()):  # the work has started
         assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read() if proc.poll() else ""
         time.sleep(0.05)
-    time.sleep(0.3)
+    time.sleep(0.05)
     proc.send_signal(signal.SIGINT)
     err = proc.communicate(timeout=60)[1]
     assert proc.returncode == 130, err

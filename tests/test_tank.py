@@ -38,7 +38,8 @@ def test_heading_matters_and_the_tail_counts():
 
 def test_simulate_warns_and_records_a_run_leaving_the_tank(tmp_path, capsys):
     scenario = tmp_path / "b.toml"
-    scenario.write_text('[scenario]\nkind = "biased"\nduration_s = 10.0\ntail_angle_deg = 12.5\n')
+    scenario.write_text('[scenario]\nkind = "biased"\nduration_s = 10.0\ntail_angle_deg = 12.5\n'
+                        '[model]\nname = "paper"\n')
     assert main(["simulate", str(scenario), "--out", str(tmp_path / "run"), "--no-plots"]) == 0
     out, err = capsys.readouterr()
     assert "WARNING: leaves the tank" in out
