@@ -34,7 +34,8 @@ from types import MappingProxyType
 from typing import Any
 
 from thunnus.dynamics import TailCommand, TailMode
-from thunnus.errors import ScenarioError
+from thunnus.errors import LimitError, ScenarioError
+from thunnus.limits import check_control_work, check_simulation_work
 from thunnus.parameters import RobotParameters
 
 __all__ = [
@@ -61,9 +62,6 @@ CONTROL_DEFAULTS: dict[str, float] = {
     "lookahead_m": 0.5,        # about two body lengths: smooth at the robot's 0.7 m turning radius
     "acceptance_radius_m": 0.1,
 }
-
-#: Most samples a result may hold (duration_s x output_rate_hz): about 1 GB of arrays; more is refused.
-MAX_OUTPUT_SAMPLES = 10_000_000
 
 #: Coast duration the paper measured for its coasted turn (94 degrees in 7.47 s), section IV.D.2.
 PAPER_COAST_DURATION_S = 7.47
@@ -199,12 +197,7 @@ class Scenario:
         _check_finite("scenario.duration_s", self.duration_s, positive=True)
         _check_finite("scenario.tail_angle_deg", self.tail_angle_deg)
         _check_finite("scenario.output_rate_hz", self.output_rate_hz, positive=True)
-        if self.duration_s * self.output_rate_hz > MAX_OUTPUT_SAMPLES:
-            raise ScenarioError(
-                f"scenario.output_rate_hz = {self.output_rate_hz:g}: {self.duration_s:g} s at this rate is "
-                f"{self.duration_s * self.output_rate_hz:.3g} samples, more than {MAX_OUTPUT_SAMPLES:.0e}; "
-                "lower output_rate_hz or duration_s"
-            )
+        check_simulation_work(self.duration_s, self.output_rate_hz)  # before anything is allocated
         if abs(self.tail_angle_deg) >= 90:
             raise ScenarioError(f"scenario.tail_angle_deg = {self.tail_angle_deg}: must lie within +-90")
         for name in ("x", "y", "psi", "u", "v", "r"):
@@ -247,6 +240,7 @@ class Scenario:
         object.__setattr__(self, "control", MappingProxyType(dict(self.control)))
         if kind.closed_loop:
             self.controller()  # validate the settings now
+            check_control_work(self.duration_s, float({**CONTROL_DEFAULTS, **self.control}["sample_time_s"]))
         if not self.name:
             object.__setattr__(self, "name", _default_name(self))
 
@@ -458,5 +452,5 @@ def scenario_from_mapping(table: Mapping[str, Any], origin: str = "scenario") ->
             raise ScenarioError("scenario.name: must be a string")
         return Scenario(kind=sc["kind"], duration_s=sc["duration_s"], initial=InitialState(**ini),
                         parameter_overrides=dict(overrides), control=dict(control), **kwargs)
-    except ScenarioError as exc:
-        raise ScenarioError(f"{origin}: {exc}") from None
+    except (ScenarioError, LimitError) as exc:
+        raise type(exc)(f"{origin}: {exc}") from None
