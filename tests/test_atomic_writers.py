@@ -15,6 +15,7 @@ import pytest
 import thunnus.io as tio
 import thunnus.outputs as outputs
 from thunnus.cli import main
+from thunnus.errors import OutputError
 from thunnus.io import atomic_output_dir, atomic_write_text, write_csv_columns, write_json, write_table
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -155,7 +156,9 @@ def test_atomic_output_dir_with_a_writer_failing_inside_keeps_the_old_output(tmp
     (tmp_path / "user-notes.txt").write_text("mine")
     before = _tree(tmp_path)
     _fill_disk_after(monkeypatch, 1, exc)                        # the second file fills the disk
-    with pytest.raises(DiskFullError if exc is None else KeyboardInterrupt):
+    # a disk-full error comes out as one line naming the output (OutputError), Ctrl-C as itself
+    expected = (OutputError, "No space left") if exc is None else (KeyboardInterrupt, None)
+    with pytest.raises(expected[0], match=expected[1]):
         with atomic_output_dir(out, command="test", overwrite=True) as staging:
             write_json(staging / "metrics.json", {"new": True})
             write_table(staging / "trajectory.csv", {"t_s": list(range(1000))})
@@ -186,6 +189,7 @@ def test_simulate_cli_with_the_disk_filling_during_its_writes_keeps_the_previous
     before = _tree(tmp_path)
     assert any(name.endswith(".csv") for name in before)
     _fill_disk_after(monkeypatch, 1)
-    with pytest.raises(DiskFullError):
-        main(["simulate", str(EXAMPLES / "steady.toml"), "--out", str(out), "--no-plots", "--overwrite"])
+    code = main(["simulate", str(EXAMPLES / "steady.toml"), "--out", str(out), "--no-plots", "--overwrite"])
+    err = capsys.readouterr().err
+    assert code == 2 and len(err.strip().splitlines()) == 1 and "No space left" in err, err
     assert _tree(tmp_path) == before

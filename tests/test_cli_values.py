@@ -60,15 +60,18 @@ def test_steady_example_reaches_the_papers_model_speed(steady_run):
 def test_steady_example_metrics_agree_with_its_own_trajectory(steady_run):
     """metrics.json's distance is the path length of trajectory.csv (a straight line here).
 
-    The paper's method differentiates a degree-12 polynomial fit of x(t); from rest its derivative
-    ripples, and the distance comes out 0.17 % long (measured: 2.2687 m against 2.2648 m).
+    The exact metric integrates the simulated speed; the paper's method (``*_polyfit``) differentiates
+    a degree-12 polynomial fit of x(t), whose derivative ripples from rest: 0.15 % long (measured).
     """
     table = _table(steady_run / "trajectory.csv")
+    t = _column(table, "t_s", "t")
     x, y = _column(table, "x_m", "x"), _column(table, "y_m", "y")
     metrics = json.loads((steady_run / "metrics.json").read_text())
     straight = math.hypot(x[-1] - x[0], y[-1] - y[0])
-    assert metrics["distance_m"] == pytest.approx(straight, rel=3e-3)
-    assert metrics["speed_BL_per_s"] == pytest.approx(straight / 20.0 / BL, rel=3e-3)
+    assert metrics["duration_s"] == pytest.approx(t[-1] - t[0], abs=1e-9)
+    assert metrics["distance_m"] == pytest.approx(straight, rel=1e-6)
+    assert metrics["speed_BL_per_s"] == pytest.approx(straight / (t[-1] - t[0]) / BL, rel=1e-6)
+    assert metrics.get("distance_m_polyfit", straight) == pytest.approx(straight, rel=3e-3)
     assert metrics["turning_radius_BL"] is None
 
 
@@ -111,7 +114,8 @@ def test_gait_cli_pulses_by_hand(tmp_path, capsys):
     table = _table(csv)
     t = _column(table, "t_s", "t")
     pulse = _column(table, "pulse_us")
-    assert t.size == 501                                        # 10 s of 20 ms frames, both ends
+    duration = 8.0                                              # examples/biased.toml
+    assert t.size == round(duration / 0.02) + 1                 # 20 ms frames, both ends
     np.testing.assert_allclose(np.diff(t), 0.02, atol=1e-9)
     at = {round(float(ti), 2): p for ti, p in zip(t, pulse)}
     assert at[0.0] == 1745                                      # 1500 + 244.57, the sine at zero
