@@ -63,3 +63,24 @@ def test_default_corners_of_a_small_scale_by_hand():
 
     corners = default_tank_corners_px(30, 30, 20.0, 5.0, margin_px=10)
     np.testing.assert_allclose(corners, [[9.5, 13.25], [19.5, 13.25], [19.5, 15.75], [9.5, 15.75]], rtol=1e-12)
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"width_px": 8}, "CameraSpec.width_px: must be at least 16, got 8"),
+    ({"height_px": 15}, "CameraSpec.height_px: must be at least 16, got 15"),
+    ({"shadow_strength": 1.0}, "CameraSpec.shadow_strength: must be < 1, got 1"),
+    ({"lighting_gradient": 0.95}, "CameraSpec.lighting_gradient: must be <= 0.9, got 0.95"),
+    ({"fps": 0.0}, "CameraSpec.fps: must be > 0, got 0"),
+])
+def test_camera_settings_refused_with_their_message(kwargs, message):
+    from thunnus.errors import ParameterError
+
+    with pytest.raises(ParameterError) as info:
+        CameraSpec(**kwargs)
+    assert str(info.value) == message
+
+
+def test_image_size_given_as_a_whole_float_is_stored_as_an_int():
+    spec = CameraSpec(width_px=640.0, height_px=np.int64(400))
+    assert (spec.width_px, spec.height_px) == (640, 400)
+    assert type(spec.width_px) is int and type(spec.height_px) is int
