@@ -34,6 +34,7 @@ bench: $(STAMP)
 # mutmut names mutants after the dotted module: thunnus/gaits.py -> thunnus.gaits.*
 MODULE         ?=
 MUTATION_JOBS  ?= 1
+# TESTS="tests/hydro tests/test_dynamics.py" limits the tests run (faster; a lower bound on the score).
 # MUTANTS=<glob> picks mutants by name instead (e.g. a sample: 'thunnus.hydro.*__mutmut_?', the first
 # nine of every function)
 MUTANT_PATTERN := $(if $(MUTANTS),'$(MUTANTS)',$(if $(MODULE),'$(subst /,.,$(patsubst src/%,%,$(patsubst %/,%,$(patsubst %.py,%,$(MODULE))))).*'))
@@ -43,7 +44,7 @@ MUTANT_PATTERN := $(if $(MUTANTS),'$(MUTANTS)',$(if $(MODULE),'$(subst /,.,$(pat
 MUTATION_DIR   := build/mutation
 
 mutation: $(STAMP)
-	$(BIN)/python tools/mutation_tree.py $(MUTATION_DIR) $(if $(MODULE),--only $(MODULE))
+	$(BIN)/python tools/mutation_tree.py $(MUTATION_DIR) $(if $(MODULE),--only $(MODULE)) $(if $(TESTS),--tests "$(TESTS)")
 	cd $(MUTATION_DIR) && NUMBA_DISABLE_JIT=1 THUNNUS_SHARED=$(abspath ../shared) \
 		$(abspath $(BIN))/mutmut run --max-children $(MUTATION_JOBS) $(MUTANT_PATTERN)
 	cd $(MUTATION_DIR) && $(abspath $(BIN))/mutmut export-cicd-stats

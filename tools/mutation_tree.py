@@ -12,9 +12,12 @@ only_mutate`` is narrowed to that module, so mutmut generates only its mutants; 
 then removed only when that module has compiled kernels (interpreted, the suite runs several times
 slower).
 
+``--tests "tests/hydro tests/test_dynamics.py"`` limits the tests mutmut runs (a faster, weaker run:
+mutants only other tests would kill count as survivors).
+
 Usage (from the repository root)::
 
-    python tools/mutation_tree.py [build/mutation] [--only thunnus/gaits.py]
+    python tools/mutation_tree.py [build/mutation] [--only thunnus/gaits.py] [--tests "tests/hydro"]
 """
 
 from __future__ import annotations
@@ -51,9 +54,20 @@ def narrow(pyproject: Path, pattern: str) -> None:
     pyproject.write_text(new, encoding="utf-8")
 
 
-def prepare(target: Path, only: str | None = None) -> int:
+def select_tests(pyproject: Path, tests: list[str]) -> None:
+    """Replace the copy's ``pytest_add_cli_args_test_selection`` by ``tests`` (paths under tests/)."""
+    text = pyproject.read_text(encoding="utf-8")
+    listed = ", ".join(f'"{t}"' for t in tests)
+    new, n = re.subn(r"^pytest_add_cli_args_test_selection = \[.*?\]$",
+                     f"pytest_add_cli_args_test_selection = [{listed}]", text, flags=re.M)
+    if n != 1:
+        raise SystemExit(f"{pyproject}: no pytest_add_cli_args_test_selection in [tool.mutmut]")
+    pyproject.write_text(new, encoding="utf-8")
+
+
+def prepare(target: Path, only: str | None = None, tests: list[str] | None = None) -> int:
     """Copy the project into ``target`` (replacing an earlier copy) and strip the decorators; return
-    how many were removed. ``only`` narrows the mutated files to one module."""
+    how many were removed. ``only`` narrows the mutated files to one module, ``tests`` the tests run."""
     target = target.resolve()
     if ROOT == target or ROOT in target.parents and target.parent == ROOT:
         raise SystemExit(f"{target}: refusing to use the repository root or a top-level folder of it")
@@ -77,6 +91,8 @@ def prepare(target: Path, only: str | None = None) -> int:
                 removed += n
     if only:
         narrow(target / "pyproject.toml", only_mutate_pattern(only))
+    if tests:
+        select_tests(target / "pyproject.toml", tests)
     return removed
 
 
@@ -92,7 +108,12 @@ if __name__ == "__main__":
         i = args.index("--only")
         only = args[i + 1] if i + 1 < len(args) and args[i + 1] else None
         del args[i:i + 2]
+    tests = None
+    if "--tests" in args:
+        i = args.index("--tests")
+        tests = args[i + 1].split() if i + 1 < len(args) and args[i + 1].strip() else None
+        del args[i:i + 2]
     where = Path(args[0]) if args else ROOT / "build" / "mutation"
-    n = prepare(where, only)
+    n = prepare(where, only, tests)
     print(f"{where}: project copied, {n} jit decorators removed"
           + (f", mutating only {only_mutate_pattern(only)}" if only else ""))
