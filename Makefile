@@ -49,6 +49,10 @@ mutation: $(STAMP)
 		$(abspath $(BIN))/mutmut run --max-children $(MUTATION_JOBS) $(MUTANT_PATTERN)
 	cd $(MUTATION_DIR) && $(abspath $(BIN))/mutmut export-cicd-stats
 	@cat $(MUTATION_DIR)/mutants/mutmut-cicd-stats.json; echo
+	@# every surviving mutant with its diff, kept beside the copy: build/mutation-survivors-<module>.txt
+	cd $(MUTATION_DIR) && for m in $$($(abspath $(BIN))/mutmut results | awk -F: '/survived|timeout/ {print $$1}'); do \
+		echo "== $$m"; $(abspath $(BIN))/mutmut show $$m | grep '^[-+] ' | grep -v '^[-+][-+]'; \
+	done > ../mutation-survivors-$(subst /,_,$(or $(MODULE),all)).txt
 
 # the property-based tests with many more examples than `make test` runs (minutes, not seconds)
 FUZZ_EXAMPLES ?= 300
