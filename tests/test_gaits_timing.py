@@ -184,3 +184,27 @@ def test_c_header_rejects_a_name_that_is_not_an_identifier():
     schedule = pulse_schedule(_run(np.zeros(3)), P)
     with pytest.raises(ValueError, match="C identifier expected, got '2fast'"):
         to_c_header(schedule, name="2fast")
+
+
+def test_servo_saturation_of_a_biased_gait_counted_by_hand():
+    """12.5 deg of tail: bias 24.457 deg plus a 25 deg swing at 2 Hz asks for more than the 45 deg
+    travel when sin(4 pi t) > 0.8217: frames 4..8 of every 25 (t = 0.08 .. 0.16 s, then a beat later),
+    10 of the 51 frames in 1 s; the most asked is at frame 6 (t = 0.12 s)."""
+    from thunnus.scenarios import biased_turn
+
+    schedule = pulse_schedule(simulate(biased_turn(12.5, 1.0, model="paper"), P), P)
+    sat = schedule.saturation
+    bias = 12.5 * P.servo_max_angle / P.max_tail_deflection
+    assert (sat.frames, sat.total_frames) == (10, 51) and sat.saturated
+    assert sat.first_s == pytest.approx(0.08, abs=1e-12)
+    assert sat.max_requested_deg == pytest.approx(bias + 25.0 * math.sin(4 * math.pi * 0.12), rel=1e-9)
+    assert sat.max_played_deg == P.servo_max_angle
+    assert sat.to_dict()["frames"] == 10 and "10 of 51 frames" in sat.message()
+
+
+def test_a_gait_within_the_travel_is_not_saturated():
+    schedule = pulse_schedule(_run(np.full(129, math.radians(5.0)), beating=True), PB)
+    sat = schedule.saturation
+    assert sat.frames == 0 and not sat.saturated and sat.first_s is None
+    assert sat.max_requested_deg == pytest.approx(5.0 * 45 / 23 + 25.0, rel=1e-3)   # the sine's top is sampled
+    assert sat.max_played_deg == sat.max_requested_deg
