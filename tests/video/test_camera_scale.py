@@ -71,6 +71,22 @@ def test_default_corners_of_a_small_scale_by_hand():
     ({"shadow_strength": 1.0}, "CameraSpec.shadow_strength: must be < 1, got 1"),
     ({"lighting_gradient": 0.95}, "CameraSpec.lighting_gradient: must be <= 0.9, got 0.95"),
     ({"fps": 0.0}, "CameraSpec.fps: must be > 0, got 0"),
+    ({"tank_length_m": 0.0}, "CameraSpec.tank_length_m: must be > 0, got 0"),
+    ({"tank_width_m": 0.0}, "CameraSpec.tank_width_m: must be > 0, got 0"),
+    ({"noise_sigma": 200.0}, "CameraSpec.noise_sigma: must be <= 100, got 200"),
+    ({"lighting_gradient": -0.1}, "CameraSpec.lighting_gradient: must be >= 0, got -0.1"),
+    ({"shadow_strength": -0.5}, "CameraSpec.shadow_strength: must be >= 0, got -0.5"),
+    ({"seed": -1}, "CameraSpec.seed: must be a non-negative integer or None, got -1"),
+    ({"seed": "x"}, "CameraSpec.seed: must be a non-negative integer or None, got 'x'"),
+    ({"shadow_offset_px": "ab"}, "CameraSpec.shadow_offset_px: must be two numbers, got 'ab'"),
+    ({"shadow_offset_px": (100.5, 0.0)},
+     "CameraSpec.shadow_offset_px: must be two finite numbers within +-100 px, got (100.5, 0.0)"),
+    ({"shadow_offset_px": (200.0, 0.0)},
+     "CameraSpec.shadow_offset_px: must be two finite numbers within +-100 px, got (200.0, 0.0)"),
+    ({"tank_corners_px": "abcd"}, "CameraSpec.tank_corners_px: must be 4 (x, y) pixel points, got 'abcd'"),
+    ({"tank_corners_px": [[0, 0], [10, 0], [0, 10], [10, 10]]},
+     "CameraSpec.tank_corners_px: the four points, in the order (0,0), (L,0), (L,W), (0,W) of the tank, "
+     "do not form a convex quadrilateral"),
 ])
 def test_camera_settings_refused_with_their_message(kwargs, message):
     from thunnus.errors import ParameterError
@@ -78,6 +94,17 @@ def test_camera_settings_refused_with_their_message(kwargs, message):
     with pytest.raises(ParameterError) as info:
         CameraSpec(**kwargs)
     assert str(info.value) == message
+
+
+def test_settings_are_stored_in_their_canonical_types():
+    spec = CameraSpec(tank_length_m=2, tank_width_m=1, noise_sigma=np.float32(4), lighting_gradient=0,
+                      shadow_strength=0, fish_dark=np.bool_(True), seed=np.int64(3), shadow_offset_px=[1, 2],
+                      tank_corners_px=[[0, 0], [700, 0], [700, 400], [0, 400]])
+    for name in ("tank_length_m", "tank_width_m", "noise_sigma", "lighting_gradient", "shadow_strength"):
+        assert type(getattr(spec, name)) is float, name
+    assert spec.fish_dark is True and type(spec.seed) is int and spec.seed == 3
+    assert spec.shadow_offset_px == (1.0, 2.0) and type(spec.shadow_offset_px[0]) is float
+    assert spec.tank_corners_px[2] == (700.0, 400.0) and type(spec.tank_corners_px[2][0]) is float
 
 
 def test_image_size_given_as_a_whole_float_is_stored_as_an_int():
