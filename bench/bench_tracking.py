@@ -4,7 +4,7 @@ Renders (or reuses, ``--video``) a 20-second 720 x 480, 29.97 frames/s video of 
 the same process, alternates
 
 - plain decoding: ``cv2.VideoCapture(path).read()`` in a loop (BGR frames, OpenCV's default), and
-- tracking: :func:`thunnus.video.track.track_source` (background sampling and model, per-frame
+- tracking: :func:`thunnus.video.tracking.track_source` (background sampling and model, per-frame
   segmentation and landmarks, head/tail resolution), and the whole ``thunnus track --overlay none``
   command (adds writing ``track.csv``, ``metrics.json`` and ``problems.csv``),
 
@@ -73,7 +73,7 @@ def decode_fps(path: Path) -> tuple[float, int, float]:
 def track_fps(path: Path) -> tuple[float, float, float, float]:
     """Library tracking: frames/s, found fraction, seconds spent on the background, CPU seconds."""
     from thunnus.video.source import open_source
-    from thunnus.video.track import track_source
+    from thunnus.video.tracking import track_source
 
     cpu = cpu_seconds()
     start = time.perf_counter()
@@ -246,7 +246,7 @@ def main(argv: list[str] | None = None) -> int:
                 "frames/s; "
                 f"CPU {1000 * cpu_decode / frames:.2f} / {1000 * cpu_track / frames:.2f} ms per frame"
             )
-        from thunnus.video.track import TrackerOptions
+        from thunnus.video.tracking import TrackerOptions
 
         video = {
             "description": f"{description}; {frames} frames",

@@ -22,6 +22,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from thunnus.errors import ScenarioError
+from thunnus.geometry import wrap_angle
 
 __all__ = [
     "AutopilotMemory",
@@ -34,11 +35,6 @@ __all__ = [
     "heading_step_info",
     "wrap_angle",
 ]
-
-
-def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
-    """Wrap an angle to ``[-pi, pi)`` [rad]."""
-    return (np.asarray(angle) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class TailController(Protocol):

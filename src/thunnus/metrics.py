@@ -25,6 +25,7 @@ from scipy.optimize import least_squares, minimize_scalar
 from scipy.signal import savgol_filter
 
 from thunnus.errors import ParameterError
+from thunnus.geometry import unwrap_angle
 
 __all__ = [
     "METRIC_KEYS",
@@ -218,11 +219,7 @@ def unwrap_heading(heading: ArrayLike) -> FloatArray:
         Continuous heading [rad], equal to the input at the first finite sample; NaN where the input
         is not finite.
     """
-    psi = _vector(heading, "heading", "unwrap_heading")
-    out = np.full(psi.shape, np.nan)
-    finite = np.isfinite(psi)
-    out[finite] = np.unwrap(psi[finite])
-    return out
+    return unwrap_angle(_vector(heading, "heading", "unwrap_heading"))
 
 
 def default_polynomial_degree(duration_s: float, n_samples: int) -> int:

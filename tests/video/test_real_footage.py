@@ -20,7 +20,7 @@ import numpy as np
 import pytest
 
 from thunnus.video.source import open_source
-from thunnus.video.track import track_source
+from thunnus.video.tracking import track_source
 
 VIDEO = "larval_zebrafish_free_swim_210x80_ffv1.avi"
 
@@ -55,7 +55,7 @@ def test_no_jump_larger_than_a_body_length(track) -> None:
 
 
 def test_head_at_the_right_end(track) -> None:
-    heading = track.columns()["heading"][track.found]
+    heading = track.columns()["heading_rad"][track.found]
     assert np.all(np.cos(heading) > np.cos(np.radians(30)))  # pointing right, within 30 degrees
     # the nose is the wide end with the eyes: ahead of the mid-body, the tail behind it
     assert np.all(track.nose[track.found, 0] > track.mid[track.found, 0])

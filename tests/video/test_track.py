@@ -18,15 +18,9 @@ import pytest
 from thunnus.errors import TrackingError
 from thunnus.video.calibration import Calibration
 from thunnus.video.source import FrameSource, SourceInfo
-from thunnus.video.track import (
-    TrackerOptions,
-    _open_isolated,
-    _sorted_samples,
-    _sorting_network,
-    build_background,
-    load_mask,
-    track_source,
-)
+from thunnus.video.tracking import ProblemKind, TrackerOptions, build_background, load_mask, track_source
+from thunnus.video.tracking.background import _sorted_samples, _sorting_network
+from thunnus.video.tracking.segmentation import open_isolated
 
 W, H = 240, 160
 LENGTH = 60.0  # body length [px]
@@ -154,7 +148,7 @@ def test_isolated_pixels_are_removed_but_thin_lines_kept() -> None:
     b[1, 1] = 255  # isolated
     b[4, 1:8] = 255  # one-pixel-wide horizontal line
     b[np.arange(5, 9), np.arange(5, 9)] = 255  # one-pixel-wide diagonal line
-    out = _open_isolated(b)
+    out = open_isolated(b)
     assert out[1, 1] == 0
     assert np.all(out[4, 1:8] == 255)
     assert np.all(out[np.arange(5, 9), np.arange(5, 9)] == 255)
@@ -190,9 +184,9 @@ def test_landmarks_and_heading_of_a_straight_fish(psi: float) -> None:
     track = track_source(ArraySource(frames))
     assert track.found.all()
     cols = track.columns()
-    err = np.hypot(cols["mid_x"] - mids[:, 0], cols["mid_y"] - mids[:, 1])
+    err = np.hypot(cols["mid_x_px"] - mids[:, 0], cols["mid_y_px"] - mids[:, 1])
     assert np.sqrt(np.mean(err**2)) < 0.01 * LENGTH
-    dh = (cols["heading"] - psi + math.pi) % (2 * math.pi) - math.pi
+    dh = (cols["heading_rad"] - psi + math.pi) % (2 * math.pi) - math.pi
     assert np.degrees(np.sqrt(np.mean(dh**2))) < 1.0
     nose_true = mids + 0.5 * LENGTH * np.array([math.cos(psi), math.sin(psi)])
     assert np.max(np.hypot(*(track.nose - nose_true).T)) < 1.5
@@ -203,7 +197,7 @@ def test_landmarks_and_heading_of_a_straight_fish(psi: float) -> None:
 def test_head_found_from_the_width_profile_even_when_swimming_backwards() -> None:
     frames, _ = swim(30, vx=-2.0, x0=150.0, psi=0.0)  # heading +x, moving -x
     track = track_source(ArraySource(frames))
-    assert np.all(np.cos(track.columns()["heading"]) > 0.99)
+    assert np.all(np.cos(track.columns()["heading_rad"]) > 0.99)
 
 
 def test_no_head_tail_flip_through_a_u_turn() -> None:
@@ -215,7 +209,7 @@ def test_no_head_tail_flip_through_a_u_turn() -> None:
         frames.append(draw([fish_polygon(x, y, a)], seed=k))
     track = track_source(ArraySource(frames))
     truth = np.pi * np.arange(n) / (n - 1)
-    dh = (track.columns()["heading"] - truth + math.pi) % (2 * math.pi) - math.pi
+    dh = (track.columns()["heading_rad"] - truth + math.pi) % (2 * math.pi) - math.pi
     assert np.max(np.abs(np.degrees(dh))) < 5.0
 
 
@@ -233,9 +227,9 @@ def test_tail_angle_sign_is_positive_to_starboard() -> None:
     frames, _ = swim(20, bend=6.0)  # tail tip displaced to +y (starboard for heading +x)
     track = track_source(ArraySource(frames))
     cols = track.columns()
-    assert np.all(cols["tail_angle"] > 0.05)
+    assert np.all(cols["tail_angle_rad"] > 0.05)
     frames, _ = swim(20, bend=-6.0)
-    assert np.all(track_source(ArraySource(frames)).columns()["tail_angle"] < -0.05)
+    assert np.all(track_source(ArraySource(frames)).columns()["tail_angle_rad"] < -0.05)
 
 
 def test_gaps_are_never_invented() -> None:
@@ -246,8 +240,8 @@ def test_gaps_are_never_invented() -> None:
     track = track_source(ArraySource(frames))
     assert list(np.flatnonzero(~track.found)) == [12, 13, 14]
     cols = track.columns()
-    assert np.all(np.isnan(cols["mid_x"][12:15])) and np.all(cols["found"][12:15] == 0)
-    assert {p["problem"] for p in track.problems} == {"not_found"}
+    assert np.all(np.isnan(cols["mid_x_px"][12:15])) and np.all(cols["found"][12:15] == 0)
+    assert {p.kind for p in track.problems} == {ProblemKind.NOT_FOUND}
 
 
 def test_implausible_jump_is_a_gap() -> None:
@@ -255,7 +249,7 @@ def test_implausible_jump_is_a_gap() -> None:
     frames[20] = draw([fish_polygon(200.0, 30.0, 0.0)], seed=20)  # 1.6 body lengths away for one frame
     track = track_source(ArraySource(frames))
     assert not track.found[20] and track.found[19] and track.found[21]
-    assert any(p["frame"] == 20 and p["problem"] == "jump" for p in track.problems)
+    assert any(p.frame == 20 and p.kind is ProblemKind.JUMP for p in track.problems)
     loose = track_source(ArraySource(frames), TrackerOptions(max_jump_bl=5.0))
     assert loose.found[20]
 
@@ -295,7 +289,7 @@ def test_ambiguous_shape_has_low_orientation_confidence() -> None:
     track = track_source(ArraySource(frames))
     assert track.found.all()
     assert np.median(track.orientation_confidence) < 0.5
-    assert any(p["problem"] == "low_orientation_confidence" for p in track.problems)
+    assert any(p.kind is ProblemKind.LOW_ORIENTATION_CONFIDENCE for p in track.problems)
 
 
 def test_roi_gives_the_same_answer_as_whole_frames() -> None:
@@ -310,5 +304,5 @@ def test_columns_in_metres() -> None:
     frames, mids = swim(20)
     track = track_source(ArraySource(frames))
     cols = track.columns(Calibration.from_scale(100.0))
-    np.testing.assert_allclose(cols["mid_x"], cols["mid_x_px"] / 100.0)
-    np.testing.assert_allclose(cols["heading"], track.columns()["heading"], atol=1e-12)
+    np.testing.assert_allclose(cols["mid_x_m"], cols["mid_x_img_px"] / 100.0)
+    np.testing.assert_allclose(cols["heading_rad"], track.columns()["heading_rad"], atol=1e-12)

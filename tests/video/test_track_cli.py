@@ -46,6 +46,7 @@ def test_track_writes_the_outputs(clip, tmp_path: Path, capsys: pytest.CaptureFi
     assert "tracked" in capsys.readouterr().out
     assert {p.name for p in out.iterdir()} == {
         "track.csv",
+        "track.json",
         "metrics.json",
         "problems.csv",
         "overlay.png",
@@ -54,23 +55,23 @@ def test_track_writes_the_outputs(clip, tmp_path: Path, capsys: pytest.CaptureFi
     cols = read_csv_columns(out / "track.csv")
     for name in (
         "frame",
-        "t",
-        "nose_x",
-        "nose_y",
-        "mid_x",
-        "mid_y",
-        "tail_x",
-        "tail_y",
-        "heading",
-        "tail_angle",
+        "t_s",
+        "nose_x_m",
+        "nose_y_m",
+        "mid_x_m",
+        "mid_y_m",
+        "tail_x_m",
+        "tail_y_m",
+        "heading_rad",
+        "tail_angle_rad",
         "found",
         "orientation_confidence",
     ):
         assert name in cols
-    header = (out / "track.csv").read_text().splitlines()
-    assert "# units: m" in header
+    assert (out / "track.csv").read_text().startswith("frame,t_s,")  # header first: plain read_csv
+    assert json.loads((out / "track.json").read_text())["units"] == "m"
     assert len(cols["frame"]) == len(truth["frame"])
-    np.testing.assert_allclose(cols["mid_x"], truth["mid_x_m"], atol=0.003)
+    np.testing.assert_allclose(cols["mid_x_m"], truth["mid_x_m"], atol=0.003)
     metrics = json.loads((out / "metrics.json").read_text())
     for key in (
         "distance_m",
@@ -83,10 +84,10 @@ def test_track_writes_the_outputs(clip, tmp_path: Path, capsys: pytest.CaptureFi
         "turning_radius_circle_fit_BL",
     ):
         assert key in metrics
-    assert metrics["units"] == "m" and metrics["body_length"] == 0.267
+    assert metrics["units"] == "m" and metrics["body_length_m"] == 0.267
     assert metrics["tracking"]["found_fraction"] == 1.0
     assert metrics["heading_change_deg"] == pytest.approx(np.degrees(3.0 * 0.1 / 0.6), rel=0.03)
-    assert (out / "problems.csv").read_text().startswith("frame,t,problem,detail")
+    assert (out / "problems.csv").read_text().startswith("frame,t_s,problem,detail")
 
 
 def test_track_uncalibrated_mp4_overlay(clip, tmp_path: Path) -> None:
@@ -97,10 +98,13 @@ def test_track_uncalibrated_mp4_overlay(clip, tmp_path: Path) -> None:
     cap = cv2.VideoCapture(str(out / "overlay.mp4"))
     assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == 90
     cap.release()
-    assert "# units: px" in (out / "track.csv").read_text()
+    cols = read_csv_columns(out / "track.csv")
+    assert "mid_x_px" in cols and "mid_x_m" not in cols
     metrics = json.loads((out / "metrics.json").read_text())
-    assert metrics["units"] == "px" and metrics["body_length_unit"] == "px"
-    assert metrics["body_length"] == pytest.approx(0.267 * 280, rel=0.03)
+    assert metrics["units"] == "px"
+    assert metrics["body_length_m"] is None and metrics["distance_m"] is None  # never pixels under _m
+    assert metrics["distance_px"] > 0
+    assert metrics["body_length_px"] == pytest.approx(0.267 * 280, rel=0.03)
     assert metrics["body_length_source"].startswith("measured")
 
 

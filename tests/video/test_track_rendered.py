@@ -28,7 +28,7 @@ from thunnus.video.calibration import Calibration
 from thunnus.video.camera import CameraSpec
 from thunnus.video.render import render_frames, render_video, synthetic_result
 from thunnus.video.source import open_source
-from thunnus.video.track import Track, track_source
+from thunnus.video.tracking import Track, track_source
 
 BODY_LENGTH_M = 0.267
 
@@ -51,8 +51,8 @@ def evaluate(track: Track, truth: dict[str, np.ndarray], cal: Calibration) -> di
     assert len(track.frame) == n
     cols = track.columns(cal)
     found = track.found
-    mid_err = np.hypot(cols["mid_x"] - truth["mid_x_m"], cols["mid_y"] - truth["mid_y_m"])[found]
-    dh = (cols["heading"] - truth["heading"] + math.pi) % (2 * math.pi) - math.pi
+    mid_err = np.hypot(cols["mid_x_m"] - truth["mid_x_m"], cols["mid_y_m"] - truth["mid_y_m"])[found]
+    dh = (cols["heading_rad"] - truth["heading"] + math.pi) % (2 * math.pi) - math.pi
     dh = np.degrees(dh[found])
     return {
         "found_fraction": float(found.mean()),
@@ -69,7 +69,7 @@ def metric_errors(track: Track, truth: dict[str, np.ndarray], cal: Calibration) 
         truth["t"], truth["mid_x_m"], truth["mid_y_m"], truth["heading"], body_length_m=BODY_LENGTH_M
     ).to_dict()
     meas = maneuver_metrics(
-        cols["t"], cols["mid_x"], cols["mid_y"], cols["heading"], body_length_m=BODY_LENGTH_M
+        cols["t_s"], cols["mid_x_m"], cols["mid_y_m"], cols["heading_rad"], body_length_m=BODY_LENGTH_M
     ).to_dict()
     out = {"heading_change_deg": true["heading_change_deg"]}
     for key in ("speed_BL_per_s", "average_turning_rate_deg_per_s", "turning_radius_BL"):

@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 
 from thunnus.errors import ParameterError
+from thunnus.geometry import Landmarks, landmark_arrays, landmarks, point_at_arc_fraction, wrap_angle
 
 __all__ = [
     "DEFAULT_ACTUATION_FRACTION",
@@ -56,12 +57,6 @@ DEFAULT_HEAD_RECOIL = 0.25
 MAX_HEAD_RECOIL_RAD = 0.15
 
 
-def wrap_angle(angle: np.ndarray | float) -> np.ndarray | float:
-    """Wrap angles [rad] into [-pi, pi) (a float for a scalar, an array otherwise)."""
-    out = (np.asarray(angle, dtype=float) + math.pi) % (2 * math.pi) - math.pi
-    return float(out) if out.ndim == 0 else out
-
-
 @dataclass(frozen=True)
 class TailState:
     """What the tail does at one instant.
@@ -82,29 +77,6 @@ class TailState:
     angle_rad: float = 0.0
     frequency_hz: float = 0.0
     wave_number: float = 0.0
-
-
-@dataclass(frozen=True)
-class Landmarks:
-    """Body landmarks of ``docs/architecture.md`` in one frame (metres or pixels, as the midline given).
-
-    Attributes
-    ----------
-    nose, mid, tail : ndarray, shape (2,)
-        Front tip of the midline (s = 0), the point at half the arc length, the tail tip (s = L).
-    heading : float
-        Angle of the vector mid -> nose against the frame's +x axis, towards +y [rad], in [-pi, pi).
-    tail_angle : float
-        ``heading - angle(P(0.75 L) - tail)``, wrapped to [-pi, pi): the angle from the tail segment's
-        line (0.75 L -> tail tip, reversed) to the body line, positive when the tail tip lies to
-        starboard (+y side) of the body line [rad].
-    """
-
-    nose: np.ndarray
-    mid: np.ndarray
-    tail: np.ndarray
-    heading: float
-    tail_angle: float
 
 
 @dataclass(frozen=True)
@@ -299,12 +271,7 @@ class BodyGeometry:
         xi = np.clip(self._s_seg - self.actuation_from_nose_m, 0.0, None)  # type: ignore[attr-defined]
         phi = -gammas[:, None] * (xi[None, :] / self.tail_length_m)
         pts = _integrate_midline(phi, self.length_m / (self.n_points - 1), self.cg_from_nose_m, 0.0)
-        # every segment has the same length, so 0.5 L and 0.75 L are the samples (n-1)/2 and 3(n-1)/4
-        nose, mid = pts[:, 0], pts[:, (self.n_points - 1) // 2]
-        p75, tip = pts[:, 3 * (self.n_points - 1) // 4], pts[:, -1]
-        heading = np.arctan2(nose[:, 1] - mid[:, 1], nose[:, 0] - mid[:, 0])
-        back = np.arctan2(p75[:, 1] - tip[:, 1], p75[:, 0] - tip[:, 0])
-        theta = np.asarray(wrap_angle(heading - back))
+        theta = landmark_arrays(pts)["tail_angle"]  # the landmark definition of thunnus.geometry
         # keep the increasing branch from 0
         stop = int(np.argmax(np.diff(theta) <= 0)) if np.any(np.diff(theta) <= 0) else theta.size - 1
         theta, gammas = theta[: stop + 1], gammas[: stop + 1]
@@ -394,40 +361,3 @@ def body_to_tank(points: np.ndarray, x: float, y: float, psi: float) -> np.ndarr
     out[..., 0] = c * pts[..., 0] - s * pts[..., 1] + x
     out[..., 1] = s * pts[..., 0] + c * pts[..., 1] + y
     return out
-
-
-def point_at_arc_fraction(midline: np.ndarray, fraction: float) -> np.ndarray:
-    """The point at ``fraction`` of the polyline's arc length from its first point, shape (2,)."""
-    pts = np.asarray(midline, dtype=float)
-    seg = np.hypot(*np.diff(pts, axis=0).T)
-    cum = np.concatenate([[0.0], np.cumsum(seg)])
-    target = fraction * cum[-1]
-    i = int(np.clip(np.searchsorted(cum, target, side="right") - 1, 0, len(seg) - 1))
-    w = 0.0 if seg[i] == 0 else (target - cum[i]) / seg[i]
-    return pts[i] + w * (pts[i + 1] - pts[i])
-
-
-def landmarks(midline: np.ndarray) -> Landmarks:
-    """Landmarks of a midline (nose first, tail tip last), by the definitions of ``docs/architecture.md``.
-
-    Parameters
-    ----------
-    midline : ndarray, shape (n, 2)
-        Midline points in any Cartesian frame with ``y`` to the right of ``x`` as the tank's is
-        (tank metres, or body-frame metres for angles relative to the body).
-
-    Returns
-    -------
-    Landmarks
-        nose = first point; tail = last point; mid = the point at half the arc length; heading =
-        ``atan2(nose - mid)``; tail_angle = ``wrap(heading - atan2(P(0.75) - tail))``.
-    """
-    pts = np.asarray(midline, dtype=float)
-    nose, tail = pts[0].copy(), pts[-1].copy()
-    mid = point_at_arc_fraction(pts, 0.5)
-    p75 = point_at_arc_fraction(pts, 0.75)
-    heading = math.atan2(nose[1] - mid[1], nose[0] - mid[0])
-    back = math.atan2(p75[1] - tail[1], p75[0] - tail[0])
-    tail_angle = (heading - back + math.pi) % (2 * math.pi) - math.pi
-    heading = (heading + math.pi) % (2 * math.pi) - math.pi
-    return Landmarks(nose=nose, mid=mid, tail=tail, heading=heading, tail_angle=tail_angle)

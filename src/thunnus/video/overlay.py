@@ -24,7 +24,7 @@ import numpy as np
 
 from thunnus.errors import InputFileError
 from thunnus.video.source import FrameSource
-from thunnus.video.track import Track
+from thunnus.video.tracking import ProblemKind, Track
 
 __all__ = ["draw_frame", "write_overlay_strips", "write_overlay_video"]
 
@@ -176,7 +176,7 @@ def write_overlay_strips(
     if not cv2.imwrite(str(full), image):
         raise InputFileError(f"{full}: cannot write the overlay image")
     out.append(full)
-    problems = [int(p["frame"]) for p in track.problems if p["problem"] != "touches_border"]
+    problems = sorted({p.frame for p in track.problems if p.kind is not ProblemKind.TRUNCATED})
     n_problem = min(len(problems), tiles // 3)
     pick_problem = (
         [problems[int(i)] for i in np.linspace(0, len(problems) - 1, n_problem).round()] if n_problem else []

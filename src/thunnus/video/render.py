@@ -24,15 +24,9 @@ import cv2
 import numpy as np
 
 from thunnus.errors import InputFileError, ParameterError
+from thunnus.geometry import landmarks, wrap_angle
 from thunnus.simulation import SimulationResult
-from thunnus.video.body_kinematics import (
-    BodyGeometry,
-    TailState,
-    body_shape,
-    body_to_tank,
-    landmarks,
-    wrap_angle,
-)
+from thunnus.video.body_kinematics import BodyGeometry, TailState, body_shape, body_to_tank
 from thunnus.video.camera import CameraSpec, apply_homography, tank_to_pixel_homography
 
 __all__ = [

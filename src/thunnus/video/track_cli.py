@@ -25,82 +25,23 @@ import numpy as np
 import typer
 
 from thunnus.cli import app
-from thunnus.errors import InputFileError, ParameterError
-from thunnus.metrics import METRIC_KEYS
+from thunnus.errors import ParameterError
 from thunnus.progress import progress_bar
 
-__all__ = [
-    "METRIC_KEYS",
-    "analyze_command",
-    "compare_command",
-    "compare_runs",
-    "read_track_csv",
-    "track_command",
-    "track_comments",
-]
-
-#: Paper's body length [m] (the default of ``--body-length`` for calibrated tracks).
-PAPER_BODY_LENGTH_M = 0.267
+__all__ = ["analyze_command", "compare_command", "track_command"]
 
 _OVERLAYS = ("mp4", "png", "none")
 
 
-def track_comments(track: Any, calibration: Any, input_path: Path) -> list[str]:
-    """Comment lines of ``track.csv``: units, frame conventions, column definitions."""
-    u = calibration.units
-    src = track.info["source"]
-    return [
-        f"thunnus track of {input_path} (docs/tracking.md); one row per frame",
-        f"units: {u}",
-        *(
-            [f"tank_size_m: {calibration.tank_size_m[0]:g},{calibration.tank_size_m[1]:g}"]
-            if calibration.tank_size_m
-            else []
-        ),
-        f"coordinates: {calibration.describe()}",
-        f"t [s] = frame / fps; fps = {src['fps']:g} frames/s ({src['fps_source']})",
-        f"nose_x,nose_y / mid_x,mid_y / tail_x,tail_y [{u}]: nose tip, mid-body (half the centreline's arc "
-        "length), tail tip",
-        "heading [rad]: angle of mid->nose from the +x axis towards +y, unwrapped over found frames; "
-        "tail_angle [rad]: body line minus the reversed tail line (0.75 arc -> tail tip), positive to "
-        "starboard",
-        "found: 1 = fish measured, 0 = gap (empty fields, never interpolated); orientation_confidence: 0..1 "
-        "that "
-        "nose and tail are not swapped",
-        "mid_x_px,mid_y_px [px]: mid-body in image pixels (OpenCV: x = column, y = row down, centre of the "
-        "top-left "
-        "pixel at 0,0); length_px [px]: centreline arc length; area_px [px^2]: weighted silhouette area",
-    ]
-
-
-def _write_problems(path: Path, problems: list[dict[str, Any]]) -> None:
+def _write_problems(path: Path, problems: list[Any]) -> None:
     from thunnus.io import atomic_write_text
 
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["frame", "t", "problem", "detail"])
+    writer.writerow(["frame", "t_s", "problem", "detail"])
     for p in problems:
-        writer.writerow([p["frame"], f"{p['t']:.6g}", p["problem"], p["detail"]])
+        writer.writerow([p.frame, f"{p.t:.6g}", p.kind.value, p.detail])
     atomic_write_text(path, buf.getvalue())
-
-
-def _metrics(
-    t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, body_length: float
-) -> tuple[dict[str, Any], str | None]:
-    """maneuver_metrics as a dict; on too few samples all keys None and the reason."""
-    from thunnus.metrics import maneuver_metrics
-
-    try:
-        return maneuver_metrics(t, x, y, heading, body_length_m=body_length).to_dict(), None
-    except ParameterError as exc:
-        return {key: None for key in METRIC_KEYS}, str(exc)
-
-
-def _problem_summary(problems: list[dict[str, Any]]) -> dict[str, Any]:
-    kinds: dict[str, int] = {}
-    for p in problems:
-        kinds[p["problem"]] = kinds.get(p["problem"], 0) + 1
-    return {"count": len(problems), "by_kind": kinds, "file": "problems.csv"}
 
 
 @app.command("track")
@@ -156,7 +97,9 @@ def track_command(
     from thunnus.io import atomic_output_dir, write_csv_columns, write_json
     from thunnus.video.calibration import calibration_from_options
     from thunnus.video.source import open_source
-    from thunnus.video.track import TrackerOptions, load_mask, track_source
+    from thunnus.video.tracking import TrackerOptions, load_mask, track_source
+    from thunnus.video.tracking.summary import body_length_policy, metrics_payload
+    from thunnus.video.tracking.table import track_metadata
 
     if overlay not in _OVERLAYS:
         raise ParameterError(f"--overlay: must be one of {', '.join(_OVERLAYS)}, got {overlay!r}")
@@ -173,51 +116,24 @@ def track_command(
     with progress_bar("tracking") as update:
         track = track_source(source, options, update, calibration)
     columns = track.columns(calibration)
-    if calibration.calibrated:
-        length = PAPER_BODY_LENGTH_M if body_length is None else float(body_length)
-        length_source = "--body-length" if body_length is not None else "default (the paper's 0.267 m)"
-        measured = track.body_length(calibration)
-    else:
-        length = track.body_length_px if body_length is None else float(body_length)
-        length_source = (
-            "measured (median centreline length)"
-            if body_length is None
-            else "--body-length (taken in pixels: the track is uncalibrated)"
-        )
-        measured = track.body_length_px
-    metrics, note = _metrics(columns["t"], columns["mid_x"], columns["mid_y"], columns["heading"], length)
+    units = calibration.units
+    measured = track.body_length(calibration)
+    length = body_length_policy(units, body_length, measured)
     payload: dict[str, Any] = {
-        **metrics,
-        "units": calibration.units,
-        "body_length": length,
-        "body_length_unit": calibration.units,
-        "body_length_source": length_source,
-        "measured_body_length": measured,
-        "metrics_of": "mid-body position (mid_x, mid_y) and heading, all frames, gaps skipped",
-        "tracking": {
-            key: track.info[key]
-            for key in (
-                "frames",
-                "frames_found",
-                "found_fraction",
-                "body_length_px",
-                "contrast_grey_levels",
-                "threshold_grey_levels",
-                "frames_per_second",
-            )
-        },
+        **metrics_payload(
+            columns["t_s"], columns[f"mid_x_{units}"], columns[f"mid_y_{units}"], columns["heading_rad"],
+            length, measured,
+        ),
+        "tracking": track.summary(),
         "source": track.info["source"],
         "background": track.info["background"],
         "options": track.info["options"],
         "calibration": calibration.to_dict(),
-        "problems": _problem_summary(track.problems),
+        "problems": track.problem_summary(),
     }
-    if note:
-        payload["metrics_note"] = note
     with atomic_output_dir(out) as staging:
-        write_csv_columns(
-            staging / "track.csv", columns, comments=track_comments(track, calibration, input_path)
-        )
+        write_csv_columns(staging / "track.csv", columns)
+        write_json(staging / "track.json", track_metadata(track, calibration, input_path))
         write_json(staging / "metrics.json", payload)
         _write_problems(staging / "problems.csv", track.problems)
         if overlay == "mp4":
@@ -229,70 +145,12 @@ def track_command(
             from thunnus.video.overlay import write_overlay_strips
 
             write_overlay_strips(source, track, staging)
-    f = track.info
-    print(
-        f"wrote {out}: {f['frames_found']} of {f['frames']} frames tracked ({100 * f['found_fraction']:.1f} "
-        "%), "
-        f"{len(track.problems)} problem frames; units {calibration.units}",
-        file=sys.stdout,
-    )
+    print(f"wrote {out}: {track.summary_line()}; units {units}", file=sys.stdout)
 
 
 # ------------------------------------------------------------------------------------------------
 # analyze
 # ------------------------------------------------------------------------------------------------
-def read_track_csv(path: Path) -> tuple[dict[str, np.ndarray], str]:
-    """Read a ``track.csv``: its columns and its units (``m`` or ``px``, from the ``# units:`` line).
-
-    The tank size (``# tank_size_m:`` line, written with ``--tank-corners``) is read by
-    :func:`read_tank_size`.
-
-    Raises
-    ------
-    InputFileError
-        Missing file or required column (t, mid_x, mid_y, heading).
-    """
-    from thunnus.io import read_csv_columns
-
-    path = Path(path)
-    if path.is_dir():
-        path = path / "track.csv"
-    columns = read_csv_columns(path, required=("t", "mid_x", "mid_y", "heading"))
-    units = "m"
-    try:
-        with path.open(encoding="utf-8") as handle:
-            for line in handle:
-                if not line.startswith("#"):
-                    break
-                text = line.lstrip("#").strip()
-                if text.startswith("units:"):
-                    units = text.split(":", 1)[1].strip() or "m"
-    except OSError as exc:
-        raise InputFileError(f"{path}: cannot read: {exc}") from None
-    if units not in ("m", "px"):
-        raise InputFileError(f"{path}: unknown units {units!r} in the '# units:' line (expected m or px)")
-    return columns, units
-
-
-def read_tank_size(path: Path) -> tuple[float, float] | None:
-    """The ``# tank_size_m: L,W`` comment of a ``track.csv`` [m], or None."""
-    path = Path(path)
-    if path.is_dir():
-        path = path / "track.csv"
-    try:
-        with path.open(encoding="utf-8") as handle:
-            for line in handle:
-                if not line.startswith("#"):
-                    break
-                text = line.lstrip("#").strip()
-                if text.startswith("tank_size_m:"):
-                    parts = text.split(":", 1)[1].split(",")
-                    return float(parts[0]), float(parts[1])
-    except (OSError, ValueError, IndexError):
-        return None
-    return None
-
-
 def _series(label: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, style: str = "-"):
     from thunnus.plotting import TrackSeries
 
@@ -325,44 +183,34 @@ def analyze_command(
     """Metrics and paper-style figures (trajectory in the tank, heading against time) of a track."""
     from thunnus.io import atomic_output_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
+    from thunnus.video.tracking.summary import body_length_policy, metrics_payload
+    from thunnus.video.tracking.table import read_track_table
 
-    if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
-        raise ParameterError(f"--body-length: must be a positive length, got {body_length!r}")
-    columns, units = read_track_csv(track_csv)
-    if body_length is not None:
-        length, source = float(body_length), "--body-length"
-    elif units == "m":
-        length, source = PAPER_BODY_LENGTH_M, "default (the paper's 0.267 m)"
-    else:
-        lengths = columns.get("length_px")
-        if lengths is None or not np.isfinite(lengths).any():
-            raise ParameterError(
-                f"--body-length: {track_csv} is in pixels and has no length_px column; "
-                "give the body length in pixels"
-            )
-        length, source = float(np.nanmedian(lengths)), "measured (median length_px)"
-    t, x, y, heading = columns["t"], columns["mid_x"], columns["mid_y"], columns["heading"]
-    metrics, note = _metrics(t, x, y, heading, length)
-    found = columns.get("found")
+    table = read_track_table(track_csv)
+    lengths = table.columns.get("length_px")
+    measured = None
+    if table.units == "px" and lengths is not None and np.isfinite(lengths).any():
+        measured = float(np.nanmedian(lengths))
+    length = body_length_policy(table.units, body_length, measured)
+    t, x, y, heading = table.t, table.x, table.y, table.heading
+    found = table.columns.get("found")
     payload: dict[str, Any] = {
-        **metrics,
-        "units": units,
-        "body_length": length,
-        "body_length_unit": units,
-        "body_length_source": source,
+        **metrics_payload(t, x, y, heading, length, measured),
         "track": str(track_csv),
         "frames": int(t.size),
         "frames_found": int(np.nansum(found)) if found is not None else int(np.isfinite(x).sum()),
     }
-    if note:
-        payload["metrics_note"] = note
     series = [_series("tracked mid-body", t, x, y, heading)]
+    tank = table.tank_size_m if table.calibration_kind == "tank-corners" else None
     with atomic_output_dir(out) as staging:
         write_json(staging / "metrics.json", payload)
-        tank = read_tank_size(track_csv) or (None, None)  # drawn only for a tank-corners calibration
         save_figure(
             figure_trajectories(
-                series, tank_length_m=tank[0], tank_width_m=tank[1], units=units, title=title
+                series,
+                tank_length_m=tank[0] if tank else None,
+                tank_width_m=tank[1] if tank else None,
+                units=table.units,
+                title=title,
             ),
             staging / "trajectory.png",
         )
@@ -373,25 +221,6 @@ def analyze_command(
 # ------------------------------------------------------------------------------------------------
 # compare
 # ------------------------------------------------------------------------------------------------
-def compare_runs(model: dict[str, Any], measured: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """Each metric of ``model`` and ``measured`` with its error (measured - model) and relative error.
-
-    Returns
-    -------
-    dict
-        ``{key: {"model": v, "measured": w, "error": w - v, "relative_error": (w - v) / |v|}}``; None
-        where a value is missing or not finite (an infinite radius).
-    """
-    table: dict[str, dict[str, Any]] = {}
-    for key in METRIC_KEYS:
-        a, b = model.get(key), measured.get(key)
-        ok = a is not None and b is not None and math.isfinite(a) and math.isfinite(b)
-        err = (b - a) if ok else None
-        rel = (err / abs(a)) if ok and a != 0 else None
-        table[key] = {"model": a, "measured": b, "error": err, "relative_error": rel}
-    return table
-
-
 def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
     def fmt(v: Any, pct: bool = False) -> str:
         if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -405,6 +234,15 @@ def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
             f"{fmt(row['relative_error'], pct=True)} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _pair(text: str | None, option: str) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    from thunnus.video.calibration import parse_numbers
+
+    a, b = parse_numbers(text, 2, option)
+    return float(a), float(b)
 
 
 @app.command("compare")
@@ -432,10 +270,35 @@ def compare_command(
             "--body-length", help="Body length for the track's metrics in metres (default: the run's)."
         ),
     ] = None,
+    window: Annotated[
+        str | None,
+        typer.Option(
+            "--window",
+            help="START,END in seconds of run time to measure both over (default: the scenario's metrics "
+            "window, the coast for a coasted turn).",
+        ),
+    ] = None,
+    origin: Annotated[
+        str | None,
+        typer.Option(
+            "--origin",
+            help="X,Y pixel (column, row) of the tank origin in a --px-per-m track (default: a stated rigid "
+            "fit to the model's path).",
+        ),
+    ] = None,
 ) -> None:
-    """Compare a simulated run with a tracked one: figures, metrics and each metric's error."""
+    """Compare a simulated run with a tracked one in the same frame and window: figures, each metric's error."""
+    from thunnus.compare import (
+        align_track,
+        common_window,
+        compare_metrics,
+        measure_window,
+        model_reference_point,
+        position_error,
+    )
     from thunnus.io import atomic_output_dir, atomic_write_text, read_run_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
+    from thunnus.video.tracking.table import read_track_table
 
     if reference not in ("mid", "cg"):
         raise ParameterError(f"--reference: must be mid or cg, got {reference!r}")
@@ -443,78 +306,80 @@ def compare_command(
         raise ParameterError(f"--time-offset: must be a finite number of seconds, got {time_offset!r}")
     if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
         raise ParameterError(f"--body-length: must be a positive length in metres, got {body_length!r}")
+    window_opt = _pair(window, "--window")
+    origin_px = _pair(origin, "--origin")
     run = read_run_dir(run_dir)
-    columns, units = read_track_csv(track_dir)
-    if units != "m":
+    table = read_track_table(track_dir)
+    if table.units != "m":
         raise ParameterError(
             f"{track_dir}: the track is in pixels; compare needs a calibrated track "
             "(track it with --tank-corners or --px-per-m)"
         )
+    origin_m = None
+    if origin_px is not None:
+        if table.calibration_kind != "px-per-m" or not table.px_per_m:
+            raise ParameterError(f"--origin: only for a --px-per-m track; {track_dir} is {table.calibration_kind}")
+        origin_m = (origin_px[0] / table.px_per_m, origin_px[1] / table.px_per_m)
     length = float(run.body_length_m)
     psi = np.asarray(run.psi, float)
-    mx, my = np.asarray(run.x, float), np.asarray(run.y, float)
-    if reference == "mid":
-        back = 0.5 * length - float(run.cg_from_nose_m)
-        mx = mx - back * np.cos(psi)
-        my = my - back * np.sin(psi)
-    t_track = columns["t"] + time_offset
-    t0 = max(float(run.t[0]), float(np.nanmin(t_track)))
-    t1 = min(float(run.t[-1]), float(np.nanmax(t_track)))
-    if not t1 > t0:
-        raise ParameterError(
-            f"{track_dir}: the track's times ({np.nanmin(t_track):g}..{np.nanmax(t_track):g} s) "
-            f"do not overlap the run's ({run.t[0]:g}..{run.t[-1]:g} s); use --time-offset"
-        )
-    from thunnus.metrics import maneuver_metrics
-
-    model = maneuver_metrics(run.t, mx, my, psi, body_length_m=length, t_start=t0, t_end=t1).to_dict()
-    track_length = length if body_length is None else float(body_length)
-    measured, note = _metrics_window(
-        t_track, columns["mid_x"], columns["mid_y"], columns["heading"], track_length, t0, t1
+    mx, my = model_reference_point(run.x, run.y, psi, length, float(run.cg_from_nose_m), reference)
+    if window_opt is not None:
+        scenario_window, window_source = window_opt, "--window"
+    elif run.metadata.get("metrics_window_s"):
+        scenario_window = tuple(float(v) for v in run.metadata["metrics_window_s"][:2])
+        window_source = "the scenario's metrics window"
+    else:
+        scenario_window, window_source = None, "the common time span"
+    t_track = table.t + time_offset
+    t0, t1 = common_window(run.t, t_track, scenario_window, str(track_dir))
+    alignment = align_track(
+        table.calibration_kind, t_track, table.x, table.y, run.t, mx, my, (t0, t1), origin_m
     )
-    table = compare_runs(model, measured)
+    tx, ty, th = alignment.apply(table.x, table.y, table.heading)
+    model, model_note = measure_window(run.t, mx, my, psi, length, (t0, t1))
+    track_length = length if body_length is None else float(body_length)
+    measured, note = measure_window(t_track, tx, ty, th, track_length, (t0, t1))
+    metrics_table = compare_metrics(model, measured)
+    position = position_error(run.t, mx, my, t_track, tx, ty, (t0, t1))
     payload = {
         "run": str(run_dir),
         "track": str(track_dir),
         "reference": reference,
         "window_s": [t0, t1],
+        "window_source": window_source,
         "time_offset_s": time_offset,
+        "alignment": alignment.to_dict(),
         "body_length_m": {"model": length, "track": track_length},
-        "metrics": table,
+        "position_error": position,
+        "metrics": metrics_table,
     }
-    if note:
-        payload["metrics_note"] = note
+    for key, text in (("metrics_note", note), ("model_metrics_note", model_note)):
+        if text:
+            payload[key] = text
+    rms = position["rms_m"]
     header = [
         "# Model versus measurement",
         "",
         f"- run: `{run_dir}`",
         f"- track: `{track_dir}` (time offset {time_offset:g} s)",
-        f"- window: {t0:.3f} s to {t1:.3f} s; model point: {reference}; body length {length:g} m",
+        f"- window: {t0:.3f} s to {t1:.3f} s ({window_source}); model point: {reference}; "
+        f"body length {length:g} m",
+        f"- frame: {alignment.describe()}",
+        f"- mid-body distance model - track: RMS {rms:.4g} m" if rms is not None else "- no tracked positions",
         "- error = measured - model; relative error = error / |model|",
     ]
     series = [
         _series("model", run.t, mx, my, psi, "-"),
-        _series("measured", t_track, columns["mid_x"], columns["mid_y"], columns["heading"], "--"),
+        _series("measured", t_track, tx, ty, th, "--"),
     ]
     with atomic_output_dir(out) as staging:
         write_json(staging / "comparison.json", payload)
-        atomic_write_text(staging / "comparison.md", _markdown(table, header))
+        atomic_write_text(staging / "comparison.md", _markdown(metrics_table, header))
         save_figure(figure_trajectories(series, title="model vs measured"), staging / "trajectories.png")
         save_figure(figure_headings(series, title="model vs measured"), staging / "heading.png")
-    rel = table["turning_radius_BL"]["relative_error"]
+    rel = metrics_table["turning_radius_BL"]["relative_error"]
     print(
-        f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png"
+        f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png; window {t0:g}-{t1:g} s"
         + (f"; turning radius error {100 * rel:+.2f} %" if rel is not None else ""),
         file=sys.stdout,
     )
-
-
-def _metrics_window(
-    t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: float, t0: float, t1: float
-) -> tuple[dict[str, Any], str | None]:
-    from thunnus.metrics import maneuver_metrics
-
-    try:
-        return maneuver_metrics(t, x, y, heading, body_length_m=length, t_start=t0, t_end=t1).to_dict(), None
-    except ParameterError as exc:
-        return {key: None for key in METRIC_KEYS}, str(exc)

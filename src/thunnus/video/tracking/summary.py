@@ -1,0 +1,98 @@
+"""What a track measures: the body length used for the metrics, and ``metrics.json``'s keys.
+
+The keys are those of a simulated run (``thunnus.metrics.METRIC_KEYS``, ``units``, ``body_length_m``,
+``window_s``): a calibrated track fills them in metres; an uncalibrated one writes ``null`` under every
+key that ends in ``_m`` and gives the pixel values under ``_px`` keys (``distance_px``,
+``body_length_px``), so a pixel length is never read as metres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from thunnus.compare import measure_window
+from thunnus.errors import ParameterError
+
+__all__ = ["PAPER_BODY_LENGTH_M", "BodyLength", "body_length_policy", "metrics_payload"]
+
+#: The paper's body length [m]: the default for calibrated tracks.
+PAPER_BODY_LENGTH_M = 0.267
+
+
+@dataclass(frozen=True)
+class BodyLength:
+    """The body length the metrics use, its unit (``m`` or ``px``) and where it came from."""
+
+    value: float
+    units: str
+    source: str
+
+
+def body_length_policy(units: str, option: float | None, measured: float | None) -> BodyLength:
+    """Choose the body length for a track's metrics.
+
+    Parameters
+    ----------
+    units : str
+        ``"m"`` for a calibrated track, ``"px"`` otherwise.
+    option : float or None
+        ``--body-length`` (in the track's units).
+    measured : float or None
+        The median measured centreline length, in the track's units.
+
+    Returns
+    -------
+    BodyLength
+        ``--body-length`` if given; else for metres the paper's 0.267 m (a robot of the paper's size;
+        the measured length is reported beside it), for pixels the measured length.
+    """
+    if option is not None:
+        if not (math.isfinite(option) and option > 0):
+            raise ParameterError(f"--body-length: must be a positive length, got {option!r}")
+        note = "" if units == "m" else " (taken in pixels: the track is uncalibrated)"
+        return BodyLength(float(option), units, "--body-length" + note)
+    if units == "m":
+        return BodyLength(PAPER_BODY_LENGTH_M, "m", "default (the paper's 0.267 m)")
+    if measured is None or not math.isfinite(measured) or measured <= 0:
+        raise ParameterError("--body-length: the track is in pixels and has no measured length; give it in pixels")
+    return BodyLength(float(measured), "px", "measured (median centreline length)")
+
+
+def metrics_payload(
+    t: np.ndarray,
+    x: np.ndarray,
+    y: np.ndarray,
+    heading: np.ndarray,
+    length: BodyLength,
+    measured_length: float | None,
+    window: tuple[float, float] | None = None,
+) -> dict[str, Any]:
+    """The metric part of ``metrics.json`` for a track: simulated-run keys, units honest.
+
+    ``metrics_of`` says what was measured; ``metrics_note`` (when present) why the metrics are null.
+    """
+    metrics, note = measure_window(t, x, y, heading, length.value, window)
+    finite_t = t[np.isfinite(t)]
+    span = (float(finite_t[0]), float(finite_t[-1])) if finite_t.size else (math.nan, math.nan)
+    payload: dict[str, Any] = dict(metrics)
+    metres = length.units == "m"
+    payload["units"] = length.units
+    if metres:
+        payload["body_length_m"] = length.value
+        payload["measured_body_length_m"] = measured_length
+    else:
+        payload["distance_px"] = payload.pop("distance_m")
+        payload["distance_m"] = None
+        payload["body_length_m"] = None
+        payload["body_length_px"] = length.value
+        payload["measured_body_length_px"] = measured_length
+    payload["body_length_source"] = length.source
+    payload["window_s"] = list(window) if window is not None else list(span)
+    payload["metrics_of"] = "mid-body position and heading, gaps skipped"
+    if note:
+        payload["metrics_note"] = note
+    return payload

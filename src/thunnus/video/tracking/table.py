@@ -1,0 +1,200 @@
+"""``track.csv`` and its metadata (``track.json``): what is written, and reading it back.
+
+The table has its header as line 1 and the unit in every column's name (``mid_x_m`` for a calibrated
+track, ``mid_x_px`` for an uncalibrated one, so a column never changes meaning); what is not a column
+(units, calibration, tank size, frame rate and its source, the column definitions) is in the JSON file
+beside it. :func:`read_track_table` also reads the previous format (``#`` comment lines first, then
+``t, mid_x, mid_y, heading, ...`` in the unit named by a ``# units:`` line).
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from thunnus.errors import InputFileError
+
+__all__ = ["TrackTable", "column_descriptions", "read_track_table", "track_metadata"]
+
+
+def column_descriptions(units: str) -> dict[str, str]:
+    """Unit and meaning of every ``track.csv`` column (also written into ``track.json``)."""
+    u = "m" if units == "m" else "px"
+    where = "tank frame" if u == "m" else "image pixels (x = column, y = row down, top-left pixel centre at 0,0)"
+    return {
+        "frame": "frame index, 0-based",
+        "t_s": "time frame / fps [s]",
+        f"nose_x_{u}": f"nose tip x [{u}], {where}",
+        f"nose_y_{u}": f"nose tip y [{u}]",
+        f"mid_x_{u}": f"mid-body (the centreline point at half its arc length) x [{u}]",
+        f"mid_y_{u}": f"mid-body y [{u}]",
+        f"tail_x_{u}": f"tail tip x [{u}]",
+        f"tail_y_{u}": f"tail tip y [{u}]",
+        "heading_rad": "angle of mid-body -> nose from +x towards +y, unwrapped over found frames [rad]",
+        "tail_angle_rad": "body line minus the reversed tail line (0.75 arc -> tail tip), + to starboard [rad]",
+        "found": "1 = fish measured, 0 = gap (empty fields, never interpolated)",
+        "orientation_confidence": "0..1 that nose and tail are not swapped (0 in gaps)",
+        "mid_x_img_px": "mid-body in image pixels, x = column [px]",
+        "mid_y_img_px": "mid-body in image pixels, y = row down [px]",
+        "length_px": "centreline arc length, nose to tail tip [px]",
+        "area_px2": "weighted silhouette area [px^2]",
+        "width_evidence": "head-tail evidence of the width profile: width centroid offset towards the chosen "
+        "nose [body lengths]; > 0 supports it",
+        "motion_evidence": "head-tail evidence of motion: sideways motion of the chosen tail end against the "
+        "nose end, -1..1; > 0 supports it (0 where not measured)",
+        "truncated": "1 = the silhouette is cut (image border, mask, or much shorter than the body)",
+    }
+
+
+def track_metadata(track: Any, calibration: Any, input_path: Path, animal: int | None = None) -> dict[str, Any]:
+    """The ``track.json`` written beside ``track.csv``."""
+    src = track.info["source"]
+    return {
+        "written_by": "thunnus track (docs/tracking.md)",
+        "input": str(input_path),
+        "animal": animal,
+        "units": calibration.units,
+        "calibration": calibration.to_dict(),
+        "coordinates": calibration.describe(),
+        "tank_size_m": list(calibration.tank_size_m) if calibration.tank_size_m else None,
+        "fps": src["fps"],
+        "fps_source": src["fps_source"],
+        "segmentation": track.info.get("segmentation"),
+        "columns": column_descriptions(calibration.units),
+    }
+
+
+# previous format: column names without units, and the '# units:' comment
+_OLD_NAMES = {
+    "t": "t_s",
+    "heading": "heading_rad",
+    "tail_angle": "tail_angle_rad",
+    "mid_x_px": "mid_x_img_px",
+    "mid_y_px": "mid_y_img_px",
+    "area_px": "area_px2",
+}
+_OLD_POSITIONS = ("nose_x", "nose_y", "mid_x", "mid_y", "tail_x", "tail_y")
+
+
+@dataclass(frozen=True)
+class TrackTable:
+    """A ``track.csv`` read back: columns under the current names, units and metadata."""
+
+    path: Path
+    columns: dict[str, np.ndarray]
+    units: str
+    metadata: dict[str, Any] = field(default_factory=dict)
+
+    def _col(self, name: str) -> np.ndarray:
+        return self.columns[f"{name}_{self.units}"]
+
+    @property
+    def t(self) -> np.ndarray:
+        return self.columns["t_s"]
+
+    @property
+    def x(self) -> np.ndarray:
+        """Mid-body x [m or px]."""
+        return self._col("mid_x")
+
+    @property
+    def y(self) -> np.ndarray:
+        """Mid-body y [m or px]."""
+        return self._col("mid_y")
+
+    @property
+    def heading(self) -> np.ndarray:
+        return self.columns["heading_rad"]
+
+    @property
+    def calibration_kind(self) -> str:
+        return str((self.metadata.get("calibration") or {}).get("kind", "uncalibrated"))
+
+    @property
+    def px_per_m(self) -> float | None:
+        value = (self.metadata.get("calibration") or {}).get("px_per_m")
+        return float(value) if value is not None else None
+
+    @property
+    def tank_size_m(self) -> tuple[float, float] | None:
+        size = self.metadata.get("tank_size_m")
+        return (float(size[0]), float(size[1])) if size else None
+
+
+def _old_metadata(path: Path) -> tuple[str, dict[str, Any]]:
+    units, meta = "m", {}
+    kind = None
+    try:
+        with path.open(encoding="utf-8") as handle:
+            for line in handle:
+                if not line.startswith("#"):
+                    break
+                text = line.lstrip("#").strip()
+                if text.startswith("units:"):
+                    units = text.split(":", 1)[1].strip() or "m"
+                elif text.startswith("tank_size_m:"):
+                    try:
+                        parts = [float(v) for v in text.split(":", 1)[1].split(",")[:2]]
+                        meta["tank_size_m"] = parts
+                    except ValueError:
+                        pass
+                elif text.startswith("coordinates:"):
+                    if "tank corners" in text:
+                        kind = {"kind": "tank-corners"}
+                    else:
+                        m = re.search(r"uniform ([0-9.eE+-]+) px/m", text)
+                        if m:
+                            kind = {"kind": "px-per-m", "px_per_m": float(m.group(1))}
+    except OSError as exc:
+        raise InputFileError(f"{path}: cannot read: {exc}") from None
+    meta["calibration"] = kind or ({"kind": "uncalibrated"} if units == "px" else {"kind": "unknown"})
+    meta["units"] = units
+    meta["format"] = "previous (comment header)"
+    return units, meta
+
+
+def read_track_table(path: str | Path) -> TrackTable:
+    """Read a ``track.csv`` (or the folder holding it), current or previous format.
+
+    Raises
+    ------
+    InputFileError
+        Missing file, unknown units, a required column (time, mid-body, heading) missing, malformed JSON.
+    """
+    from thunnus.io import read_csv_columns
+
+    path = Path(path)
+    if path.is_dir():
+        path = path / "track.csv"
+    raw = read_csv_columns(path)
+    if "t" in raw and "t_s" not in raw:  # the previous format
+        units, meta = _old_metadata(path)
+        if units not in ("m", "px"):
+            raise InputFileError(f"{path}: unknown units {units!r} in the '# units:' line (expected m or px)")
+        cols: dict[str, np.ndarray] = {}
+        for name, values in raw.items():
+            if name in _OLD_POSITIONS:
+                cols[f"{name}_{units}"] = values
+            else:
+                cols[_OLD_NAMES.get(name, name)] = values
+    else:
+        meta_path = path.with_suffix(".json")
+        meta = {}
+        if meta_path.is_file():
+            try:
+                meta = json.loads(meta_path.read_text(encoding="utf-8"))
+            except (OSError, json.JSONDecodeError) as exc:
+                raise InputFileError(f"{meta_path}: malformed JSON: {exc}") from None
+        units = str(meta.get("units") or ("m" if "mid_x_m" in raw else "px"))
+        if units not in ("m", "px"):
+            raise InputFileError(f"{meta_path}: units: expected m or px, got {units!r}")
+        cols = raw
+    for name in ("t_s", f"mid_x_{units}", f"mid_y_{units}", "heading_rad"):
+        if name not in cols:
+            raise InputFileError(f"{path}: missing column {name!r} (has {', '.join(raw)})")
+    return TrackTable(path=path, columns=cols, units=units, metadata=meta)
