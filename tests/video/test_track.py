@@ -260,8 +260,8 @@ def test_mask_ignores_a_moving_reflection() -> None:
         fish = fish_polygon(60 + 2 * k, 100, 0.0)
         ghost = fish_polygon(40 + 4 * k, 20, 0.0, length=80, width=18)  # bigger "reflection" on the wall
         frames.append(draw([fish, ghost], seed=k))
-    plain = track_source(ArraySource(frames))
-    assert np.nanmedian(plain.mid[:, 1]) < 40  # the largest blob wins without a mask
+    with pytest.raises(TrackingError, match="2 fish-sized animals in view in 30 of 30 checked frames"):
+        track_source(ArraySource(frames))  # never silently the largest blob: it says what to do
     mask = load_mask(None, ["0,0,239,42"], (H, W))
     masked = track_source(ArraySource(frames), TrackerOptions(mask=mask))
     assert masked.found.all()

@@ -126,6 +126,8 @@ class SourceInfo:
         The video's FourCC or ``"images"``.
     grey_mode : str
         How grey frames are made: ``"luma"`` (the decoder's Y plane) or ``"bgr2gray"``.
+    container_fps : float or None
+        The rate the video container announces [frames/s] (None for image folders or when absent).
     """
 
     path: Path
@@ -137,6 +139,7 @@ class SourceInfo:
     frame_count: int
     codec: str
     grey_mode: str
+    container_fps: float | None = None
 
 
 def _check_fps(fps: float | None, where: str) -> float | None:
@@ -302,6 +305,7 @@ class VideoFileSource(FrameSource):
             frame_count=frame_count,
             codec=codec,
             grey_mode=grey_mode,
+            container_fps=container_fps if math.isfinite(container_fps) and container_fps > 0 else None,
         )
 
     def _open(self, luma: bool) -> cv2.VideoCapture:

@@ -8,15 +8,19 @@ The files, in the order the pipeline runs (``docs/tracking.md`` describes each s
 - :mod:`.segmentation`: one frame's fish signal, threshold, grouping and the chosen silhouette;
 - :mod:`.centreline`: the silhouette's width profile, centreline, ends and arc length;
 - :mod:`.orientation`: which end is the nose;
-- :mod:`.loop`: the frame loop, :func:`track_source`;
-- :mod:`.result`: :class:`Track` and its typed problems (:class:`ProblemKind`).
+- :mod:`.loop`: the frame loop, :func:`track_source` (one animal) and :func:`track_animals`;
+- :mod:`.animals`: several animals, identities kept;
+- :mod:`.assemble`: from measurements to a :class:`Track`, with every problem frame named;
+- :mod:`.framerate`: is the frame rate plausible for the motion;
+- :mod:`.result`: :class:`Track` and its typed problems (:class:`ProblemKind`);
+- :mod:`.summary` and :mod:`.table`: ``metrics.json``'s keys and ``track.csv`` with its metadata.
 
 The landmark definition (nose, mid-body at half the arc length, heading, tail angle) is
 :mod:`thunnus.geometry`'s, shared with the renderer's truth and the metrics.
 """
 
 from thunnus.video.tracking.background import BackgroundModel, build_background
-from thunnus.video.tracking.loop import track_source
+from thunnus.video.tracking.loop import track_animals, track_source
 from thunnus.video.tracking.options import TrackerOptions, load_mask
 from thunnus.video.tracking.result import TRACK_COLUMNS, Problem, ProblemKind, Track, track_columns
 
@@ -29,6 +33,7 @@ __all__ = [
     "TrackerOptions",
     "build_background",
     "load_mask",
+    "track_animals",
     "track_columns",
     "track_source",
 ]

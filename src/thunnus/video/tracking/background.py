@@ -7,7 +7,8 @@ the background is repaired from the samples on the empty side.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,8 +16,18 @@ import cv2
 import numpy as np
 
 from thunnus.errors import TrackingError
+from thunnus.video.tracking.segmentation import MIN_AREA_PX, Measurement, measure, signal
 
-__all__ = ["BackgroundModel", "build_background", "working_background"]
+__all__ = [
+    "LENGTH_SPREAD_LIMIT",
+    "BackgroundModel",
+    "choose_background",
+    "build_background",
+    "field_surface",
+    "image_background",
+    "threshold_background",
+    "working_background",
+]
 
 _OPEN_KERNEL = np.ones((2, 2), np.uint8)  # for the background's polarity and still-fish masks
 _GROUP_KERNEL = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
@@ -41,6 +52,10 @@ class BackgroundModel:
         on the empty side (0: none).
     samples : int
         Frames in the sample.
+    method : str
+        ``"median"`` (median of the sampled frames), ``"threshold"`` (a smooth field fitted to the
+        bright or dark field of the frames, the fish excluded: for a fish that does not move) or
+        ``"image"`` (the user's image of the empty tank).
     """
 
     image: np.ndarray
@@ -49,6 +64,7 @@ class BackgroundModel:
     noise_sigma: float
     repaired_px: int
     samples: int
+    method: str = "median"
 
     @property
     def sign(self) -> float:
@@ -57,9 +73,16 @@ class BackgroundModel:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready summary (without the image)."""
-        return {
-            "method": "median of sampled frames"
+        described = {
+            "median": "median of sampled frames"
             + (", repaired where the fish sat still" if self.repaired_px else ""),
+            "threshold": f"threshold against the {'bright' if self.polarity == 'dark' else 'dark'} field "
+            "(a smooth surface fitted to the field, the fish excluded)",
+            "image": "the given empty-tank image",
+        }
+        return {
+            "model": self.method,
+            "method": described[self.method],
             "samples": self.samples,
             "polarity": self.polarity,
             "polarity_source": self.polarity_source,
@@ -206,3 +229,263 @@ def working_background(model: BackgroundModel, dtype: np.dtype) -> np.ndarray:
     return model.image.astype(np.float32)
 
 
+
+
+# ------------------------------------------------------------------------------------------------
+# a field without the fish: for a fish that does not move
+# ------------------------------------------------------------------------------------------------
+_FIELD_FIT_PX = 96  # the field surface is fitted on an image reduced to at most this many px a side
+
+
+def _design(xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+    """Columns of a quadratic surface in normalised image coordinates."""
+    return np.stack([np.ones_like(xs), xs, ys, xs * xs, xs * ys, ys * ys], axis=1)
+
+
+def field_surface(image: np.ndarray, mask: np.ndarray | None = None) -> tuple[np.ndarray, str, float]:
+    """The smooth field behind the objects of one image, the objects' polarity and the field's noise.
+
+    Otsu's split of the grey levels separates the field (the larger class) from the objects; a
+    quadratic surface fitted (least squares, twice re-fitted without the pixels more than 3 robust
+    standard deviations off) to the field pixels of a reduced image is the field, which follows an
+    uneven light.
+
+    Returns
+    -------
+    (field, polarity, sigma)
+        The field (H, W) float32 [grey levels]; ``"dark"`` when the objects are darker than the field;
+        the field's robust spread about the surface [grey levels].
+    """
+    img = np.asarray(image, dtype=np.float32)
+    h, w = img.shape
+    scale = min(1.0, _FIELD_FIT_PX / max(h, w))
+    sw, sh = max(4, int(round(w * scale))), max(4, int(round(h * scale)))
+    small = cv2.resize(img, (sw, sh), interpolation=cv2.INTER_AREA)
+    keep = np.ones(small.shape, bool)
+    if mask is not None:
+        keep = cv2.resize(mask.astype(np.uint8), (sw, sh), interpolation=cv2.INTER_NEAREST) == 0
+    lo, hi = float(small[keep].min()), float(small[keep].max())
+    span = max(hi - lo, 1e-6)
+    levels = np.clip((small - lo) * (255.0 / span), 0, 255).astype(np.uint8)
+    cut, _ = cv2.threshold(levels[keep].reshape(-1, 1), 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    bright = levels > cut
+    dark_objects = int((bright & keep).sum()) >= int((~bright & keep).sum())
+    polarity = "dark" if dark_objects else "light"
+    field = (bright if dark_objects else ~bright) & keep
+    yy, xx = np.mgrid[0:sh, 0:sw].astype(np.float64)
+    xn, yn = xx / max(sw - 1, 1), yy / max(sh - 1, 1)
+    sel = field.copy()
+    coef = np.zeros(6)
+    for _ in range(3):
+        a = _design(xn[sel], yn[sel])
+        coef = np.linalg.lstsq(a, small[sel].astype(np.float64), rcond=None)[0]
+        resid = small.astype(np.float64) - (_design(xn.ravel(), yn.ravel()) @ coef).reshape(sh, sw)
+        spread = 1.4826 * float(np.median(np.abs(resid[sel]))) + 1e-6
+        sel = field & (np.abs(resid) < 3.0 * spread + 2.0)
+        if sel.sum() < 12:
+            break
+    sigma = max(1.4826 * float(np.median(np.abs(resid[sel]))) if sel.any() else 1.5, 1.5)
+    fine = (_design(xn.ravel(), yn.ravel()) @ coef).reshape(sh, sw).astype(np.float32)
+    # a quadratic is smooth: evaluated on the reduced grid and interpolated up (corner-aligned)
+    surface = cv2.resize(fine, (w, h), interpolation=cv2.INTER_LINEAR)
+    return surface.astype(np.float32), polarity, sigma
+
+
+def threshold_background(
+    samples: Sequence[np.ndarray],
+    polarity: str = "auto",
+    mask: np.ndarray | None = None,
+    median: np.ndarray | None = None,
+) -> BackgroundModel:
+    """The field behind a fish that may never move: :func:`field_surface` of the samples' median.
+
+    The signal is then the fish's contrast against the bright (or dark) field, whether or not the fish
+    moves; static objects as dark as the fish are segmented too (mask them).
+    """
+    k = len(samples)
+    if k < 1:
+        raise TrackingError("background: need at least one frame")
+    if median is None:
+        median = _sorted_samples(samples)[k // 2].astype(np.float32)
+    surface, found_polarity, sigma = field_surface(median, mask)
+    chosen, source = (found_polarity, "auto") if polarity == "auto" else (polarity, "option")
+    if polarity != "auto" and polarity != found_polarity:
+        # the field is the other class: refit with the objects of the stated polarity
+        surface = _refit_for(median, chosen, mask)
+    noise = max(_noise_sigma(samples, median), 1.5)
+    return BackgroundModel(
+        image=surface,
+        polarity=chosen,
+        polarity_source=source,
+        noise_sigma=float(max(noise, min(sigma, 4.0 * noise))),
+        repaired_px=0,
+        samples=k,
+        method="threshold",
+    )
+
+
+def _refit_for(image: np.ndarray, polarity: str, mask: np.ndarray | None) -> np.ndarray:
+    """A field for a stated polarity: the bright (dark fish) or dark (light fish) envelope's level."""
+    img = np.asarray(image, dtype=np.float32)
+    level = float(np.percentile(img if mask is None else img[~mask], 90 if polarity == "dark" else 10))
+    return np.full(img.shape, level, np.float32)
+
+
+def image_background(
+    empty: np.ndarray, samples: Sequence[np.ndarray], polarity: str = "auto", mask: np.ndarray | None = None,
+    threshold_sigma: float = 5.0,
+) -> BackgroundModel:
+    """The user's image of the empty tank as the background (``--background empty.png``)."""
+    bg = np.asarray(empty, dtype=np.float32)
+    diffs = [np.asarray(s, dtype=np.float32) - bg for s in samples]
+    sigma = _noise_sigma(samples, bg)
+    level = max(threshold_sigma * sigma, 2.0 * threshold_sigma)
+    if polarity == "auto":
+        dark = sum(int(cv2.countNonZero(cv2.compare(-d, level, cv2.CMP_GT))) for d in diffs)
+        light = sum(int(cv2.countNonZero(cv2.compare(d, level, cv2.CMP_GT))) for d in diffs)
+        chosen, source = ("dark" if dark >= light else "light"), "auto"
+    else:
+        chosen, source = polarity, "option"
+    return BackgroundModel(
+        image=bg, polarity=chosen, polarity_source=source, noise_sigma=float(sigma), repaired_px=0,
+        samples=len(samples), method="image",
+    )
+
+
+# ------------------------------------------------------------------------------------------------
+# the model for this clip
+# ------------------------------------------------------------------------------------------------
+def _measure_samples(
+    samples: Sequence[np.ndarray],
+    model: BackgroundModel,
+    opts: Any,
+    rectifier: Callable[[float, float], np.ndarray] | None,
+) -> tuple[np.ndarray, float, list[Measurement | None]]:
+    """The working background, the base threshold and the fish measured in every sample."""
+    background = working_background(model, samples[0].dtype)
+    base = max(opts.threshold_sigma * model.noise_sigma, 2.0 * opts.threshold_sigma)
+    h, w = background.shape
+    out = []
+    for frame in samples:
+        sig = signal(frame, background, model.sign, opts.mask, 0, 0, w, h)
+        out.append(measure(sig, (0, 0), base, (MIN_AREA_PX, 0.25 * h * w), None, (h, w), rectifier))
+    return background, base, out
+
+
+def _length_stats(found: list[Measurement]) -> dict[str, float | int]:
+    lengths = np.array([m.arc_length for m in found]) if found else np.zeros(0)
+    return {
+        "found": len(found),
+        "length_px": float(np.median(lengths)) if lengths.size else math.nan,
+        "length_spread": float(lengths.max() / lengths.min()) if lengths.size >= 2 else math.nan,
+    }
+
+
+#: A silhouette whose length varies by more than this factor across the samples is not one whole fish.
+LENGTH_SPREAD_LIMIT = 1.3
+
+
+def choose_background(
+    samples: Sequence[np.ndarray],
+    opts: Any,
+    rectifier: Callable[[float, float], np.ndarray] | None = None,
+) -> tuple[BackgroundModel, np.ndarray, float, list[Measurement], dict[str, Any]]:
+    """Choose the background model for this clip, and say which and why.
+
+    ``--segmentation auto``: the median of the samples, unless measuring the fish in the samples
+    against it shows that it holds the fish (the fish is found in fewer than half of the samples, its
+    length varies by more than 30 % across them, or it is shorter than 70 % of the same silhouette
+    measured against the field) while the threshold against the field finds one whole fish in most
+    samples; then the threshold. ``background``: the median (or the given empty-tank image);
+    ``threshold``: always the threshold.
+
+    Returns
+    -------
+    (model, working background, base threshold, fish found in the samples, segmentation summary)
+    """
+    k = len(samples)
+    evidence: dict[str, Any] = {}
+    if opts.background_image is not None:
+        model = image_background(opts.background_image, samples, opts.polarity, opts.mask, opts.threshold_sigma)
+        bg, base, ms = _measure_samples(samples, model, opts, rectifier)
+        found = [m for m in ms if m is not None]
+        return model, bg, base, found, {
+            "method": "background (the given empty-tank image)",
+            "model": "image",
+            "chosen_by": "--background",
+            "reason": "an empty-tank image was given",
+            "samples": _length_stats(found),
+        }
+    choice = opts.segmentation
+    reason = "--segmentation " + choice
+    med = thr = None
+    if choice in ("auto", "background"):
+        med = build_background(samples, opts.polarity, opts.mask, opts.threshold_sigma)
+        med_bg, med_base, med_ms = _measure_samples(samples, med, opts, rectifier)
+        med_found = [m for m in med_ms if m is not None]
+        evidence["median"] = _length_stats(med_found)
+    if choice in ("auto", "threshold"):
+        thr = threshold_background(
+            samples, opts.polarity, opts.mask, median=None if med is None else med.image
+        )
+        thr_bg, thr_base, thr_ms = _measure_samples(samples, thr, opts, rectifier)
+        thr_found = [m for m in thr_ms if m is not None]
+        evidence["threshold"] = _length_stats(thr_found)
+    if choice == "auto":
+        m_stats, t_stats = evidence["median"], evidence["threshold"]
+        thr_whole = (
+            t_stats["found"] >= max(2, 0.6 * k)
+            and not (t_stats["length_spread"] > LENGTH_SPREAD_LIMIT)
+            and sum(m.touches_border for m in thr_found) <= 0.5 * len(thr_found)
+        )
+        same = _same_object(med_ms, thr_ms)
+        choice, reason = "background", "the fish moves: the median of the samples is the empty tank"
+        if thr_whole:
+            if m_stats["found"] < 0.5 * k:
+                choice = "threshold"
+                reason = (
+                    f"the median of the samples holds the fish: against it the fish is found in only "
+                    f"{m_stats['found']} of {k} samples"
+                )
+            elif m_stats["length_spread"] > LENGTH_SPREAD_LIMIT and same:
+                choice = "threshold"
+                reason = (
+                    f"against the median the silhouette's length varies by {100 * (m_stats['length_spread'] - 1):.0f} "
+                    f"% across the samples (the fish is partly in the background)"
+                )
+            elif same and m_stats["length_px"] < 0.7 * t_stats["length_px"]:
+                choice = "threshold"
+                reason = (
+                    f"the median of the samples holds part of the fish: {m_stats['length_px']:.0f} px long against "
+                    f"it, {t_stats['length_px']:.0f} px against the field"
+                )
+        chosen_by = "auto"
+    else:
+        chosen_by = "--segmentation"
+    if choice == "threshold":
+        assert thr is not None
+        model, bg, base, found = thr, thr_bg, thr_base, thr_found
+        method = f"threshold against the {'bright' if thr.polarity == 'dark' else 'dark'} field"
+    else:
+        assert med is not None
+        model, bg, base, found = med, med_bg, med_base, med_found
+        method = "background (median of sampled frames)"
+    return model, bg, base, found, {
+        "method": method,
+        "model": model.method,
+        "chosen_by": chosen_by,
+        "reason": reason,
+        "samples": evidence,
+    }
+
+
+def _same_object(a: list[Measurement | None], b: list[Measurement | None]) -> bool:
+    """True when, in most samples where both found something, the two silhouettes overlap."""
+    votes = []
+    for ma, mb in zip(a, b):
+        if ma is None or mb is None:
+            continue
+        ax0, ay0, ax1, ay1 = ma.bbox
+        bx0, by0, bx1, by1 = mb.bbox
+        votes.append(ax0 < bx1 and bx0 < ax1 and ay0 < by1 and by0 < ay1)
+    return bool(votes) and sum(votes) >= 0.5 * len(votes)

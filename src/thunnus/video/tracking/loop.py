@@ -1,10 +1,17 @@
-"""The frame loop: background, then every frame segmented and measured, then head and tail; a Track."""
+"""The frame loop: choose the background, segment and measure every frame, then assemble the track.
+
+One animal (:func:`track_source`): each frame is searched in a crop around the position predicted
+from the last step while the track is locked (larger crops, then the whole frame, when needed); every
+:data:`COUNT_EVERY` frames (and every frame once more than one animal has been seen) the whole frame is
+also searched to count the fish-sized silhouettes in view. More animals (:func:`track_animals`): every
+frame is searched whole and the silhouettes are assigned to tracks (:mod:`.animals`).
+"""
 
 from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -12,16 +19,123 @@ import numpy as np
 from thunnus.errors import ParameterError, TrackingError
 from thunnus.video.calibration import Calibration
 from thunnus.video.source import FrameSource
-from thunnus.video.tracking.background import BackgroundModel, build_background, working_background
-from thunnus.video.tracking.centreline import POLYLINE_POINTS
+from thunnus.video.tracking.assemble import FrameNotes, assemble_track, split_nearby
+from thunnus.video.tracking.background import BackgroundModel, choose_background
+from thunnus.video.tracking.framerate import frame_rate_check
 from thunnus.video.tracking.options import TrackerOptions
-from thunnus.video.tracking.orientation import resolve_orientation
-from thunnus.video.tracking.result import Problem, ProblemKind, Track
-from thunnus.video.tracking.segmentation import MIN_AREA_PX, Measurement, measure, signal
+from thunnus.video.tracking.result import ProblemKind, Track
+from thunnus.video.tracking.segmentation import MIN_AREA_PX, Measurement, count_groups, measure, signal
 
-__all__ = ["track_source"]
+__all__ = ["COUNT_EVERY", "track_animals", "track_source"]
 
 _AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
+#: While one animal is followed in a crop, the whole frame is searched every this many frames to
+#: count the animals in view.
+COUNT_EVERY = 10
+
+
+def _learn_size(found: list[Measurement]) -> tuple[float | None, float | None, float | None]:
+    """Median (area, length, contrast) of the fish found in the samples (None when seen in fewer than 2)."""
+    if len(found) < 2:
+        return None, None, None
+    return (
+        float(np.median([m.area for m in found])),
+        float(np.median([m.arc_length for m in found])),
+        float(np.median([m.contrast for m in found])),
+    )
+
+
+class _Prepared:
+    """What is learnt before the frame loop: the background, thresholds and the fish's size."""
+
+    def __init__(
+        self, source: FrameSource, opts: TrackerOptions, calibration: Calibration | None
+    ) -> None:
+        info = source.info
+        self.shape = (info.height_px, info.width_px)
+        if opts.mask is not None and opts.mask.shape != self.shape:
+            raise ParameterError(f"mask: shape {opts.mask.shape} differs from the frames' {self.shape}")
+        samples = source.sample(opts.background_samples)
+        if len(samples) < 3:
+            raise TrackingError(f"{info.path}: {len(samples)} frames; a background model needs at least 3 frames")
+        self.rectifier = calibration.rectifier() if calibration is not None else None
+        model, bg, base, found, segmentation = choose_background(samples, opts, self.rectifier)
+        self.model: BackgroundModel = model
+        self.background = bg
+        self.base_threshold = base
+        self.segmentation = segmentation
+        self.area0, self.length0, self.contrast0 = _learn_size(found)
+        if opts.body_length_px is not None:
+            self.length0 = float(opts.body_length_px)
+        # fish-sized silhouettes in the samples (the area of the grouped silhouette, for counting)
+        grouped = [m.grouped_area for m in found]
+        self.group_area0 = float(np.median(grouped)) if len(grouped) >= 2 else None
+
+    def area_range(self, area: float | None) -> tuple[float, float]:
+        h, w = self.shape
+        if area is not None:
+            return max(MIN_AREA_PX, _AREA_BOUNDS[0] * area), _AREA_BOUNDS[1] * area
+        return MIN_AREA_PX, 0.25 * h * w
+
+
+def _check_found(path: Any, model: BackgroundModel, n: int, found: int, opts: TrackerOptions) -> None:
+    if n == 0 or found < max(1, opts.min_found_fraction * n):
+        detail = (
+            f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels, background {model.method}; "
+            "a fish that never moves is part of a learnt background (try --segmentation threshold)"
+        )
+        if not found:
+            raise TrackingError(f"{path}: no fish found in any frame ({n} frames; {detail})")
+        raise TrackingError(
+            f"{path}: no fish found: a plausible fish in only {found} of {n} "
+            f"frames (fewer than {100 * opts.min_found_fraction:g} %; {detail})"
+        )
+
+
+def _base_info(source: FrameSource, prep: _Prepared, opts: TrackerOptions, n: int) -> dict[str, Any]:
+    info_src = source.info
+    return {
+        "source": {
+            "path": str(info_src.path),
+            "kind": info_src.kind,
+            "width_px": info_src.width_px,
+            "height_px": info_src.height_px,
+            "fps": info_src.fps,
+            "fps_source": info_src.fps_source,
+            "container_fps": getattr(info_src, "container_fps", None),
+            "frame_count": n,
+            "codec": info_src.codec,
+            "grey": info_src.grey_mode,
+        },
+        "background": prep.model.to_dict(),
+        "segmentation": prep.segmentation,
+        "threshold_grey_levels": prep.base_threshold,
+        "options": {
+            "polarity": opts.polarity,
+            "segmentation": opts.segmentation,
+            "background_image": opts.background_image is not None,
+            "animals": opts.animals,
+            "max_jump_bl": opts.max_jump_bl,
+            "masked_px": int(opts.mask.sum()) if opts.mask is not None else 0,
+            "background_samples": opts.background_samples,
+            "threshold_sigma": opts.threshold_sigma,
+        },
+    }
+
+
+def _finish(track: Track, source: FrameSource, contrasts: list[float], seconds: dict[str, float]) -> Track:
+    """Timing, contrast, the frame-rate check and the warnings, added to the track's info."""
+    info = track.info
+    n = len(track.frame)
+    info["contrast_grey_levels"] = float(np.median(contrasts)) if contrasts else math.nan
+    info["seconds"] = seconds
+    info["frames_per_second"] = n / seconds["total"] if seconds["total"] > 0 else math.nan
+    check = frame_rate_check(track, source.info)
+    info["frame_rate_check"] = check
+    warnings = list(info.get("warnings", []))
+    warnings.extend(check["warnings"])
+    info["warnings"] = warnings
+    return track
 
 
 def track_source(
@@ -30,14 +144,14 @@ def track_source(
     progress: Callable[[int, int], None] | None = None,
     calibration: Calibration | None = None,
 ) -> Track:
-    """Track the fish through every frame of ``source``.
+    """Track one fish through every frame of ``source``.
 
     Parameters
     ----------
     source : FrameSource
         Video file or image folder (:func:`thunnus.video.source.open_source`).
     options : TrackerOptions, optional
-        Tracking options (defaults: automatic polarity, 0.5 BL/frame jump limit, no mask).
+        Tracking options (defaults: automatic segmentation and polarity, 0.5 BL/frame jump limit).
     progress : callable, optional
         Called as ``progress(frames_done, frames_total)`` every few frames.
     calibration : Calibration, optional
@@ -53,211 +167,71 @@ def track_source(
     Raises
     ------
     TrackingError
-        When the fish is found in fewer than ``options.min_found_fraction`` of the frames.
+        When the fish is found in fewer than ``options.min_found_fraction`` of the frames, or when more
+        fish-sized animals than ``options.animals`` are in view in more than
+        ``options.several_animals_limit`` of the counted frames (with what to do).
     InputFileError
         When the video turns out to be truncated or unreadable while decoding.
     """
     opts = TrackerOptions() if options is None else options
-    info_src = source.info
-    h, w = info_src.height_px, info_src.width_px
-    if opts.mask is not None and opts.mask.shape != (h, w):
-        raise ParameterError(f"mask: shape {opts.mask.shape} differs from the frames' {(h, w)}")
+    if opts.animals > 1:
+        raise ParameterError("track_source follows one animal; use track_animals for --animals > 1")
     started = time.perf_counter()
     stream = source.stream()  # decoding starts now, in parallel with the background sampling
     try:
-        samples = source.sample(opts.background_samples)
-        if len(samples) < 3:
-            raise TrackingError(
-                f"{info_src.path}: {len(samples)} frames; a background model needs at least 3 frames"
-            )
-        model = build_background(samples, opts.polarity, opts.mask, opts.threshold_sigma)
-        base_threshold = max(opts.threshold_sigma * model.noise_sigma, 2.0 * opts.threshold_sigma)
-        background = working_background(model, samples[0].dtype)
-        rectifier = calibration.rectifier() if calibration is not None else None
-        area0, length0, contrast0 = _learn_size(
-            samples, model, background, opts.mask, base_threshold, rectifier
-        )
-        del samples
-        if opts.body_length_px is not None:
-            length0 = float(opts.body_length_px)
+        prep = _Prepared(source, opts, calibration)
         background_s = time.perf_counter() - started
-        measurements, reasons, contrasts = _run(
-            stream,
-            background,
-            model.sign,
-            opts,
-            (h, w),
-            info_src.frame_count,
-            area0,
-            length0,
-            contrast0,
-            base_threshold,
-            progress,
-            rectifier,
-        )
+        measurements, notes, contrasts = _run(stream, prep, opts, source.info.frame_count, progress)
     finally:
         stream.close()
     elapsed = time.perf_counter() - started
     n = len(measurements)
-    found_idx = [i for i, m in enumerate(measurements) if m is not None]
-    if n == 0 or len(found_idx) < max(1, opts.min_found_fraction * n):
-        detail = (
-            f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels; a fish that never moves "
-            "is part of the background"
-        )
-        if not found_idx:
-            raise TrackingError(f"{info_src.path}: no fish found in any frame ({n} frames; {detail})")
+    _check_found(source.info.path, prep.model, n, sum(m is not None for m in measurements), opts)
+    track = assemble_track(measurements, notes, source.info.fps, 1, _base_info(source, prep, opts, n))
+    animals = track.info["animals"]
+    counted = animals["frames_counted"]
+    if counted and animals["frames_with_more_in_view"] > opts.several_animals_limit * counted:
+        k = animals["most_in_view"]
         raise TrackingError(
-            f"{info_src.path}: no fish found: a plausible fish in only {len(found_idx)} of {n} "
-            f"frames (fewer than {100 * opts.min_found_fraction:g} %; {detail})"
+            f"{source.info.path}: {k} fish-sized animals in view in {animals['frames_with_more_in_view']} of "
+            f"{counted} checked frames; follow each with --animals {k} (one track_<i>.csv each), or hide the "
+            "others with --mask or --ignore-rect"
         )
-    lengths = np.array([measurements[i].arc_length for i in found_idx])  # type: ignore[union-attr]
-    body_length = float(np.median(lengths))
-    orient, conf = resolve_orientation(measurements, info_src.fps, body_length)
-    nan2 = np.full((n, 2), np.nan)
-    nose, mid, tail, p75 = nan2.copy(), nan2.copy(), nan2.copy(), nan2.copy()
-    length_px = np.full(n, np.nan)
-    area_px = np.full(n, np.nan)
-    centreline = np.full((n, POLYLINE_POINTS, 2), np.nan)
-    k75 = int(round(0.75 * (POLYLINE_POINTS - 1)))
-    for i in found_idx:
-        m = measurements[i]
-        poly = m.polyline if orient[i] > 0 else m.polyline[::-1]  # type: ignore[union-attr]
-        nose[i], tail[i] = poly[0], poly[-1]
-        mid[i] = poly[POLYLINE_POINTS // 2]
-        p75[i] = poly[k75]
-        centreline[i] = poly
-        length_px[i] = m.arc_length  # type: ignore[union-attr]
-        area_px[i] = m.area  # type: ignore[union-attr]
-    found = np.zeros(n, bool)
-    found[found_idx] = True
-    frames = np.arange(n)
-    t = frames / info_src.fps
-    problems: list[Problem] = []
-    for i in range(n):
-        ti = float(t[i])
-        if reasons[i]:
-            kind, detail = reasons[i]  # type: ignore[misc]
-            problems.append(Problem(i, ti, kind, detail))
-            continue
-        if conf[i] < 0.5:
-            problems.append(
-                Problem(i, ti, ProblemKind.LOW_ORIENTATION_CONFIDENCE, f"orientation confidence {conf[i]:.2f}")
-            )
-        if measurements[i].touches_border:  # type: ignore[union-attr]
-            problems.append(
-                Problem(i, ti, ProblemKind.TRUNCATED, "the fish touches the image border; landmarks may be cut")
-            )
-    info = {
-        "source": {
-            "path": str(info_src.path),
-            "kind": info_src.kind,
-            "width_px": w,
-            "height_px": h,
-            "fps": info_src.fps,
-            "fps_source": info_src.fps_source,
-            "frame_count": n,
-            "codec": info_src.codec,
-            "grey": info_src.grey_mode,
-        },
-        "background": model.to_dict(),
-        "threshold_grey_levels": base_threshold,
-        "body_length_px": body_length,
-        "contrast_grey_levels": float(np.median(contrasts)) if contrasts else math.nan,
-        "options": {
-            "polarity": opts.polarity,
-            "max_jump_bl": opts.max_jump_bl,
-            "masked_px": int(opts.mask.sum()) if opts.mask is not None else 0,
-            "background_samples": opts.background_samples,
-            "threshold_sigma": opts.threshold_sigma,
-        },
-        "frames": n,
-        "frames_found": len(found_idx),
-        "found_fraction": len(found_idx) / n,
-        "seconds": {"background": background_s, "total": elapsed},
-        "frames_per_second": n / elapsed if elapsed > 0 else math.nan,
-    }
-    return Track(
-        frame=frames,
-        t=t,
-        found=found,
-        nose=nose,
-        mid=mid,
-        tail=tail,
-        p75=p75,
-        orientation_confidence=np.where(found, conf, 0.0),
-        length_px=length_px,
-        area_px=area_px,
-        centreline=centreline,
-        problems=problems,
-        info=info,
-    )
-
-
-def _learn_size(
-    samples: Sequence[np.ndarray],
-    model: BackgroundModel,
-    background: np.ndarray,
-    mask: np.ndarray | None,
-    threshold: float,
-    rectifier: Callable[[float, float], np.ndarray] | None = None,
-) -> tuple[float | None, float | None, float | None]:
-    """Median (area, length, contrast) of the fish in up to 5 of the samples (None when not seen)."""
-    h, w = background.shape
-    areas, lengths, contrasts = [], [], []
-    picks = np.unique(np.linspace(0, len(samples) - 1, min(5, len(samples))).round().astype(int))
-    samples = [samples[int(i)] for i in picks]
-    for frame in samples:
-        sig = signal(frame, background, model.sign, mask, 0, 0, w, h)
-        m = measure(sig, (0, 0), threshold, (MIN_AREA_PX, 0.25 * h * w), None, (h, w), rectifier)
-        if m is not None:
-            areas.append(m.area)
-            lengths.append(m.arc_length)
-            contrasts.append(m.contrast)
-    if len(areas) < 2:
-        return None, None, None
-    return float(np.median(areas)), float(np.median(lengths)), float(np.median(contrasts))
+    return _finish(track, source, contrasts, {"background": background_s, "total": elapsed})
 
 
 def _run(
     stream: Any,
-    bg: np.ndarray,
-    sign: float,
+    prep: _Prepared,
     opts: TrackerOptions,
-    shape: tuple[int, int],
     total: int,
-    area0: float | None,
-    length0: float | None,
-    contrast0: float | None,
-    base_threshold: float,
     progress: Callable[[int, int], None] | None,
-    rectifier: Callable[[float, float], np.ndarray] | None = None,
-) -> tuple[list[Measurement | None], list[tuple[ProblemKind, str] | None], list[float]]:
-    """The per-frame loop: crop around the predicted position, segment, measure, check the jump.
+) -> tuple[list[Measurement | None], list[FrameNotes], list[float]]:
+    """The per-frame loop: crop around the predicted position, segment, measure, check the jump, count.
 
     Crops, in order, until one holds the whole fish: a tight one around the position predicted from
     the last displacement (half a body length plus three times the last step plus 10 px around it), one
     that covers the largest plausible jump, the whole frame.
     """
-    h, w = shape
+    h, w = prep.shape
+    shape = prep.shape
     mask = opts.mask
+    bg, sign, rectifier = prep.background, prep.model.sign, prep.rectifier
     measurements: list[Measurement | None] = []
-    reasons: list[tuple[ProblemKind, str] | None] = []
+    notes: list[FrameNotes] = []
     contrasts: list[float] = []
-    length = length0
-    area = area0
-    contrast = contrast0
+    length, area, contrast = prep.length0, prep.area0, prep.contrast0
+    group_area = prep.group_area0
     last_pos: np.ndarray | None = None
     velocity = np.zeros(2)
     last_frame = -1
+    several_seen = False
     report_every = max(1, total // 200) if total else 25
     for index, frame in stream:
-        threshold = base_threshold if contrast is None else max(base_threshold, 0.2 * contrast)
-        if area is not None:
-            area_range = (max(MIN_AREA_PX, _AREA_BOUNDS[0] * area), _AREA_BOUNDS[1] * area)
-        else:
-            area_range = (MIN_AREA_PX, 0.25 * h * w)
+        threshold = prep.base_threshold if contrast is None else max(prep.base_threshold, 0.2 * contrast)
+        area_range = prep.area_range(area)
         m: Measurement | None = None
+        whole = False
         limit = math.inf
         elapsed = index - last_frame
         if last_pos is not None and length is not None:
@@ -279,23 +253,36 @@ def _run(
                 if x1 - x0 < 4 or y1 - y0 < 4:
                     continue
                 sig = signal(frame, bg, sign, mask, x0, y0, x1, y1)
-                m = measure(sig, (x0, y0), threshold, area_range, contrast, shape, rectifier)
+                crop_mask = mask[y0:y1, x0:x1] if mask is not None else None
+                m = measure(sig, (x0, y0), threshold, area_range, contrast, shape, rectifier, crop_mask)
                 if m is not None and _cut_by_crop(m.bbox, x0, y0, x1, y1, w, h):
                     m = None  # cut by the crop: try a larger one
                 if m is not None:
                     break
+        note = FrameNotes()
         if m is None:
             sig = signal(frame, bg, sign, mask, 0, 0, w, h)
-            m = measure(sig, (0, 0), threshold, area_range, contrast, shape, rectifier)
-        reason: tuple[ProblemKind, str] | None = None
+            m = measure(sig, (0, 0), threshold, area_range, contrast, shape, rectifier, mask)
+            whole = True
+        if m is not None and group_area is not None:
+            note.split = split_nearby(m, length, area)
+            if whole or several_seen or index % COUNT_EVERY == 0:
+                if whole:
+                    others = m.others
+                else:
+                    sig = signal(frame, bg, sign, mask, 0, 0, w, h)
+                    others = count_groups(sig, threshold, (0.5 * group_area, 3.0 * group_area), m.bbox)
+                apart = [b for a, b in others if a >= 0.5 * group_area and not _overlaps(b, m.bbox)]
+                note.animals = 1 + len(apart)
+                several_seen = several_seen or note.animals > 1
         if m is None:
-            reason = (ProblemKind.NOT_FOUND, "no plausible blob")
+            note.reason = (ProblemKind.NOT_FOUND, "no plausible blob")
         elif last_pos is not None and float(np.hypot(*(m.centre - last_pos))) > limit:
             dist = float(np.hypot(*(m.centre - last_pos)))
-            reason = (ProblemKind.JUMP, f"blob {dist:.1f} px from the last position (limit {limit:.1f} px)")
+            note.reason = (ProblemKind.JUMP, f"blob {dist:.1f} px from the last position (limit {limit:.1f} px)")
             m = None
         measurements.append(m)
-        reasons.append(reason)
+        notes.append(note)
         if m is not None:
             if last_pos is not None:
                 velocity = (m.centre - last_pos) / (index - last_frame)
@@ -303,18 +290,22 @@ def _run(
             last_frame = index
             contrasts.append(m.contrast)
             if len(contrasts) <= 50 or index % 10 == 0:
-                recent = contrasts[-51:]
-                contrast = float(np.median(recent))
-            if length is None or area is None:
+                contrast = float(np.median(contrasts[-51:]))
+            if length is None or area is None or group_area is None:
                 found = [x for x in measurements if x is not None]
                 if len(found) >= 5:
                     length = float(np.median([x.arc_length for x in found]))
                     area = float(np.median([x.area for x in found]))
+                    group_area = float(np.median([x.grouped_area for x in found]))
         if progress is not None and (index + 1) % report_every == 0:
             progress(index + 1, total)
     if progress is not None:
         progress(len(measurements), len(measurements))
-    return measurements, reasons, contrasts
+    return measurements, notes, contrasts
+
+
+def _overlaps(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
+    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
 
 
 def _cut_by_crop(bbox: tuple[int, int, int, int], x0: int, y0: int, x1: int, y1: int, w: int, h: int) -> bool:
@@ -323,3 +314,36 @@ def _cut_by_crop(bbox: tuple[int, int, int, int], x0: int, y0: int, x1: int, y1:
     return bool(
         (bx0 <= x0 and x0 > 0) or (by0 <= y0 and y0 > 0) or (bx1 >= x1 and x1 < w) or (by1 >= y1 and y1 < h)
     )
+
+
+def track_animals(
+    source: FrameSource,
+    options: TrackerOptions,
+    progress: Callable[[int, int], None] | None = None,
+    calibration: Calibration | None = None,
+) -> list[Track]:
+    """Track ``options.animals`` fish, each as its own track with its identity kept (:mod:`.animals`).
+
+    Returns one :class:`Track` per animal, numbered by where each was first seen (left to right).
+    """
+    from thunnus.video.tracking.animals import run_animals
+
+    opts = options
+    started = time.perf_counter()
+    stream = source.stream()
+    try:
+        prep = _Prepared(source, opts, calibration)
+        background_s = time.perf_counter() - started
+        per_animal, contrasts = run_animals(stream, prep, opts, source.info.frame_count, progress)
+    finally:
+        stream.close()
+    elapsed = time.perf_counter() - started
+    tracks = []
+    for k, (measurements, notes) in enumerate(per_animal):
+        n = len(measurements)
+        _check_found(source.info.path, prep.model, n, sum(m is not None for m in measurements), opts)
+        info = _base_info(source, prep, opts, n)
+        info["animal"] = k
+        track = assemble_track(measurements, notes, source.info.fps, opts.animals, info)
+        tracks.append(_finish(track, source, contrasts, {"background": background_s, "total": elapsed}))
+    return tracks

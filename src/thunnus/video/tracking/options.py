@@ -12,7 +12,10 @@ import numpy as np
 
 from thunnus.errors import InputFileError, ParameterError
 
-__all__ = ["TrackerOptions", "load_mask"]
+__all__ = ["SEGMENTATIONS", "TrackerOptions", "load_background_image", "load_mask"]
+
+#: The values of ``--segmentation``.
+SEGMENTATIONS = ("auto", "threshold", "background")
 
 
 @dataclass(frozen=True)
@@ -39,6 +42,17 @@ class TrackerOptions:
         Expected body length [px]; None: learnt from the background samples.
     use_roi : bool
         Crop around the last position while the track is locked (faster; same result).
+    segmentation : str
+        ``"auto"`` (default: the median background, unless the samples show that it holds the fish,
+        then a threshold against the field), ``"background"`` (the median, or ``background_image``)
+        or ``"threshold"``.
+    background_image : ndarray, shape (H, W), or None
+        The user's image of the empty tank (``--background``), in the frames' grey levels.
+    animals : int
+        Animals to follow (1: one track; more: one track each, identities kept through short gaps).
+    several_animals_limit : float
+        With ``animals`` fewer than the fish-sized silhouettes seen in more than this fraction of the
+        frames, tracking is refused (one line saying what to do) rather than following one of them.
     """
 
     polarity: str = "auto"
@@ -49,6 +63,10 @@ class TrackerOptions:
     min_found_fraction: float = 0.05
     body_length_px: float | None = None
     use_roi: bool = True
+    segmentation: str = "auto"
+    background_image: np.ndarray | None = None
+    animals: int = 1
+    several_animals_limit: float = 0.05
 
     def __post_init__(self) -> None:
         if self.polarity not in ("auto", "dark", "light"):
@@ -57,6 +75,14 @@ class TrackerOptions:
             raise ParameterError(
                 f"--max-jump: must be a positive number of body lengths, got {self.max_jump_bl!r}"
             )
+        if self.segmentation not in SEGMENTATIONS:
+            raise ParameterError(
+                f"--segmentation: must be one of {', '.join(SEGMENTATIONS)}, got {self.segmentation!r}"
+            )
+        if not (isinstance(self.animals, int) and 1 <= self.animals <= 20):
+            raise ParameterError(f"--animals: must be a whole number from 1 to 20, got {self.animals!r}")
+        if self.background_image is not None and self.segmentation == "threshold":
+            raise ParameterError("--background: an empty-tank image and --segmentation threshold exclude each other")
         if int(self.background_samples) < 3:
             raise ParameterError(f"background_samples: need at least 3, got {self.background_samples!r}")
         if not (math.isfinite(self.threshold_sigma) and self.threshold_sigma > 0):
@@ -113,3 +139,20 @@ def load_mask(
     return mask if mask.any() else None
 
 
+
+
+def load_background_image(path: str | None, shape: tuple[int, int]) -> np.ndarray | None:
+    """The empty-tank image of ``--background`` as grey levels (8 or 16 bits as stored), or None."""
+    if not path:
+        return None
+    if not Path(path).is_file():
+        raise InputFileError(f"{path}: background image not found")
+    image = cv2.imread(str(path), cv2.IMREAD_ANYDEPTH | cv2.IMREAD_GRAYSCALE)
+    if image is None:
+        raise InputFileError(f"{path}: cannot read the background image")
+    if image.shape != tuple(shape):
+        raise InputFileError(
+            f"{path}: background image is {image.shape[1]}x{image.shape[0]} px but the frames are "
+            f"{shape[1]}x{shape[0]} px"
+        )
+    return image

@@ -1,14 +1,47 @@
-"""Head and tail: link the two ends from frame to frame and decide each segment's nose end."""
+"""Head and tail: which end of each silhouette is the nose, from the whole silhouette's shape and motion.
+
+The two ends are matched from frame to frame (the cheaper of the two assignments of end points); a
+clear match links consecutive frames into a segment of consistent orientation. Each segment's nose end
+is decided by three cues, summed over its frames:
+
+- the **width profile**: the head end is the wide one (the width centroid lies towards it), in body
+  lengths per frame;
+- the **motion of the tail tip**: the tail tip swings sideways (across the body axis) far more than the
+  nose does; ``(m_B - m_A) / (m_A + m_B)`` for the sideways motions ``m`` of the two ends, in -1..1;
+- the **direction of travel**: the head end leads (weak; a fish may drift or back up).
+
+Every frame records its own evidence (signed so that > 0 supports the chosen nose) and gets an
+``orientation_confidence`` in [0, 1]: ``1 - exp(-|score| / 0.1)`` for its segment, lowered where the
+frame's own width profile disagrees, where its link to the previous frame is weak and where its
+silhouette is truncated (a cut silhouette's width profile and ends say little).
+"""
 
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from thunnus.video.tracking.segmentation import Measurement
 
-__all__ = ["resolve_orientation"]
+__all__ = ["Orientation", "resolve_orientation"]
+
+_MOTION_WEIGHT = 0.05  # weight of the tail-tip motion cue per frame, against the width cue [BL]
+_TRAVEL_WEIGHT = 0.05  # weight of the direction of travel [BL per BL travelled]
+_TRUNCATED_FACTOR = 0.45  # a truncated silhouette's confidence is multiplied by this (below 0.5)
+_MOTION_HALF_WINDOW = 5  # frames either side for the per-frame motion evidence
+_MOTION_FLOOR = 0.02  # sideways swing of an end per frame that counts as motion [body lengths]
+
+
+@dataclass(frozen=True)
+class Orientation:
+    """Per frame: +1 if end A is the nose, -1 if end B, 0 in gaps; the confidence; the evidence."""
+
+    sign: np.ndarray
+    confidence: np.ndarray
+    width_evidence: np.ndarray
+    motion_evidence: np.ndarray
 
 
 def _link(prev: np.ndarray, cur: np.ndarray, length: float) -> tuple[int, float]:
@@ -24,16 +57,39 @@ def _link(prev: np.ndarray, cur: np.ndarray, length: float) -> tuple[int, float]
     return (1 if same <= swap else -1), strength
 
 
+def _sideways(lines: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Sideways offset of end A and end B from the body axis through the middle point [px], per frame.
+
+    ``lines`` (n, K, 2) are oriented consistently (end A first). The axis is the chord of the middle
+    half of the centreline, so the ends' offsets measure how far they swing out of line.
+    """
+    k = lines.shape[1]
+    q1, q3 = lines[:, k // 4], lines[:, (3 * k) // 4]
+    mid = lines[:, k // 2]
+    axis = q1 - q3
+    axis /= np.maximum(np.hypot(axis[:, 0], axis[:, 1]), 1e-9)[:, None]
+    normal = np.stack([-axis[:, 1], axis[:, 0]], axis=1)
+    off_a = np.sum((lines[:, 0] - mid) * normal, axis=1)
+    off_b = np.sum((lines[:, -1] - mid) * normal, axis=1)
+    return off_a, off_b
+
+
 def resolve_orientation(
-    measurements: list[Measurement | None], fps: float, length: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """Choose per frame whether end A is the nose (+1) or end B (-1), and a confidence in [0, 1]."""
+    measurements: list[Measurement | None],
+    fps: float,
+    length: float,
+    truncated: np.ndarray | None = None,
+) -> Orientation:
+    """Choose per frame whether end A is the nose, with a confidence and the evidence (see module doc)."""
     n = len(measurements)
     orient = np.zeros(n, dtype=int)
     conf = np.zeros(n)
+    width_ev = np.zeros(n)
+    motion_ev = np.zeros(n)
+    cut = np.zeros(n, bool) if truncated is None else np.asarray(truncated, bool)
     idx = [i for i, m in enumerate(measurements) if m is not None]
     if not idx:
-        return orient, conf
+        return Orientation(orient, conf, width_ev, motion_ev)
     max_gap = max(2, int(round(0.5 * fps)))
     segments: list[list[tuple[int, int, float]]] = []  # (frame, relative sign, link strength)
     current: list[tuple[int, int, float]] = [(idx[0], 1, 1.0)]
@@ -51,28 +107,48 @@ def resolve_orientation(
         rel = np.array([r for _, r, _ in seg], dtype=float)
         strength = np.array([s for _, _, s in seg])
         ev = np.array([measurements[f].width_evidence for f in frames]) * rel  # type: ignore[union-attr]
-        total = float(ev.sum())
+        whole = ~cut[frames]
+        total = float(ev[whole].sum()) if whole.any() else 0.5 * float(ev.sum())
+        lines = np.array([
+            measurements[f].polyline if r > 0 else measurements[f].polyline[::-1]  # type: ignore[union-attr]
+            for f, r in zip(frames, rel)
+        ])
+        # tail-tip motion: the end that swings sideways more is the tail
+        motion_frames = np.zeros(len(frames))
+        motion_seg = 0.0
+        if len(frames) > 2:
+            off_a, off_b = _sideways(lines)
+            da = np.abs(np.diff(off_a))
+            db = np.abs(np.diff(off_b))
+            steps = np.diff(frames) == 1
+            da, db = da[steps], db[steps]
+            if da.size:
+                # sideways swings below _MOTION_FLOOR body lengths per frame are noise, not evidence
+                floor = _MOTION_FLOOR * length * da.size
+                motion_seg = float((db.sum() - da.sum()) / max(da.sum() + db.sum(), floor, 1e-9))
+                pad_a = np.concatenate([[0.0], np.abs(np.diff(off_a))])
+                pad_b = np.concatenate([[0.0], np.abs(np.diff(off_b))])
+                kernel = np.ones(2 * _MOTION_HALF_WINDOW + 1)
+                sa = np.convolve(pad_a, kernel, "same")
+                sb = np.convolve(pad_b, kernel, "same")
+                motion_frames = (sb - sa) / np.maximum(sa + sb, _MOTION_FLOOR * length * kernel.size)
         # direction of travel: the head end leads (a weak cue; fish can drift or back up)
-        centres = np.array([measurements[f].centre for f in frames])  # type: ignore[union-attr]
-        heads = np.array(
-            [
-                measurements[f].polyline[0] if r > 0 else measurements[f].polyline[-1]  # type: ignore[union-attr]
-                for f, r in zip(frames, rel)
-            ]
-        )
-        motion = 0.0
+        centres = lines[:, lines.shape[1] // 2]
+        heads = lines[:, 0]
+        travel = 0.0
         if len(frames) > 2:
             vel = np.gradient(centres, frames, axis=0)
             direc = heads - centres
             direc /= np.maximum(np.hypot(direc[:, 0], direc[:, 1]), 1e-9)[:, None]
-            motion = float(np.sum(vel * direc)) / max(length, 1e-9)
-        score = total + 0.05 * motion
+            travel = float(np.sum(vel * direc)) / max(length, 1e-9)
+        score = total + _MOTION_WEIGHT * len(frames) * motion_seg + _TRAVEL_WEIGHT * travel
         choice = 1 if score >= 0 else -1
         seg_conf = 1.0 - math.exp(-abs(score) / 0.1)
         agree = np.sign(ev) * choice >= 0
         frame_conf = seg_conf * np.where(agree, 1.0, 0.6) * np.clip(0.5 + strength, 0.0, 1.0)
+        frame_conf = np.where(cut[frames], frame_conf * _TRUNCATED_FACTOR, frame_conf)
         orient[frames] = (rel * choice).astype(int)
         conf[frames] = frame_conf
-    return orient, conf
-
-
+        width_ev[frames] = ev * choice
+        motion_ev[frames] = motion_frames * choice
+    return Orientation(orient, conf, width_ev, motion_ev)

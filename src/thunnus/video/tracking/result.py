@@ -37,8 +37,10 @@ class ProblemKind(StrEnum):
     MERGED = "merged"
     #: The body falls apart into pieces of similar size (only the largest is measured).
     SPLIT = "split"
-    #: More than one fish-sized silhouette in view.
+    #: More fish-sized silhouettes in view than animals followed.
     SEVERAL_ANIMALS = "several_animals"
+    #: With several animals: another assignment of silhouettes to tracks was nearly as good.
+    IDENTITY = "identity_uncertain"
 
     @property
     def is_gap(self) -> bool:

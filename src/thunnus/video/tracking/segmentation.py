@@ -15,7 +15,7 @@ import numpy as np
 
 from thunnus.video.tracking.centreline import POLYLINE_POINTS, centreline
 
-__all__ = ["Measurement", "measure", "open_isolated", "signal"]
+__all__ = ["MIN_AREA_PX", "Measurement", "count_groups", "measure", "measure_all", "open_isolated", "signal"]
 
 MIN_AREA_PX = 40.0  # smallest grouped blob (after the 5 x 5 grouping dilation) taken for a fish [px]
 _GROUP_KERNEL = cv2.getStructuringElement(cv2.MORPH_ELLIPSE, (5, 5))
@@ -46,16 +46,19 @@ class Measurement:
     contrast: float  # fish contrast C [grey levels]
     bbox: tuple[int, int, int, int]  # silhouette bounds in the frame, x0, y0, x1, y1 (exclusive) [px]
     touches_border: bool
+    touches_mask: bool = False
+    grouped_area: float = 0.0  # area of the grouped (dilated) silhouette [px^2]
+    others: tuple[tuple[float, tuple[int, int, int, int]], ...] = ()  # other plausible groups in the crop
 
     @property
     def centre(self) -> np.ndarray:
         return self.polyline[POLYLINE_POINTS // 2]
 
 
-def _select_component(
+def _components(
     binary: np.ndarray, area_range: tuple[float, float]
-) -> tuple[np.ndarray, tuple[int, int, int, int], float] | None:
-    """Largest plausible group of foreground pieces: (0/1 support of its bbox, bbox, grouped area).
+) -> list[tuple[float, np.ndarray]]:
+    """Plausible groups of foreground pieces, largest first: (grouped area, contour).
 
     Pieces closer than about 2 px are grouped (a dilation before labelling), so a larva's eyes or a
     faint tail stay with the body.
@@ -63,20 +66,20 @@ def _select_component(
     group = cv2.dilate(binary, _GROUP_KERNEL)
     contours, _ = cv2.findContours(group, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     lo, hi = area_range
-    best = None
-    best_area = -1.0
+    out = []
     for contour in contours:
         if contour.shape[0] < 3:
             continue
         area = cv2.contourArea(contour)
-        if lo <= area <= hi and area > best_area:
-            best, best_area = contour, area
-    if best is None:
-        return None
-    x, y, w, h = cv2.boundingRect(best)
-    support = np.zeros((h, w), np.uint8)
-    cv2.drawContours(support, [best], -1, 1, thickness=cv2.FILLED, offset=(-x, -y))
-    return support, (x, y, w, h), float(best_area)
+        if lo <= area <= hi:
+            out.append((float(area), contour))
+    out.sort(key=lambda item: -item[0])
+    return out
+
+
+def _bbox(contour: np.ndarray) -> tuple[int, int, int, int]:
+    x, y, w, h = cv2.boundingRect(contour)
+    return x, y, x + w, y + h
 
 
 def signal(
@@ -117,14 +120,64 @@ def measure(
     contrast_hint: float | None,
     frame_shape: tuple[int, int],
     rectifier: Callable[[float, float], np.ndarray] | None = None,
+    mask: np.ndarray | None = None,
 ) -> Measurement | None:
-    """Measure the fish in ``signal`` (a crop of the frame at ``offset`` = (x0, y0)); None if not found."""
+    """Measure the largest plausible silhouette in ``signal`` (a crop of the frame at ``offset`` =
+    (x0, y0)); None if there is none. ``mask``: the ignore mask's crop (a silhouette touching it is cut).
+    """
+    found = measure_all(signal, offset, threshold, area_range, contrast_hint, frame_shape, rectifier, mask, 1)
+    return found[0] if found else None
+
+
+def measure_all(
+    signal: np.ndarray,
+    offset: tuple[int, int],
+    threshold: float,
+    area_range: tuple[float, float],
+    contrast_hint: float | None,
+    frame_shape: tuple[int, int],
+    rectifier: Callable[[float, float], np.ndarray] | None = None,
+    mask: np.ndarray | None = None,
+    count: int = 1,
+) -> list[Measurement]:
+    """Measure up to ``count`` plausible silhouettes in ``signal``, largest first.
+
+    Each measurement lists the other plausible groups of the crop (``others``: grouped area and
+    bounding box in frame pixels), for telling several animals and split bodies apart.
+    """
     level = float(math.floor(threshold)) if signal.dtype == np.uint8 else threshold
     binary = open_isolated(cv2.compare(signal, level, cv2.CMP_GT))
-    picked = _select_component(binary, area_range)
-    if picked is None:
-        return None
-    support, (bx, by, bw, bh), _area = picked
+    groups = _components(binary, area_range)
+    ox, oy = offset
+    boxes = [(a, _bbox(c)) for a, c in groups]
+    boxes = [(a, (x0 + ox, y0 + oy, x1 + ox, y1 + oy)) for a, (x0, y0, x1, y1) in boxes]
+    out = []
+    for k, (area, contour) in enumerate(groups[:count]):
+        others = tuple(b for j, b in enumerate(boxes) if j != k)
+        m = _measure_group(
+            signal, binary, contour, area, offset, threshold, contrast_hint, frame_shape, rectifier, mask
+        )
+        if m is not None:
+            m.others = others
+            out.append(m)
+    return out
+
+
+def _measure_group(
+    signal: np.ndarray,
+    binary: np.ndarray,
+    contour: np.ndarray,
+    grouped_area: float,
+    offset: tuple[int, int],
+    threshold: float,
+    contrast_hint: float | None,
+    frame_shape: tuple[int, int],
+    rectifier: Callable[[float, float], np.ndarray] | None,
+    mask: np.ndarray | None,
+) -> Measurement | None:
+    bx, by, bw, bh = cv2.boundingRect(contour)
+    support = np.zeros((bh, bw), np.uint8)
+    cv2.drawContours(support, [contour], -1, 1, thickness=cv2.FILLED, offset=(-bx, -by))
     crop = signal[by : by + bh, bx : bx + bw]
     core = crop[binary[by : by + bh, bx : bx + bw] > 0]  # foreground in the group's box
     if core.size < 3:
@@ -151,6 +204,7 @@ def measure(
     fh, fw = frame_shape
     bbox = (gx, gy, gx + bw, gy + bh)
     touches = bool(bbox[0] <= 0 or bbox[1] <= 0 or bbox[2] >= fw or bbox[3] >= fh)
+    touches_mask = bool(mask is not None and np.any(mask[by : by + bh, bx : bx + bw][support > 0]))
     return Measurement(
         polyline=poly,
         arc_length=arc,
@@ -159,6 +213,27 @@ def measure(
         contrast=contrast,
         bbox=bbox,
         touches_border=touches,
+        touches_mask=touches_mask,
+        grouped_area=grouped_area,
     )
 
 
+def count_groups(
+    signal: np.ndarray,
+    threshold: float,
+    area_range: tuple[float, float],
+    exclude: tuple[int, int, int, int] | None = None,
+) -> tuple[tuple[float, tuple[int, int, int, int]], ...]:
+    """Plausible groups of a whole-frame signal (grouped area, bounding box), largest first, without
+    the one overlapping ``exclude`` (the fish being measured): for counting the animals in view."""
+    level = float(math.floor(threshold)) if signal.dtype == np.uint8 else threshold
+    binary = open_isolated(cv2.compare(signal, level, cv2.CMP_GT))
+    out = []
+    for area, contour in _components(binary, area_range):
+        box = _bbox(contour)
+        if exclude is not None and (
+            box[0] < exclude[2] and exclude[0] < box[2] and box[1] < exclude[3] and exclude[1] < box[3]
+        ):
+            continue
+        out.append((area, box))
+    return tuple(out)

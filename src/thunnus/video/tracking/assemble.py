@@ -1,0 +1,224 @@
+"""From per-frame measurements to a :class:`~thunnus.video.tracking.result.Track`: head and tail,
+landmarks, and every doubtful frame named with its :class:`~thunnus.video.tracking.result.ProblemKind`.
+
+Problem frames (``docs/tracking.md``):
+
+- ``not_found`` / ``jump``: gaps (no plausible silhouette; one further than ``--max-jump`` body lengths
+  per elapsed frame from the last position);
+- ``truncated``: the silhouette touches the image border or the mask, or is shorter than
+  :data:`TRUNCATED_LENGTH_FRACTION` of the median body length; its orientation confidence is lowered;
+- ``jump`` (found frames): the mid-body moved more than :data:`JUMP_WARNING_BL` body lengths per
+  elapsed frame (below the gap limit, but doubtful);
+- ``merged``: the silhouette's area exceeds :data:`MERGED_AREA_FACTOR` times the median (touching
+  animals, a fish and its reflection);
+- ``split``: another silhouette of at least a fifth of the fish's area lies within half a body length
+  (the body in pieces);
+- ``several_animals``: more fish-sized silhouettes in view than animals followed;
+- ``identity_uncertain``: with several animals, another assignment of silhouettes to tracks was
+  nearly as good;
+- ``low_orientation_confidence``: below 0.5.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from thunnus.geometry import landmark_arrays
+from thunnus.video.tracking.centreline import POLYLINE_POINTS
+from thunnus.video.tracking.orientation import resolve_orientation
+from thunnus.video.tracking.result import Problem, ProblemKind, Track
+from thunnus.video.tracking.segmentation import Measurement
+
+__all__ = [
+    "JUMP_WARNING_BL",
+    "MERGED_AREA_FACTOR",
+    "TRUNCATED_LENGTH_FRACTION",
+    "FrameNotes",
+    "assemble_track",
+]
+
+#: A found silhouette shorter than this fraction of the median body length is truncated.
+TRUNCATED_LENGTH_FRACTION = 0.8
+#: A mid-body step above this many body lengths per elapsed frame is a (non-gap) jump problem.
+JUMP_WARNING_BL = 0.15
+#: A silhouette with more than this many times the median area is two animals merged (or a reflection).
+MERGED_AREA_FACTOR = 1.7
+#: Below this orientation confidence a frame is a problem frame.
+LOW_CONFIDENCE = 0.5
+
+
+@dataclass
+class FrameNotes:
+    """What the frame loop saw in one frame besides the measurement."""
+
+    reason: tuple[ProblemKind, str] | None = None
+    animals: int = 0  # fish-sized silhouettes counted in view (0: not counted in this frame)
+    split: bool = False
+    identity: str | None = None  # why this animal's identity is uncertain in this frame (None: it is not)
+
+
+def _near(m: Measurement, box: tuple[int, int, int, int], distance: float) -> bool:
+    x0, y0, x1, y1 = m.bbox
+    bx0, by0, bx1, by1 = box
+    dx = max(bx0 - x1, x0 - bx1, 0)
+    dy = max(by0 - y1, y0 - by1, 0)
+    return float(np.hypot(dx, dy)) <= distance
+
+
+def split_nearby(m: Measurement, length: float | None, area: float | None) -> bool:
+    """True when a group of at least a fifth of the fish's area lies within half a body length."""
+    if length is None or area is None:
+        return False
+    return any(a >= 0.2 * area and _near(m, box, 0.5 * length) for a, box in m.others)
+
+
+def assemble_track(
+    measurements: list[Measurement | None],
+    notes: list[FrameNotes],
+    fps: float,
+    animals: int,
+    info: dict[str, Any],
+) -> Track:
+    """Head and tail, landmarks (pixels) and problems of one animal's measurements.
+
+    Parameters
+    ----------
+    measurements : list of Measurement or None
+        One per frame (None for gaps).
+    notes : list of FrameNotes
+        One per frame.
+    fps : float
+        Frame rate [frames/s].
+    animals : int
+        Animals being followed (a frame with more fish-sized silhouettes is a problem frame).
+    info : dict
+        What the tracker learnt (source, background, segmentation, options, timing); completed here with
+        the body length and the counts.
+    """
+    n = len(measurements)
+    found_idx = [i for i, m in enumerate(measurements) if m is not None]
+    found = np.zeros(n, bool)
+    found[found_idx] = True
+    lengths = np.array([measurements[i].arc_length for i in found_idx])  # type: ignore[union-attr]
+    body_length = float(np.median(lengths)) if lengths.size else float("nan")
+    area = float(np.median([measurements[i].area for i in found_idx])) if found_idx else float("nan")
+    t = np.arange(n) / fps
+    truncated = np.zeros(n, bool)
+    cut_detail: dict[int, str] = {}
+    for i in found_idx:
+        m = measurements[i]
+        assert m is not None
+        why = []
+        if m.touches_border:
+            why.append("touches the image border")
+        if m.touches_mask:
+            why.append("touches the mask")
+        if m.arc_length < TRUNCATED_LENGTH_FRACTION * body_length:
+            why.append(f"{m.arc_length:.0f} px long against the median {body_length:.0f} px")
+        if why:
+            truncated[i] = True
+            cut_detail[i] = "the silhouette is cut (" + "; ".join(why) + "): landmarks may be wrong"
+    orientation = resolve_orientation(measurements, fps, body_length, truncated)
+    centreline = np.full((n, POLYLINE_POINTS, 2), np.nan)
+    length_px = np.full(n, np.nan)
+    area_px = np.full(n, np.nan)
+    for i in found_idx:
+        m = measurements[i]
+        centreline[i] = m.polyline if orientation.sign[i] > 0 else m.polyline[::-1]  # type: ignore[union-attr]
+        length_px[i] = m.arc_length  # type: ignore[union-attr]
+        area_px[i] = m.area  # type: ignore[union-attr]
+    marks = landmark_arrays(centreline)
+    conf = np.where(found, orientation.confidence, 0.0)
+    problems: list[Problem] = []
+    several_frames = 0
+    counted = 0
+    max_seen = 0
+    last: int | None = None
+    for i in range(n):
+        ti = float(t[i])
+        note = notes[i]
+        if note.animals:
+            counted += 1
+            max_seen = max(max_seen, note.animals)
+            if note.animals > animals:
+                several_frames += 1
+                problems.append(
+                    Problem(
+                        i, ti, ProblemKind.SEVERAL_ANIMALS,
+                        f"{note.animals} fish-sized silhouettes in view (following {animals})",
+                    )
+                )
+        if note.reason is not None:
+            kind, detail = note.reason
+            problems.append(Problem(i, ti, kind, detail))
+            continue
+        if not found[i]:
+            continue
+        m = measurements[i]
+        assert m is not None
+        if truncated[i]:
+            problems.append(Problem(i, ti, ProblemKind.TRUNCATED, cut_detail[i]))
+        if m.area > MERGED_AREA_FACTOR * area:
+            problems.append(
+                Problem(
+                    i, ti, ProblemKind.MERGED,
+                    f"silhouette area {m.area / area:.1f} times the median: animals touching or a reflection",
+                )
+            )
+        if note.identity:
+            problems.append(Problem(i, ti, ProblemKind.IDENTITY, note.identity))
+        if note.split:
+            problems.append(Problem(i, ti, ProblemKind.SPLIT, "another piece of fish size lies next to the body"))
+        if last is not None:
+            step = float(np.hypot(*(marks["mid"][i] - marks["mid"][last])))
+            per_frame = step / max(body_length, 1e-9) / (i - last)
+            if per_frame > JUMP_WARNING_BL:
+                problems.append(
+                    Problem(
+                        i, ti, ProblemKind.JUMP,
+                        f"mid-body moved {per_frame:.2f} body lengths per frame (more than {JUMP_WARNING_BL:g})",
+                    )
+                )
+        last = i
+        if conf[i] < LOW_CONFIDENCE:
+            problems.append(
+                Problem(i, ti, ProblemKind.LOW_ORIENTATION_CONFIDENCE, f"orientation confidence {conf[i]:.2f}")
+            )
+    info = dict(info)
+    info.update(
+        {
+            "body_length_px": body_length,
+            "frames": n,
+            "frames_found": len(found_idx),
+            "found_fraction": len(found_idx) / n if n else 0.0,
+            "frames_truncated": int(truncated.sum()),
+            "jump_warning_bl_per_frame": JUMP_WARNING_BL,
+            "animals": {
+                "followed": animals,
+                "most_in_view": max_seen,
+                "frames_with_more_in_view": several_frames,
+                "frames_counted": counted,
+            },
+        }
+    )
+    return Track(
+        frame=np.arange(n),
+        t=t,
+        found=found,
+        nose=marks["nose"],
+        mid=marks["mid"],
+        tail=marks["tail"],
+        p75=marks["p75"],
+        orientation_confidence=conf,
+        length_px=length_px,
+        area_px=area_px,
+        centreline=centreline,
+        width_evidence=orientation.width_evidence,
+        motion_evidence=orientation.motion_evidence,
+        truncated=truncated,
+        problems=problems,
+        info=info,
+    )
