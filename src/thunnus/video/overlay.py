@@ -1,14 +1,17 @@
-"""Overlays of a track on its frames, to check the tracking by eye (like the paper's Fig. 4).
+"""Overlays of tracks on their frames, to check the tracking by eye (like the paper's Fig. 4).
 
 Two forms:
 
-- :func:`write_overlay_video`: every frame with the trail of mid-body positions so far (white diamonds,
-  as the paper's Fig. 4 marks the mid-body), the nose (red), mid-body (green) and tail tip (blue) of
-  the frame, the body line nose - mid - tail, and a label with the frame number, time and, for problem
-  frames, what is wrong (gap, low orientation confidence);
-- :func:`write_overlay_strips`: PNG images: ``overlay.png``, one full frame with the whole trail, and
-  ``overlay_strip.png``, a grid of crops around the fish at frames spread over the video, including
-  problem frames.
+- :func:`write_overlay_video`: every frame with the trail of mid-body positions so far (white diamonds
+  every 0.5 s, as the paper's Fig. 4 marks the mid-body), the nose (red), mid-body (green) and tail
+  tip (blue) of the frame joined by the body line, the animal's number when there are several, a label
+  (frame, time, and for problem frames what is wrong) and a key to the marks. By default it is drawn
+  on the reduced grey copies of the frames kept while tracking (:class:`~thunnus.video.source.FrameStore`)
+  and encoded in a second thread, so the video is not decoded twice;
+- :func:`write_overlay_strips`: ``overlay.png`` (one full frame with the whole trail and the key) and
+  ``overlay_strip.png``, a grid of tiles around the fish at frames spread over the video (problem frames
+  among them), each tile as wide as the fish needs and with its label in a bar above it, so wide, short
+  frames stay readable.
 
 Colours are BGR (OpenCV). Points are drawn with sub-pixel precision (``shift`` bits).
 """
@@ -16,17 +19,19 @@ Colours are BGR (OpenCV). Points are drawn with sub-pixel precision (``shift`` b
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+import queue
+import threading
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import cv2
 import numpy as np
 
 from thunnus.errors import InputFileError
-from thunnus.video.source import FrameSource
+from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking import ProblemKind, Track
 
-__all__ = ["draw_frame", "write_overlay_strips", "write_overlay_video"]
+__all__ = ["OVERLAY_SCALE", "draw_frame", "overlay_scale", "write_overlay_strips", "write_overlay_video"]
 
 _SHIFT = 4
 _NOSE = (40, 40, 230)
@@ -35,14 +40,26 @@ _TAIL = (230, 120, 30)
 _WHITE = (255, 255, 255)
 _BLACK = (0, 0, 0)
 _WARN = (0, 200, 255)
+_FONT = cv2.FONT_HERSHEY_SIMPLEX
+#: The overlay video is drawn at this fraction of the input's size (for speed), at least 320 px wide.
+OVERLAY_SCALE = 0.5
 
 
-def _pt(p: np.ndarray) -> tuple[int, int]:
-    return int(round(float(p[0]) * (1 << _SHIFT))), int(round(float(p[1]) * (1 << _SHIFT)))
+def overlay_scale(width_px: int) -> float:
+    """The overlay video's scale for an input ``width_px`` wide: :data:`OVERLAY_SCALE`, at least 320 px
+    wide, at most full size."""
+    return float(min(1.0, max(OVERLAY_SCALE, 320.0 / max(width_px, 1))))
 
 
-def _diamond(image: np.ndarray, p: np.ndarray, r: float) -> None:
-    c = np.asarray(p, dtype=float)
+def _as_tracks(tracks: Track | Sequence[Track]) -> list[Track]:
+    return [tracks] if isinstance(tracks, Track) else list(tracks)
+
+
+def _pt(p: np.ndarray, scale: float) -> tuple[int, int]:
+    return int(round(float(p[0]) * scale * (1 << _SHIFT))), int(round(float(p[1]) * scale * (1 << _SHIFT)))
+
+
+def _diamond(image: np.ndarray, c: np.ndarray, r: float) -> None:
     poly = np.array([c + [0, -r], c + [r, 0], c + [0, r], c + [-r, 0]])
     pts = np.round(poly * (1 << _SHIFT)).astype(np.int32)
     cv2.fillPoly(image, [pts], _WHITE, lineType=cv2.LINE_AA, shift=_SHIFT)
@@ -60,14 +77,20 @@ def _trail_indices(track: Track, every_s: float) -> np.ndarray:
 
 
 def draw_frame(
-    image: np.ndarray, track: Track, index: int, trail: np.ndarray, scale: float = 1.0
+    image: np.ndarray,
+    track: Track,
+    index: int,
+    trail: np.ndarray,
+    scale: float = 1.0,
+    number: int | None = None,
+    offset: tuple[float, float] = (0.0, 0.0),
 ) -> np.ndarray:
     """Draw the trail (up to ``index``) and frame ``index``'s landmarks on a BGR image (in place).
 
     Parameters
     ----------
     image : ndarray, (H, W, 3) uint8
-        The frame (or a crop already scaled by ``scale``; then pass points in the same system).
+        The frame, or a crop of it, drawn at ``scale`` times the video's pixels.
     track : Track
         The track (pixel landmarks).
     index : int
@@ -75,51 +98,122 @@ def draw_frame(
     trail : ndarray of int
         Frame indices of the trail's diamonds.
     scale : float
-        Drawing scale of marks (1 at the video's size).
+        Size of ``image`` relative to the video's frames.
+    number : int or None
+        The animal's number, written beside its nose (several animals).
+    offset : (float, float)
+        Pixel of the video frame at the image's top-left corner (for crops) [px].
 
     Returns
     -------
     ndarray
         ``image``.
     """
-    r = max(2.0, 3.0 * scale)
+    r = max(2.0, 3.0 * max(scale, 0.5))
+    shift = np.asarray(offset, dtype=float)
     for j in trail[trail <= index]:
-        _diamond(image, track.mid[j] * 1.0, r)
+        _diamond(image, (track.mid[j] - shift) * scale, r)
     if track.found[index]:
-        nose, mid, tail = track.nose[index], track.mid[index], track.tail[index]
-        pts = np.array([_pt(nose), _pt(mid), _pt(tail)], dtype=np.int32)
+        nose, mid, tail = (track.nose[index] - shift, track.mid[index] - shift, track.tail[index] - shift)
+        pts = np.array([_pt(nose, scale), _pt(mid, scale), _pt(tail, scale)], dtype=np.int32)
         cv2.polylines(image, [pts], False, _WHITE, 1, lineType=cv2.LINE_AA, shift=_SHIFT)
         for p, colour in ((tail, _TAIL), (mid, _MID), (nose, _NOSE)):
             cv2.circle(
-                image, _pt(p), int(round(r * (1 << _SHIFT))), colour, -1, lineType=cv2.LINE_AA, shift=_SHIFT
+                image, _pt(p, scale), int(round(r * (1 << _SHIFT))), colour, -1, lineType=cv2.LINE_AA, shift=_SHIFT
             )
+        if number is not None:
+            x, y = int(round(nose[0] * scale + 2 * r)), int(round(nose[1] * scale - 2 * r))
+            cv2.putText(image, str(number), (x, y), _FONT, 0.45, _BLACK, 3, cv2.LINE_AA)
+            cv2.putText(image, str(number), (x, y), _FONT, 0.45, _WHITE, 1, cv2.LINE_AA)
     return image
 
 
-def _label(image: np.ndarray, track: Track, index: int, size: float = 0.5) -> None:
-    t = float(track.t[index])
+def _kinds(tracks: list[Track]) -> list[dict[int, set[ProblemKind]]]:
+    """Per track, the problem kinds of each problem frame."""
+    out: list[dict[int, set[ProblemKind]]] = []
+    for track in tracks:
+        table: dict[int, set[ProblemKind]] = {}
+        for p in track.problems:
+            table.setdefault(p.frame, set()).add(p.kind)
+        out.append(table)
+    return out
+
+
+def _label_text(
+    tracks: list[Track], index: int, kinds: list[dict[int, set[ProblemKind]]]
+) -> tuple[str, tuple[int, int, int]]:
+    t = float(tracks[0].t[index])
     text = f"frame {index}  t {t:.2f} s"
     colour = _WHITE
-    if not track.found[index]:
-        text += "  GAP (not found)"
+    flags = []
+    for k, track in enumerate(tracks):
+        tag = f"#{k + 1} " if len(tracks) > 1 else ""
+        if not track.found[index]:
+            flags.append(tag + "GAP")
+        elif ProblemKind.TRUNCATED in kinds[k].get(index, ()):
+            flags.append(tag + "cut")
+        elif track.orientation_confidence[index] < 0.5:
+            flags.append(tag + f"orientation? {track.orientation_confidence[index]:.2f}")
+    if flags:
+        text += "  " + ", ".join(flags)
         colour = _WARN
-    elif track.orientation_confidence[index] < 0.5:
-        text += f"  orientation? {track.orientation_confidence[index]:.2f}"
-        colour = _WARN
-    (tw, th), base = cv2.getTextSize(text, cv2.FONT_HERSHEY_SIMPLEX, size, 1)
+    return text, colour
+
+
+def _label(
+    image: np.ndarray, tracks: list[Track], index: int, kinds: list[dict[int, set[ProblemKind]]], size: float = 0.5
+) -> None:
+    text, colour = _label_text(tracks, index, kinds)
+    (tw, th), base = cv2.getTextSize(text, _FONT, size, 1)
     cv2.rectangle(image, (0, 0), (tw + 10, th + base + 8), _BLACK, -1)
-    cv2.putText(image, text, (5, th + 4), cv2.FONT_HERSHEY_SIMPLEX, size, colour, 1, cv2.LINE_AA)
+    cv2.putText(image, text, (5, th + 4), _FONT, size, colour, 1, cv2.LINE_AA)
+
+
+def _key_image(size: float = 0.4) -> np.ndarray:
+    """The key to the marks: nose, mid-body, tail tip, the trail's diamonds (BGR, on black)."""
+    items = [("nose", _NOSE), ("mid-body", _MID), ("tail tip", _TAIL), ("mid-body every 0.5 s", None)]
+    (_, th), base = cv2.getTextSize("Ag", _FONT, size, 1)
+    row = th + base + 4
+    width = max(cv2.getTextSize(name, _FONT, size, 1)[0][0] for name, _ in items) + 24
+    key = np.zeros((row * len(items) + 4, width, 3), np.uint8)
+    for k, (name, colour) in enumerate(items):
+        cy = 2 + k * row + row // 2
+        if colour is None:
+            _diamond(key, np.array([9.0, float(cy)]), 4.0)
+        else:
+            cv2.circle(key, (9, cy), 4, colour, -1, cv2.LINE_AA)
+        cv2.putText(key, name, (20, cy + th // 2), _FONT, size, _WHITE, 1, cv2.LINE_AA)
+    return key
+
+
+def _paste_key(image: np.ndarray, key: np.ndarray) -> None:
+    h, w = image.shape[:2]
+    kh, kw = key.shape[:2]
+    if kh < h and kw < w:
+        image[h - kh : h, 0:kw] = key
+
+
+def _colour(frame: np.ndarray) -> np.ndarray:
+    image = frame if frame.dtype == np.uint8 else (frame >> 8).astype(np.uint8)
+    if image.ndim == 2:
+        return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
+    return np.ascontiguousarray(image)
 
 
 def write_overlay_video(
     source: FrameSource,
-    track: Track,
+    tracks: Track | Sequence[Track],
     path: str | Path,
     *,
+    frames: FrameStore | None = None,
     trail_every_s: float = 0.5,
     progress: Callable[[int, int], None] | None = None,
 ) -> Path:
-    """Write ``path`` (MP4, FourCC ``mp4v``): every frame with the trail and its landmarks.
+    """Write ``path`` (MP4, FourCC ``mp4v``): every frame with the trails, landmarks, label and key.
+
+    With ``frames`` (a complete :class:`FrameStore` filled while tracking) the overlay is drawn on those
+    reduced grey frames at their size; otherwise the video is decoded again in colour at full size. The
+    encoder runs in a second thread.
 
     Raises
     ------
@@ -127,56 +221,128 @@ def write_overlay_video(
         When the video writer cannot be opened.
     """
     path = Path(path)
+    all_tracks = _as_tracks(tracks)
     info = source.info
-    writer = cv2.VideoWriter(
-        str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), (info.width_px, info.height_px)
+    use_store = frames is not None and frames.complete and len(frames.frames) >= len(all_tracks[0].frame)
+    scale = frames.scale if use_store else 1.0  # type: ignore[union-attr]
+    size = (
+        (frames.frames[0].shape[1], frames.frames[0].shape[0])  # type: ignore[union-attr]
+        if use_store
+        else (info.width_px, info.height_px)
     )
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), size)
     if not writer.isOpened():
         raise InputFileError(f"{path}: cannot open an mp4v video writer")
-    trail = _trail_indices(track, trail_every_s)
-    total = len(track.frame)
-    try:
-        with source.stream(colour=True) as frames:
-            for index, frame in frames:
-                if index >= total:
-                    break
-                image = np.ascontiguousarray(
-                    frame if frame.dtype == np.uint8 else (frame >> 8).astype(np.uint8)
-                )
-                draw_frame(image, track, index, trail)
-                _label(image, track, index)
+    trails = [_trail_indices(t, trail_every_s) for t in all_tracks]
+    total = len(all_tracks[0].frame)
+    key = _key_image()
+    kinds = _kinds(all_tracks)
+    numbered = len(all_tracks) > 1
+    pending: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=32)
+    failure: list[BaseException] = []
+
+    def encode() -> None:
+        try:
+            while True:
+                image = pending.get()
+                if image is None:
+                    return
                 writer.write(image)
-                if progress is not None and (index + 1) % 25 == 0:
-                    progress(index + 1, total)
+        except BaseException as exc:  # pragma: no cover - forwarded to the caller
+            failure.append(exc)
+
+    thread = threading.Thread(target=encode, name="thunnus-overlay-encoder", daemon=True)
+    thread.start()
+
+    def frame_iter():
+        if use_store:
+            yield from enumerate(frames.frames)  # type: ignore[union-attr]
+        else:
+            with source.stream(colour=True) as stream:
+                yield from stream
+
+    try:
+        for index, frame in frame_iter():
+            if index >= total or failure:
+                break
+            image = _colour(frame)
+            for k, (track, trail) in enumerate(zip(all_tracks, trails)):
+                draw_frame(image, track, index, trail, scale, k + 1 if numbered else None)
+            _label(image, all_tracks, index, kinds, size=0.5 if scale >= 0.75 else 0.4)
+            _paste_key(image, key)
+            pending.put(image)
+            if progress is not None and (index + 1) % 25 == 0:
+                progress(index + 1, total)
     finally:
+        pending.put(None)
+        thread.join()
         writer.release()
+    if failure:
+        raise failure[0]
     return path
 
 
-def write_overlay_strips(
-    source: FrameSource, track: Track, directory: str | Path, *, tiles: int = 12, trail_every_s: float = 0.5
-) -> list[Path]:
-    """Write ``overlay.png`` (the last found frame with the whole trail) and ``overlay_strip.png``.
+def _tile(
+    source: FrameSource,
+    tracks: list[Track],
+    trails: list[np.ndarray],
+    kinds: list[dict[int, set[ProblemKind]]],
+    index: int,
+    width_px: int,
+) -> np.ndarray:
+    """A tile around the fish at ``index``: as large as two body lengths allow within the frame, scaled
+    to ``width_px`` wide, with its label in a bar above it."""
+    frame = _colour(source.read(index, colour=True))
+    h, w = frame.shape[:2]
+    ref_track = next((t for t in tracks if t.found[index]), tracks[0])
+    ref = ref_track.mid[index] if ref_track.found[index] else _nearest_found(ref_track, index)
+    length = ref_track.body_length_px if math.isfinite(ref_track.body_length_px) else 60.0
+    cw, ch = min(w, int(math.ceil(2 * length))), min(h, int(math.ceil(2 * length)))
+    x0 = int(np.clip(round(ref[0] - cw / 2), 0, w - cw))
+    y0 = int(np.clip(round(ref[1] - ch / 2), 0, h - ch))
+    crop = np.ascontiguousarray(frame[y0 : y0 + ch, x0 : x0 + cw])
+    scale = width_px / cw
+    tile_h = max(1, int(round(ch * scale)))
+    crop = cv2.resize(crop, (width_px, tile_h), interpolation=cv2.INTER_AREA if scale < 1 else cv2.INTER_LINEAR)
+    for k, (track, trail) in enumerate(zip(tracks, trails)):
+        draw_frame(crop, track, index, trail, scale, k + 1 if len(tracks) > 1 else None, (x0, y0))
+    text, colour = _label_text(tracks, index, kinds)
+    bar = np.zeros((22, width_px, 3), np.uint8)
+    cv2.putText(bar, text[: max(8, width_px // 7)], (4, 15), _FONT, 0.42, colour, 1, cv2.LINE_AA)
+    return np.vstack([bar, crop])
 
-    The strip is a grid of ``tiles`` crops around the fish (twice its length square, scaled to 160 px)
-    at found frames spread evenly over the video, with problem frames (gaps and low orientation
-    confidence) taking up to a third of the tiles.
-    """
+
+def write_overlay_strips(
+    source: FrameSource,
+    tracks: Track | Sequence[Track],
+    directory: str | Path,
+    *,
+    tiles: int = 12,
+    trail_every_s: float = 0.5,
+    tile_width_px: int = 320,
+) -> list[Path]:
+    """Write ``overlay.png`` (the last found frame with the whole trail and the key) and
+    ``overlay_strip.png`` (``tiles`` tiles in 4 columns; problem frames take up to a third of them)."""
     directory = Path(directory)
-    trail = _trail_indices(track, trail_every_s)
-    found = np.flatnonzero(track.found)
+    all_tracks = _as_tracks(tracks)
+    trails = [_trail_indices(t, trail_every_s) for t in all_tracks]
+    first = all_tracks[0]
+    found = np.flatnonzero(first.found)
     out: list[Path] = []
     if found.size == 0:
         return out
     last = int(found[-1])
-    image = np.ascontiguousarray(source.read(last, colour=True))
-    draw_frame(image, track, last, trail)
-    _label(image, track, last)
+    image = _colour(source.read(last, colour=True))
+    for k, (track, trail) in enumerate(zip(all_tracks, trails)):
+        draw_frame(image, track, last, trail, 1.0, k + 1 if len(all_tracks) > 1 else None)
+    kinds = _kinds(all_tracks)
+    _label(image, all_tracks, last, kinds)
+    _paste_key(image, _key_image())
     full = directory / "overlay.png"
     if not cv2.imwrite(str(full), image):
         raise InputFileError(f"{full}: cannot write the overlay image")
     out.append(full)
-    problems = sorted({p.frame for p in track.problems if p.kind is not ProblemKind.TRUNCATED})
+    problems = sorted({p.frame for t in all_tracks for p in t.problems})
     n_problem = min(len(problems), tiles // 3)
     pick_problem = (
         [problems[int(i)] for i in np.linspace(0, len(problems) - 1, n_problem).round()] if n_problem else []
@@ -184,29 +350,14 @@ def write_overlay_strips(
     n_good = tiles - len(pick_problem)
     pick_good = [int(found[int(i)]) for i in np.linspace(0, found.size - 1, min(n_good, found.size)).round()]
     picks = sorted(set(pick_good) | set(pick_problem))
-    length = track.body_length_px if math.isfinite(track.body_length_px) else 60.0
-    half = int(math.ceil(length))
-    tile_px = 160
-    crops = []
-    for index in picks:
-        frame = np.ascontiguousarray(source.read(index, colour=True))
-        draw_frame(frame, track, index, trail)
-        ref = track.mid[index] if track.found[index] else _nearest_found(track, index)
-        cx, cy = int(round(ref[0])), int(round(ref[1]))
-        h, w = frame.shape[:2]
-        padded = cv2.copyMakeBorder(frame, half, half, half, half, cv2.BORDER_CONSTANT, value=_BLACK)
-        crop = padded[cy : cy + 2 * half, cx : cx + 2 * half]
-        crop = cv2.resize(
-            crop, (tile_px, tile_px), interpolation=cv2.INTER_AREA if 2 * half > tile_px else cv2.INTER_LINEAR
-        )
-        _label(crop, track, index, size=0.35)
-        crops.append(crop)
-    cols = 4
-    rows = int(math.ceil(len(crops) / cols))
-    grid = np.zeros((rows * tile_px, cols * tile_px, 3), np.uint8)
-    for k, crop in enumerate(crops):
+    made = [_tile(source, all_tracks, trails, kinds, index, tile_width_px) for index in picks]
+    cols = min(4, len(made))
+    rows = int(math.ceil(len(made) / cols))
+    tile_h = max(t.shape[0] for t in made)
+    grid = np.zeros((rows * tile_h, cols * tile_width_px, 3), np.uint8)
+    for k, t in enumerate(made):
         r, c = divmod(k, cols)
-        grid[r * tile_px : (r + 1) * tile_px, c * tile_px : (c + 1) * tile_px] = crop
+        grid[r * tile_h : r * tile_h + t.shape[0], c * tile_width_px : (c + 1) * tile_width_px] = t
     strip = directory / "overlay_strip.png"
     if not cv2.imwrite(str(strip), grid):
         raise InputFileError(f"{strip}: cannot write the overlay strip")

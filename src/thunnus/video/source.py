@@ -44,6 +44,7 @@ import cv2  # noqa: E402  (after the environment variable above)
 __all__ = [
     "IMAGE_SUFFIXES",
     "FrameSource",
+    "FrameStore",
     "ImageFolderSource",
     "SourceInfo",
     "VideoFileSource",
@@ -159,7 +160,9 @@ class FrameSource:
 
     info: SourceInfo
 
-    def stream(self, *, colour: bool = False, prefetch: int | None = None) -> FrameStream:
+    def stream(
+        self, *, colour: bool = False, prefetch: int | None = None, keep: FrameStore | None = None
+    ) -> FrameStream:
         """Iterate over all frames in order, decoded ahead in a background thread.
 
         Parameters
@@ -169,6 +172,9 @@ class FrameSource:
             True: BGR frames, shape (H, W, 3).
         prefetch : int or None
             Frames to decode ahead (default: as many as fit in 192 MiB, at most 600).
+        keep : FrameStore or None
+            Also keep a reduced copy of every frame there (made in the decoding thread), for an
+            overlay written without decoding the video again.
 
         Returns
         -------
@@ -178,7 +184,7 @@ class FrameSource:
         if prefetch is None:
             frame_bytes = self.info.width_px * self.info.height_px * (3 if colour else 1)
             prefetch = int(max(8, min(600, _PREFETCH_BYTES // max(frame_bytes, 1))))
-        return FrameStream(self._iterate(colour), prefetch)
+        return FrameStream(self._iterate(colour), prefetch, keep)
 
     def _iterate(self, colour: bool) -> Iterator[tuple[int, np.ndarray]]:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -192,6 +198,35 @@ class FrameSource:
         raise NotImplementedError  # pragma: no cover - abstract
 
 
+class FrameStore:
+    """Reduced copies of a stream's frames, kept while it is decoded (for the overlay).
+
+    Frames are scaled by ``scale`` (area interpolation) and stored as 8-bit; once the next frame would
+    exceed ``budget_bytes`` the store gives up (``complete`` False) and frees what it held, so a long
+    video costs no more memory than the budget.
+    """
+
+    def __init__(self, scale: float, budget_bytes: int = 768 * 1024 * 1024) -> None:
+        self.scale = float(scale)
+        self.budget_bytes = int(budget_bytes)
+        self.frames: list[np.ndarray] = []
+        self.complete = True
+        self._bytes = 0
+
+    def add(self, frame: np.ndarray) -> None:
+        if not self.complete:
+            return
+        image = frame if frame.dtype == np.uint8 else (frame >> 8).astype(np.uint8)
+        if self.scale != 1.0:
+            image = cv2.resize(image, None, fx=self.scale, fy=self.scale, interpolation=cv2.INTER_AREA)
+        self._bytes += image.nbytes
+        if self._bytes > self.budget_bytes:
+            self.complete = False
+            self.frames = []
+            return
+        self.frames.append(image)
+
+
 class FrameStream:
     """Frames decoded ahead by a background thread, yielded as ``(index, frame)`` in order.
 
@@ -201,8 +236,11 @@ class FrameStream:
 
     _END = object()
 
-    def __init__(self, frames: Iterator[tuple[int, np.ndarray]], prefetch: int) -> None:
+    def __init__(
+        self, frames: Iterator[tuple[int, np.ndarray]], prefetch: int, keep: FrameStore | None = None
+    ) -> None:
         self._frames = frames
+        self._keep = keep
         self._queue: queue.Queue[object] = queue.Queue(maxsize=max(1, int(prefetch)))
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="thunnus-decode", daemon=True)
@@ -220,6 +258,8 @@ class FrameStream:
     def _run(self) -> None:
         try:
             for item in self._frames:
+                if self._keep is not None:
+                    self._keep.add(item[1])
                 if not self._put(item):
                     return
         except BaseException as exc:  # forwarded to the consumer

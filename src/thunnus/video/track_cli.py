@@ -33,14 +33,19 @@ __all__ = ["analyze_command", "compare_command", "track_command"]
 _OVERLAYS = ("mp4", "png", "none")
 
 
-def _write_problems(path: Path, problems: list[Any]) -> None:
+def _write_problems(path: Path, tracks: list[Any], with_animal: bool) -> None:
     from thunnus.io import atomic_write_text
 
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["frame", "t_s", "problem", "detail"])
-    for p in problems:
-        writer.writerow([p.frame, f"{p.t:.6g}", p.kind.value, p.detail])
+    writer.writerow(["frame", "t_s", *(["animal"] if with_animal else []), "problem", "detail"])
+    rows = []
+    for k, track in enumerate(tracks):
+        for p in track.problems:
+            animal = [k + 1] if with_animal else []
+            rows.append((p.frame, k, [p.frame, f"{p.t:.6g}", *animal, p.kind.value, p.detail]))
+    for _, _, row in sorted(rows, key=lambda r: (r[0], r[1])):
+        writer.writerow(row)
     atomic_write_text(path, buf.getvalue())
 
 
@@ -92,13 +97,30 @@ def track_command(
     background_samples: Annotated[
         int, typer.Option("--background-samples", help="Frames sampled for the median background.")
     ] = 7,
+    segmentation: Annotated[
+        str,
+        typer.Option(
+            "--segmentation",
+            help="auto (the median background unless it holds the fish, then a threshold against the "
+            "field), background or threshold.",
+        ),
+    ] = "auto",
+    background: Annotated[
+        Path | None,
+        typer.Option("--background", help="Image of the empty tank (same size as the frames) as the background."),
+    ] = None,
+    animals: Annotated[
+        int,
+        typer.Option("--animals", help="Animals to follow, each as its own track (track_<i>.csv when more than 1)."),
+    ] = 1,
 ) -> None:
     """Track a fish in a video: track.csv, metrics.json, problems.csv and an overlay in OUT."""
     from thunnus.io import atomic_output_dir, write_csv_columns, write_json
     from thunnus.video.calibration import calibration_from_options
     from thunnus.video.source import open_source
-    from thunnus.video.tracking import TrackerOptions, load_mask, track_source
-    from thunnus.video.tracking.summary import body_length_policy, metrics_payload
+    from thunnus.video.tracking import TrackerOptions, load_mask, track_animals, track_source
+    from thunnus.video.tracking.options import load_background_image
+    from thunnus.video.tracking.summary import track_metrics
     from thunnus.video.tracking.table import track_metadata
 
     if overlay not in _OVERLAYS:
@@ -106,46 +128,62 @@ def track_command(
     if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
         raise ParameterError(f"--body-length: must be a positive length, got {body_length!r}")
     calibration = calibration_from_options(tank_corners, tank_size, px_per_m)
-    TrackerOptions(polarity=polarity, max_jump_bl=max_jump, background_samples=background_samples)  # validate
+    settings = {
+        "polarity": polarity,
+        "max_jump_bl": max_jump,
+        "background_samples": background_samples,
+        "segmentation": segmentation,
+        "animals": animals,
+    }
+    TrackerOptions(**settings)  # validate the options before opening the input
     source = open_source(input_path, fps)
     info = source.info
-    ignore = load_mask(str(mask) if mask else None, ignore_rect, (info.height_px, info.width_px))
-    options = TrackerOptions(
-        polarity=polarity, max_jump_bl=max_jump, mask=ignore, background_samples=background_samples
-    )
+    shape = (info.height_px, info.width_px)
+    ignore = load_mask(str(mask) if mask else None, ignore_rect, shape)
+    empty = load_background_image(str(background) if background else None, shape)
+    options = TrackerOptions(**settings, mask=ignore, background_image=empty)
+    from thunnus.video.overlay import overlay_scale
+    from thunnus.video.source import FrameStore
+
+    keep = FrameStore(overlay_scale(info.width_px)) if overlay == "mp4" else None
     with progress_bar("tracking") as update:
-        track = track_source(source, options, update, calibration)
-    columns = track.columns(calibration)
-    units = calibration.units
-    measured = track.body_length(calibration)
-    length = body_length_policy(units, body_length, measured)
-    payload: dict[str, Any] = {
-        **metrics_payload(
-            columns["t_s"], columns[f"mid_x_{units}"], columns[f"mid_y_{units}"], columns["heading_rad"],
-            length, measured,
-        ),
-        "tracking": track.summary(),
-        "source": track.info["source"],
-        "background": track.info["background"],
-        "options": track.info["options"],
-        "calibration": calibration.to_dict(),
-        "problems": track.problem_summary(),
-    }
+        if animals == 1:
+            tracks = [track_source(source, options, update, calibration, keep)]
+        else:
+            tracks = track_animals(source, options, update, calibration, keep)
+    names = ["track"] if animals == 1 else [f"track_{k + 1}" for k in range(animals)]
     with atomic_output_dir(out) as staging:
-        write_csv_columns(staging / "track.csv", columns)
-        write_json(staging / "track.json", track_metadata(track, calibration, input_path))
-        write_json(staging / "metrics.json", payload)
-        _write_problems(staging / "problems.csv", track.problems)
+        for name, track in zip(names, tracks):
+            animal = None if animals == 1 else int(name.rsplit("_", 1)[1])
+            write_csv_columns(staging / f"{name}.csv", track.columns(calibration))
+            write_json(staging / f"{name}.json", track_metadata(track, calibration, input_path, animal))
+            metrics_name = "metrics.json" if animals == 1 else f"metrics_{animal}.json"
+            write_json(staging / metrics_name, track_metrics(track, calibration, body_length))
+        if animals > 1:
+            write_json(
+                staging / "metrics.json",
+                {
+                    "animals": animals,
+                    "tracks": [f"{name}.csv" for name in names],
+                    "metrics": [f"metrics_{k + 1}.json" for k in range(animals)],
+                    "segmentation": tracks[0].info.get("segmentation"),
+                    "problems": [t.problem_summary() for t in tracks],
+                    "warnings": list(tracks[0].info.get("warnings", [])),
+                },
+            )
+        _write_problems(staging / "problems.csv", tracks, animals > 1)
         if overlay == "mp4":
             from thunnus.video.overlay import write_overlay_video
 
             with progress_bar("overlay") as update:
-                write_overlay_video(source, track, staging / "overlay.mp4", progress=update)
+                write_overlay_video(source, tracks, staging / "overlay.mp4", frames=keep, progress=update)
         elif overlay == "png":
             from thunnus.video.overlay import write_overlay_strips
 
-            write_overlay_strips(source, track, staging)
-    print(f"wrote {out}: {track.summary_line()}; units {units}", file=sys.stdout)
+            write_overlay_strips(source, tracks, staging)
+    for name, track in zip(names, tracks):
+        label = "" if animals == 1 else f" {name}:"
+        print(f"wrote {out}:{label} {track.summary_line()}; units {calibration.units}", file=sys.stdout)
 
 
 # ------------------------------------------------------------------------------------------------

@@ -18,7 +18,7 @@ import numpy as np
 
 from thunnus.errors import ParameterError, TrackingError
 from thunnus.video.calibration import Calibration
-from thunnus.video.source import FrameSource
+from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking.assemble import FrameNotes, assemble_track, split_nearby
 from thunnus.video.tracking.background import BackgroundModel, choose_background
 from thunnus.video.tracking.framerate import frame_rate_check
@@ -143,6 +143,7 @@ def track_source(
     options: TrackerOptions | None = None,
     progress: Callable[[int, int], None] | None = None,
     calibration: Calibration | None = None,
+    keep: FrameStore | None = None,
 ) -> Track:
     """Track one fish through every frame of ``source``.
 
@@ -158,6 +159,8 @@ def track_source(
         With a perspective calibration (tank corners) each silhouette is measured in a locally
         rectified frame (the homography's local linear map, scaled to keep pixel areas), so that its
         cross-sections are square to its axis as in the tank; outputs stay in pixels.
+    keep : FrameStore, optional
+        Keeps reduced copies of the frames as they are decoded (for the overlay).
 
     Returns
     -------
@@ -177,7 +180,7 @@ def track_source(
     if opts.animals > 1:
         raise ParameterError("track_source follows one animal; use track_animals for --animals > 1")
     started = time.perf_counter()
-    stream = source.stream()  # decoding starts now, in parallel with the background sampling
+    stream = source.stream(keep=keep)  # decoding starts now, in parallel with the background sampling
     try:
         prep = _Prepared(source, opts, calibration)
         background_s = time.perf_counter() - started
@@ -321,6 +324,7 @@ def track_animals(
     options: TrackerOptions,
     progress: Callable[[int, int], None] | None = None,
     calibration: Calibration | None = None,
+    keep: FrameStore | None = None,
 ) -> list[Track]:
     """Track ``options.animals`` fish, each as its own track with its identity kept (:mod:`.animals`).
 
@@ -330,7 +334,7 @@ def track_animals(
 
     opts = options
     started = time.perf_counter()
-    stream = source.stream()
+    stream = source.stream(keep=keep)
     try:
         prep = _Prepared(source, opts, calibration)
         background_s = time.perf_counter() - started

@@ -17,7 +17,7 @@ import numpy as np
 from thunnus.compare import measure_window
 from thunnus.errors import ParameterError
 
-__all__ = ["PAPER_BODY_LENGTH_M", "BodyLength", "body_length_policy", "metrics_payload"]
+__all__ = ["PAPER_BODY_LENGTH_M", "BodyLength", "body_length_policy", "metrics_payload", "track_metrics"]
 
 #: The paper's body length [m]: the default for calibrated tracks.
 PAPER_BODY_LENGTH_M = 0.267
@@ -96,3 +96,30 @@ def metrics_payload(
     if note:
         payload["metrics_note"] = note
     return payload
+
+
+def track_metrics(track: Any, calibration: Any, body_length_option: float | None = None) -> dict[str, Any]:
+    """The whole ``metrics.json`` of a track: the metrics (:func:`metrics_payload`), what the tracking
+    did, the source, background, segmentation, options, calibration and the problem counts."""
+    columns = track.columns(calibration)
+    units = calibration.units
+    measured = track.body_length(calibration)
+    length = body_length_policy(units, body_length_option, measured)
+    return {
+        **metrics_payload(
+            columns["t_s"],
+            columns[f"mid_x_{units}"],
+            columns[f"mid_y_{units}"],
+            columns["heading_rad"],
+            length,
+            measured,
+        ),
+        "tracking": track.summary(),
+        "source": track.info["source"],
+        "background": track.info["background"],
+        "segmentation": track.info.get("segmentation"),
+        "options": track.info["options"],
+        "calibration": calibration.to_dict(),
+        "problems": track.problem_summary(),
+        "warnings": list(track.info.get("warnings", [])),
+    }
