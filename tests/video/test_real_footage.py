@@ -9,6 +9,13 @@ drifts; the first five frames show the empty dish. Hand-checked frames (PNG crop
 
 Targets (issue 3): followed in at least 95 % of frames, no jump larger than a body length between
 consecutive found frames, the head at the right end.
+
+``flowtank_sunfish_station_holding_500x263_mjpg.avi`` (the trackter R package's example, GPL (>= 2);
+shared data only): a pumpkinseed sunfish holding station in a flow tank, filmed through a lit floor,
+120 frames of 500 x 263 px; the head is at the left; the container says 10 frames/s (shot at about
+100). It barely moves, so a median of its own frames holds the fish. Targets (issue 8): the nose at the
+snout in at least 95 % of frames, the body length within 10 % of the whole fish in every found frame, no
+truncated silhouette reported as fine, and the container's frame rate reported as implausible.
 """
 
 from __future__ import annotations
@@ -19,26 +26,29 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from paper import shared_dir
 from thunnus.video.source import open_source
-from thunnus.video.tracking import track_source
+from thunnus.video.tracking import ProblemKind, track_source
 
 VIDEO = "larval_zebrafish_free_swim_210x80_ffv1.avi"
+SUNFISH = "flowtank_sunfish_station_holding_500x263_mjpg.avi"
+SUNFISH_LENGTH_PX = 435.0  # the whole fish, snout to the tail fin's tip, as the clip's notes give it
 
 
-def shared_dir() -> Path:
-    """``$THUNNUS_SHARED`` if set, else ``../shared`` next to the repository."""
-    env = os.environ.get("THUNNUS_SHARED")
-    if env:
-        return Path(env)
-    return Path(__file__).resolve().parents[2] / ".." / "shared"
+def footage(name: str) -> Path:
+    """A clip of the shared reference videos: skipped when absent, a failure under CI."""
+    path = shared_dir() / "reference" / "videos" / name
+    if not path.is_file():
+        message = f"shared reference video {name} not found in {path.parent} (set THUNNUS_SHARED)"
+        if os.environ.get("CI") == "true":
+            pytest.fail(message)
+        pytest.skip(message)
+    return path
 
 
 @pytest.fixture(scope="module")
 def track():
-    path = shared_dir() / "reference" / "videos" / VIDEO
-    if not path.is_file():
-        pytest.skip(f"shared reference videos not found at {path.parent} (set THUNNUS_SHARED)")
-    return track_source(open_source(path, fps=100.0))
+    return track_source(open_source(footage(VIDEO), fps=100.0))
 
 
 def test_followed_in_most_frames(track) -> None:
@@ -68,3 +78,48 @@ def test_hand_checked_nose_positions(track) -> None:
     hand = {60: (98.0, 44.5), 200: (138.5, 49.5), 384: (186.0, 53.5)}
     for frame, (x, y) in hand.items():
         assert np.hypot(track.nose[frame, 0] - x, track.nose[frame, 1] - y) < 3.0, (frame, track.nose[frame])
+
+
+# ------------------------------------------------------------------------------------------------
+# a sunfish holding station in a flow tank, filmed through a lit floor: it barely moves
+# ------------------------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def sunfish():
+    return track_source(open_source(footage(SUNFISH)))
+
+
+def test_sunfish_segmented_against_the_field(sunfish) -> None:
+    seg = sunfish.info["segmentation"]
+    assert seg["model"] == "threshold" and seg["chosen_by"] == "auto", seg
+    assert "threshold against the bright field" in sunfish.summary_line()
+    assert sunfish.found.all()
+
+
+def test_sunfish_nose_at_the_snout(sunfish) -> None:
+    f = sunfish.found
+    left = sunfish.nose[f, 0] < sunfish.tail[f, 0]  # the head is at the left of the picture
+    assert left.mean() >= 0.95
+    assert np.all(sunfish.nose[f, 0] < 60.0)  # at the snout, not somewhere along the body
+    assert np.median(sunfish.orientation_confidence[f]) > 0.9
+    assert np.all(sunfish.width_evidence[f] > 0)  # the wide end is the nose end in every frame
+    assert np.median(sunfish.motion_evidence[f]) > 0  # and the tail tip is the end that swings
+
+
+def test_sunfish_whole_body_in_every_found_frame(sunfish) -> None:
+    lengths = sunfish.length_px[sunfish.found]
+    assert np.all(np.abs(lengths - SUNFISH_LENGTH_PX) < 0.1 * SUNFISH_LENGTH_PX), (lengths.min(), lengths.max())
+    steps = np.hypot(*np.diff(sunfish.mid[sunfish.found], axis=0).T)
+    assert np.max(steps) < 0.05 * np.median(lengths)  # a fish holding station: no jumps
+
+
+def test_sunfish_no_truncated_frame_reported_fine(sunfish) -> None:
+    flagged = {p.frame for p in sunfish.problems if p.kind is ProblemKind.TRUNCATED}
+    assert set(np.flatnonzero(sunfish.truncated)) <= flagged
+    assert all(sunfish.orientation_confidence[i] < 0.5 for i in np.flatnonzero(sunfish.truncated))
+
+
+def test_sunfish_container_frame_rate_reported_implausible(sunfish) -> None:
+    check = sunfish.info["frame_rate_check"]
+    assert check["fps"] == 10.0 and check["fps_source"] == "container"
+    assert not check["plausible_for_the_motion"]
+    assert "frame rate is likely wrong" in sunfish.summary_line()

@@ -16,7 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -34,6 +34,7 @@ __all__ = [
     "TRUTH_COLUMNS",
     "frame_times",
     "render_frames",
+    "render_group_frames",
     "render_video",
     "synthetic_result",
     "truth_comments",
@@ -248,7 +249,7 @@ class _Renderer:
         row["tail_angle"] = lm.tail_angle
         return row, pts_px
 
-    def draw_fish(self, image: np.ndarray, polygon_px: np.ndarray) -> None:
+    def draw_fish(self, image: np.ndarray, polygon_px: np.ndarray, over_image: bool = False) -> None:
         h, w = image.shape[:2]
         lo = np.floor(polygon_px.min(axis=0)).astype(int) - self.pad
         hi = np.ceil(polygon_px.max(axis=0)).astype(int) + self.pad + 1
@@ -266,7 +267,8 @@ class _Renderer:
             big, [np.round(local * (1 << _SHIFT)).astype(np.int32)], 255, lineType=cv2.LINE_8, shift=_SHIFT
         )
         alpha = cv2.resize(big, (rw, rh), interpolation=cv2.INTER_AREA).astype(np.float32) * (1.0 / 255.0)
-        bg = self.background_f[y0:y1, x0:x1]
+        # the first fish over the empty scene; another one over what is drawn already
+        bg = image[y0:y1, x0:x1].astype(np.float32) if over_image else self.background_f[y0:y1, x0:x1]
         keep = 1.0 - alpha
         if self.spec.shadow_strength > 0:
             dx, dy = self.spec.shadow_offset_px
@@ -287,25 +289,36 @@ class _Renderer:
         return cv2.add(image, view, dtype=cv2.CV_8U)
 
     def frames(self) -> Iterator[tuple[int, float, np.ndarray, dict[str, float]]]:
+        for k, t, image, rows in self.group_frames(()):
+            yield k, t, image, rows[0]
+
+    def group_frames(
+        self, others: Sequence[SimulationResult], outline: Any | None = None
+    ) -> Iterator[tuple[int, float, np.ndarray, list[dict[str, float]]]]:
         times = frame_times(self.result, self.spec.fps)
-        state = _Interpolated(self.result, times)
-        r = self.result
+        fish = [(self.result, self.geometry)]
+        for other in others:
+            _check_result(other)
+            fish.append((other, BodyGeometry.from_result(other, outline)))
+        states = [_Interpolated(r, times) for r, _ in fish]
         for k, t in enumerate(times):
-            tail = TailState(
-                amplitude_m=float(state.tail_amplitude[k]),
-                angle_rad=float(state.tail_angle[k]),
-                frequency_hz=float(r.tail_frequency_hz),
-                wave_number=float(r.tail_wave_number),
-            )
-            shape = body_shape(self.geometry, float(t), tail)
-            x, y, psi = float(state.x[k]), float(state.y[k]), float(state.psi[k])
-            both = body_to_tank(np.concatenate([shape.midline, shape.polygon]), x, y, psi)
-            n = shape.midline.shape[0]
-            row, _ = self.truth_row(k, float(t), both[:n], psi)
-            polygon_px = apply_homography(self.h_mat, both[n:])
             image = self.background.copy()
-            self.draw_fish(image, polygon_px)
-            yield k, float(t), self.add_noise(image), row
+            rows = []
+            for j, ((r, geometry), state) in enumerate(zip(fish, states)):
+                tail = TailState(
+                    amplitude_m=float(state.tail_amplitude[k]),
+                    angle_rad=float(state.tail_angle[k]),
+                    frequency_hz=float(r.tail_frequency_hz),
+                    wave_number=float(r.tail_wave_number),
+                )
+                shape = body_shape(geometry, float(t), tail)
+                x, y, psi = float(state.x[k]), float(state.y[k]), float(state.psi[k])
+                both = body_to_tank(np.concatenate([shape.midline, shape.polygon]), x, y, psi)
+                n = shape.midline.shape[0]
+                row, _ = self.truth_row(k, float(t), both[:n], psi)
+                rows.append(row)
+                self.draw_fish(image, apply_homography(self.h_mat, both[n:]), over_image=j > 0)
+            yield k, float(t), self.add_noise(image), rows
 
 
 def render_frames(
@@ -341,6 +354,21 @@ def render_frames(
     """
     spec = CameraSpec() if spec is None else spec
     yield from _Renderer(result, spec, outline).frames()
+
+
+def render_group_frames(
+    results: Sequence[SimulationResult], spec: CameraSpec | None = None, outline: Any | None = None
+) -> Iterator[tuple[int, float, np.ndarray, list[dict[str, float]]]]:
+    """Render several fish in one scene, frame by frame (for tests of tracking several animals).
+
+    Like :func:`render_frames`, at the frame times of the first run; each frame's truth is a list with
+    one :data:`TRUTH_COLUMNS` row per fish, in the order given. Later fish are drawn over earlier ones
+    where they overlap.
+    """
+    if not results:
+        raise ParameterError("render_group_frames: need at least one run")
+    spec = CameraSpec() if spec is None else spec
+    yield from _Renderer(results[0], spec, outline).group_frames(results[1:], outline)
 
 
 def truth_comments(spec: CameraSpec) -> list[str]:

@@ -1,8 +1,9 @@
 """Several animals: one track each, identities kept through short gaps and crossings.
 
 Every frame is searched whole; each plausible silhouette is measured. A silhouette with more than
-:data:`~thunnus.video.tracking.assemble.MERGED_AREA_FACTOR` times one animal's area holds touching
-animals: it is measured for none of them, and every track predicted inside it gets a ``merged`` gap.
+1.35 times one animal's area (or 1.2 times its length), or one holding the predicted positions of two
+animals, holds touching animals: it is measured for none of them, and every track predicted inside it
+gets a ``merged`` gap.
 The other silhouettes are assigned to the tracks by the least total distance from each track's
 position predicted at constant velocity (the Hungarian method), within the jump limit (``--max-jump``
 body lengths per elapsed frame). When the second-best assignment is nearly as good as the best
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from thunnus.video.tracking.assemble import MERGED_AREA_FACTOR, FrameNotes
+from thunnus.video.tracking.assemble import FrameNotes
 from thunnus.video.tracking.result import ProblemKind
 from thunnus.video.tracking.segmentation import Measurement, measure_all, signal
 
@@ -28,24 +29,41 @@ __all__ = ["AMBIGUITY_RATIO", "run_animals"]
 #: An assignment whose cost is within this ratio of the next best one (with two tracks swapped) is
 #: ambiguous.
 AMBIGUITY_RATIO = 0.7
+#: In a scene of several animals a silhouette this much larger (area) or longer than one animal holds
+#: two touching ones (stricter than the single-animal problem, where a reflection may be larger).
+_MERGED_AREA = 1.35
+_MERGED_LENGTH = 1.2
+_VELOCITY_SPAN = 6  # clean positions kept per animal for its velocity
 
 
 class _Slot:
+    """One animal's last positions; the velocity from the last :data:`_VELOCITY_SPAN` of them."""
+
     def __init__(self) -> None:
-        self.pos: np.ndarray | None = None
-        self.velocity = np.zeros(2)
-        self.frame = -1
+        self.history: list[tuple[int, np.ndarray]] = []
+
+    @property
+    def pos(self) -> np.ndarray | None:
+        return self.history[-1][1] if self.history else None
+
+    @property
+    def frame(self) -> int:
+        return self.history[-1][0] if self.history else -1
+
+    def velocity(self) -> np.ndarray:
+        if len(self.history) < 2:
+            return np.zeros(2)
+        (f0, p0), (f1, p1) = self.history[0], self.history[-1]
+        return (p1 - p0) / max(f1 - f0, 1)
 
     def predict(self, index: int) -> np.ndarray | None:
-        if self.pos is None:
+        if not self.history:
             return None
-        return self.pos + self.velocity * (index - self.frame)
+        return self.history[-1][1] + self.velocity() * (index - self.frame)
 
     def update(self, index: int, pos: np.ndarray) -> None:
-        if self.pos is not None:
-            self.velocity = (pos - self.pos) / max(index - self.frame, 1)
-        self.pos = pos.copy()
-        self.frame = index
+        self.history.append((index, pos.copy()))
+        del self.history[:-_VELOCITY_SPAN]
 
 
 def _inside(point: np.ndarray, box: tuple[int, int, int, int], margin: float) -> bool:
@@ -72,8 +90,21 @@ def run_animals(
         found = measure_all(
             sig, (0, 0), threshold, prep.area_range(area), contrast, prep.shape, rectifier, mask, n_animals + 3
         )
-        merged = [m for m in found if area is not None and m.area > MERGED_AREA_FACTOR * area]
-        single = [m for m in found if m not in merged]
+        merged = [
+            m
+            for m in found
+            if area is not None
+            and length is not None
+            and (m.area > _MERGED_AREA * area or m.arc_length > _MERGED_LENGTH * length)
+        ]
+        # a silhouette holding the predicted positions of two animals is their merge, whatever its size
+        margin = 0.1 * (length or 0.0)
+        predictions = [s.predict(index) for s in slots]
+        for m in found:
+            inside = sum(p is not None and _inside(p, m.bbox, margin) for p in predictions)
+            if inside >= 2 and m not in merged:
+                merged.append(m)
+        single = [m for m in found if not any(m is x for x in merged)]
         in_view = len(single) + 2 * len(merged)
         results: list[Measurement | None] = [None] * n_animals
         reasons: list[tuple[ProblemKind, str] | None] = [None] * n_animals

@@ -9,8 +9,8 @@ Problem frames (``docs/tracking.md``):
   :data:`TRUNCATED_LENGTH_FRACTION` of the median body length; its orientation confidence is lowered;
 - ``jump`` (found frames): the mid-body moved more than :data:`JUMP_WARNING_BL` body lengths per
   elapsed frame (below the gap limit, but doubtful);
-- ``merged``: the silhouette's area exceeds :data:`MERGED_AREA_FACTOR` times the median (touching
-  animals, a fish and its reflection);
+- ``merged``: the silhouette's area exceeds :data:`MERGED_AREA_FACTOR` times the median, or its length
+  :data:`MERGED_LENGTH_FACTOR` times (touching animals, a fish and its reflection);
 - ``split``: another silhouette of at least a fifth of the fish's area lies within half a body length
   (the body in pieces);
 - ``several_animals``: more fish-sized silhouettes in view than animals followed;
@@ -35,6 +35,7 @@ from thunnus.video.tracking.segmentation import Measurement
 __all__ = [
     "JUMP_WARNING_BL",
     "MERGED_AREA_FACTOR",
+    "MERGED_LENGTH_FACTOR",
     "TRUNCATED_LENGTH_FRACTION",
     "FrameNotes",
     "assemble_track",
@@ -46,6 +47,8 @@ TRUNCATED_LENGTH_FRACTION = 0.8
 JUMP_WARNING_BL = 0.15
 #: A silhouette with more than this many times the median area is two animals merged (or a reflection).
 MERGED_AREA_FACTOR = 1.7
+#: ... or one longer than this many times the median body length (animals touching end to end).
+MERGED_LENGTH_FACTOR = 1.25
 #: Below this orientation confidence a frame is a problem frame.
 LOW_CONFIDENCE = 0.5
 
@@ -161,11 +164,12 @@ def assemble_track(
         assert m is not None
         if truncated[i]:
             problems.append(Problem(i, ti, ProblemKind.TRUNCATED, cut_detail[i]))
-        if m.area > MERGED_AREA_FACTOR * area:
+        if m.area > MERGED_AREA_FACTOR * area or m.arc_length > MERGED_LENGTH_FACTOR * body_length:
             problems.append(
                 Problem(
                     i, ti, ProblemKind.MERGED,
-                    f"silhouette area {m.area / area:.1f} times the median: animals touching or a reflection",
+                    f"silhouette {m.area / area:.1f} times the median area, {m.arc_length / body_length:.2f} "
+                    "times the median length: animals touching or a reflection",
                 )
             )
         if note.identity:

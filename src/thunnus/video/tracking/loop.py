@@ -275,7 +275,8 @@ def _run(
                 else:
                     sig = signal(frame, bg, sign, mask, 0, 0, w, h)
                     others = count_groups(sig, threshold, (0.5 * group_area, 3.0 * group_area), m.bbox)
-                apart = [b for a, b in others if a >= 0.5 * group_area and not _overlaps(b, m.bbox)]
+                near = 0.5 * (length or 0.0)  # pieces closer than this are the fish's own (split)
+                apart = [b for a, b in others if a >= 0.5 * group_area and not _near_box(b, m.bbox, near)]
                 note.animals = 1 + len(apart)
                 several_seen = several_seen or note.animals > 1
         if m is None:
@@ -307,8 +308,11 @@ def _run(
     return measurements, notes, contrasts
 
 
-def _overlaps(a: tuple[int, int, int, int], b: tuple[int, int, int, int]) -> bool:
-    return a[0] < b[2] and b[0] < a[2] and a[1] < b[3] and b[1] < a[3]
+def _near_box(a: tuple[int, int, int, int], b: tuple[int, int, int, int], distance: float) -> bool:
+    """True when two boxes overlap or lie within ``distance`` of each other [px]."""
+    dx = max(b[0] - a[2], a[0] - b[2], 0)
+    dy = max(b[1] - a[3], a[1] - b[3], 0)
+    return math.hypot(dx, dy) <= distance
 
 
 def _cut_by_crop(bbox: tuple[int, int, int, int], x0: int, y0: int, x1: int, y1: int, w: int, h: int) -> bool:

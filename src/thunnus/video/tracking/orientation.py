@@ -128,7 +128,7 @@ def resolve_orientation(
                 motion_seg = float((db.sum() - da.sum()) / max(da.sum() + db.sum(), floor, 1e-9))
                 pad_a = np.concatenate([[0.0], np.abs(np.diff(off_a))])
                 pad_b = np.concatenate([[0.0], np.abs(np.diff(off_b))])
-                kernel = np.ones(2 * _MOTION_HALF_WINDOW + 1)
+                kernel = np.ones(min(2 * _MOTION_HALF_WINDOW + 1, 2 * ((len(frames) - 1) // 2) + 1))
                 sa = np.convolve(pad_a, kernel, "same")
                 sb = np.convolve(pad_b, kernel, "same")
                 motion_frames = (sb - sa) / np.maximum(sa + sb, _MOTION_FLOOR * length * kernel.size)

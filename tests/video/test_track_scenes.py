@@ -1,0 +1,145 @@
+"""The tracker on rendered scenes that break a learnt background or a one-fish tracker.
+
+Small frames (240 x 120 px, 280 px/m: the 0.267 m body is 75 px long; the tank fills the picture),
+30 frames/s, the renderer's noise, uneven light and shadow; errors against the renderer's truth:
+
+- a fish holding still (a median background would be the fish): the threshold against the field is
+  chosen, and the fish is measured in every frame;
+- two fish apart: one-fish tracking refuses with what to do; ``animals=2`` follows both;
+- two fish crossing: each track stays on its own fish (never nearer the other one's truth), the frames
+  where they touch are ``merged`` gaps;
+- a container frame rate ten times too low: reported from the tail beat, and ``--fps`` differing from
+  the container is reported.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+from test_track import ArraySource
+
+from thunnus.errors import TrackingError
+from thunnus.video.camera import CameraSpec
+from thunnus.video.render import render_group_frames, synthetic_result
+from thunnus.video.source import open_source
+from thunnus.video.tracking import ProblemKind, TrackerOptions, track_animals, track_source
+
+SPEC = CameraSpec(
+    width_px=240,
+    height_px=120,
+    tank_length_m=1.0,
+    tank_width_m=0.6,
+    tank_corners_px=((-20.0, -24.0), (260.0, -24.0), (260.0, 144.0), (-20.0, 144.0)),
+    fps=30.0,
+)
+BODY_PX = 0.267 * 280.0
+
+
+def _scene(runs, spec: CameraSpec = SPEC) -> tuple[list[np.ndarray], list[list[dict[str, float]]]]:
+    frames, truth = [], []
+    for _k, _t, image, rows in render_group_frames(runs, spec):
+        frames.append(cv2.cvtColor(image, cv2.COLOR_BGR2GRAY))
+        truth.append(rows)
+    return frames, truth
+
+
+def _truth(truth: list[list[dict[str, float]]], fish: int, name: str) -> np.ndarray:
+    return np.array([[rows[fish][f"{name}_x_px"], rows[fish][f"{name}_y_px"]] for rows in truth])
+
+
+@pytest.fixture(scope="module")
+def two_apart():
+    a = synthetic_result(2.0, speed_m_s=0.1, start_xy_m=(0.35, 0.17))
+    b = synthetic_result(2.0, speed_m_s=0.1, start_xy_m=(0.65, 0.43), start_psi_rad=math.pi)
+    return _scene([a, b])
+
+
+@pytest.fixture(scope="module")
+def two_crossing():
+    a = synthetic_result(3.0, speed_m_s=0.15, start_xy_m=(0.3, 0.16), start_psi_rad=math.radians(40))
+    b = synthetic_result(3.0, speed_m_s=0.15, start_xy_m=(0.3, 0.44), start_psi_rad=math.radians(-40))
+    return _scene([a, b])
+
+
+def test_a_still_fish_is_found_against_the_field() -> None:
+    still = synthetic_result(1.5, speed_m_s=0.0, start_xy_m=(0.5, 0.3), tail_amplitude_m=0.02)
+    frames, truth = _scene([still])
+    track = track_source(ArraySource(frames, fps=30.0))
+    seg = track.info["segmentation"]
+    assert seg["model"] == "threshold" and seg["chosen_by"] == "auto", seg
+    assert "median" in seg["reason"]
+    assert track.found.all()
+    err = np.hypot(*(track.mid - _truth(truth, 0, "mid")).T)
+    assert np.sqrt(np.mean(err**2)) < 0.01 * BODY_PX  # under 1 % of the body length
+    assert track.body_length_px == pytest.approx(BODY_PX, rel=0.03)
+    assert np.all(np.cos(track.columns()["heading_rad"]) > 0.99)  # the nose at the right (+x) end
+    assert "threshold against the bright field" in track.summary_line()
+    # forced to the median background the same clip is refused or reported doubtful, never fine
+    try:
+        forced = track_source(ArraySource(frames, fps=30.0), TrackerOptions(segmentation="background"))
+    except TrackingError:
+        pass  # refused (no whole fish, or pieces of it taken for several animals)
+    else:
+        assert len(forced.problem_frames) > 0.5 * len(frames), forced.summary_line()
+
+
+def test_two_fish_apart_refused_as_one_and_followed_as_two(two_apart) -> None:
+    frames, truth = two_apart
+    with pytest.raises(TrackingError, match=r"2 fish-sized animals in view .* --animals 2"):
+        track_source(ArraySource(frames, fps=30.0))
+    tracks = track_animals(ArraySource(frames, fps=30.0), TrackerOptions(animals=2))
+    assert len(tracks) == 2
+    for k, track in enumerate(tracks):  # numbered left to right: fish 0 starts on the left
+        fine = track.found & ~track.truncated
+        assert fine.mean() > 0.95
+        err = np.hypot(*(track.mid - _truth(truth, k, "mid")).T)[fine]
+        assert np.sqrt(np.mean(err**2)) < 0.01 * BODY_PX
+        assert track.info["animals"]["most_in_view"] == 2
+
+
+def test_two_fish_crossing_keep_their_identities(two_crossing) -> None:
+    frames, truth = two_crossing
+    tracks = track_animals(ArraySource(frames, fps=30.0), TrackerOptions(animals=2))
+    for k, track in enumerate(tracks):
+        own = np.hypot(*(track.mid - _truth(truth, k, "mid")).T)
+        other = np.hypot(*(track.mid - _truth(truth, 1 - k, "mid")).T)
+        found = track.found
+        assert np.all(own[found] < other[found]), np.flatnonzero(found & (other <= own))  # never swapped
+        assert found[:15].all() and found[-8:].all()  # before and after the crossing
+        fine = found & ~track.truncated
+        assert np.max(own[fine]) < 0.05 * BODY_PX
+        merged = {p.frame for p in track.problems if p.kind is ProblemKind.MERGED}
+        gaps = set(np.flatnonzero(~found))
+        assert len(merged) >= 10 and gaps <= merged | {
+            p.frame for p in track.problems if p.kind is ProblemKind.NOT_FOUND
+        }
+
+
+def _write_avi(frames: list[np.ndarray], path: Path, fps: float) -> None:
+    h, w = frames[0].shape
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), fps, (w, h))
+    for f in frames:
+        writer.write(cv2.cvtColor(f, cv2.COLOR_GRAY2BGR))
+    writer.release()
+
+
+def test_a_wrong_container_frame_rate_is_reported(tmp_path: Path) -> None:
+    """Filmed at 100 frames/s (a 2 Hz tail beat), stored as 10 frames/s."""
+    spec = CameraSpec(**{**SPEC.__dict__, "fps": 100.0})
+    run = synthetic_result(1.2, speed_m_s=0.1, start_xy_m=(0.4, 0.3), tail_amplitude_m=0.03)
+    frames, _ = _scene([run], spec)
+    path = tmp_path / "slow.avi"
+    _write_avi(frames, path, 10.0)
+    track = track_source(open_source(path))
+    check = track.info["frame_rate_check"]
+    assert check["tail_beat_hz"] == pytest.approx(0.2, rel=0.2)
+    assert not check["plausible_for_the_motion"]
+    assert "frame rate is likely wrong" in track.summary_line()
+    given = track_source(open_source(path, fps=100.0))
+    check = given.info["frame_rate_check"]
+    assert check["tail_beat_hz"] == pytest.approx(2.0, rel=0.2) and check["plausible_for_the_motion"]
+    assert "the container says 10 frames/s; --fps 100 used" in given.summary_line()
