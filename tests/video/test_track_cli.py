@@ -265,3 +265,153 @@ def test_analyze_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
     assert main(["analyze", str(bad), "--out", str(out)]) == 2
     assert "missing column" in _one_error_line(capsys)
     assert not out.exists()
+
+
+# ------------------------------------------------------------------------------------------------
+# plain tables, honest keys, the previous format, compare's frame and window
+# ------------------------------------------------------------------------------------------------
+def test_track_tables_load_plainly_and_metrics_keys_match_simulated(clip, tmp_path: Path) -> None:
+    import pandas as pd
+
+    from thunnus.metrics import METRIC_KEYS
+
+    video, _, _ = clip
+    out = tmp_path / "trk"
+    assert main(["track", str(video), "--out", str(out), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
+    table = pd.read_csv(out / "track.csv")
+    assert list(table.columns[:4]) == ["frame", "t_s", "nose_x_m", "nose_y_m"]
+    assert set(pd.read_csv(out / "problems.csv").columns) == {"frame", "t_s", "problem", "detail"}
+    names = np.genfromtxt(out / "track.csv", delimiter=",", names=True).dtype.names
+    assert "mid_x_m" in names
+    metrics = json.loads((out / "metrics.json").read_text())
+    for key in (*METRIC_KEYS, "units", "body_length_m", "window_s"):
+        assert key in metrics, key
+    assert metrics["segmentation"]["model"] == "median"
+    assert metrics["problems"]["frames_with_problems"] == 0
+    assert metrics["tracking"]["frame_rate_check"]["plausible_for_the_motion"]
+
+
+def _old_format(new_csv: Path, path: Path, units: str) -> None:
+    """Rewrite a track.csv in the previous format: '#' comment header, unit-less column names."""
+    lines = new_csv.read_text().splitlines()
+    rename = {"t_s": "t", "heading_rad": "heading", "tail_angle_rad": "tail_angle", "area_px2": "area_px"}
+    header = []
+    for name in lines[0].split(","):
+        name = rename.get(name, name)
+        for stem in ("nose_x", "nose_y", "mid_x", "mid_y", "tail_x", "tail_y"):
+            if name == f"{stem}_{units}":
+                name = stem
+        name = {"mid_x_img_px": "mid_x_px", "mid_y_img_px": "mid_y_px"}.get(name, name)
+        header.append(name)
+    comments = [
+        "# thunnus track of clip.avi (docs/tracking.md); one row per frame",
+        f"# units: {units}",
+        "# coordinates: metres at a uniform 280 px/m, origin at the top-left pixel's centre",
+    ]
+    path.write_text("\n".join([*comments, ",".join(header), *lines[1:]]) + "\n")
+
+
+def test_analyze_and_compare_read_the_previous_format(clip, tmp_path: Path) -> None:
+    video, run, _ = clip
+    trk = tmp_path / "trk"
+    assert main(["track", str(video), "--out", str(trk), "--px-per-m", "280", "--overlay", "none"]) == 0
+    old = tmp_path / "old" / "track.csv"
+    old.parent.mkdir()
+    _old_format(trk / "track.csv", old, "m")
+    a_new, a_old = tmp_path / "a_new", tmp_path / "a_old"
+    assert main(["analyze", str(trk / "track.csv"), "--out", str(a_new)]) == 0
+    assert main(["analyze", str(old), "--out", str(a_old)]) == 0
+    new_m = json.loads((a_new / "metrics.json").read_text())
+    old_m = json.loads((a_old / "metrics.json").read_text())
+    assert old_m["turning_radius_BL"] == pytest.approx(new_m["turning_radius_BL"], rel=1e-9)
+    assert old_m["units"] == "m" and old_m["body_length_m"] == 0.267
+    c_old = tmp_path / "c_old"
+    assert main(["compare", str(run), str(old), "--out", str(c_old), "--origin", "9.5,155.5"]) == 0
+    result = json.loads((c_old / "comparison.json").read_text())
+    assert result["alignment"]["kind"] == "origin"
+    assert result["position_error"]["rms_m"] < 0.003
+
+
+def test_compare_frames_and_window(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    video, run, _ = clip
+    trk = tmp_path / "scale"
+    assert main(["track", str(video), "--out", str(trk), "--px-per-m", "280", "--overlay", "none"]) == 0
+    fitted = tmp_path / "fit"
+    assert main(["compare", str(run), str(trk), "--out", str(fitted)]) == 0
+    result = json.loads((fitted / "comparison.json").read_text())
+    assert result["alignment"]["kind"] == "rigid-fit"  # no tank origin: a stated rigid alignment
+    assert abs(result["alignment"]["rotation_deg"]) < 0.5
+    assert result["position_error"]["rms_m"] < 0.003
+    assert "rigid fit" in (fitted / "comparison.md").read_text()
+    capsys.readouterr()
+    windowed = tmp_path / "win"
+    assert main(["compare", str(run), str(trk), "--out", str(windowed), "--window", "1,2.5"]) == 0
+    result = json.loads((windowed / "comparison.json").read_text())
+    assert result["window_s"] == [1.0, 2.5] and result["window_source"] == "--window"
+    assert result["metrics"]["duration_s"]["model"] == pytest.approx(1.5, abs=0.05)
+    assert result["metrics"]["duration_s"]["measured"] == pytest.approx(1.5, abs=0.05)
+    corners = tmp_path / "corners"
+    assert main(["track", str(video), "--out", str(corners), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
+    tank = tmp_path / "tank"
+    assert main(["compare", str(run), str(corners), "--out", str(tank)]) == 0
+    result = json.loads((tank / "comparison.json").read_text())
+    assert result["alignment"]["kind"] == "tank-frame" and result["position_error"]["rms_m"] < 0.003
+    capsys.readouterr()
+    assert main(["compare", str(run), str(corners), "--out", str(tmp_path / "bad"), "--origin", "1,2"]) == 2
+    assert "--origin" in _one_error_line(capsys)
+
+
+def test_compare_uses_the_scenarios_metrics_window(tmp_path: Path) -> None:
+    """A coasted turn is measured over the coast (the run's metrics window), model and track alike."""
+    from thunnus.scenarios import InitialState, coasted_turn
+    from thunnus.simulation import simulate
+
+    scenario = coasted_turn(20.0, turn_at_s=0.8, coast_duration_s=1.7, initial=InitialState(x=0.8, y=0.2, u=0.1))
+    result = simulate(scenario)
+    write_run_dir(result, tmp_path / "run")
+    spec = CameraSpec(width_px=360, height_px=240, fps=20.0)
+    render_video(result, tmp_path / "coast.avi", spec)
+    trk = tmp_path / "trk"
+    corners = ",".join(f"{v:g}" for v in spec.corners_px.ravel())
+    assert main(["track", str(tmp_path / "coast.avi"), "--out", str(trk), "--tank-corners", corners,
+                 "--overlay", "none"]) == 0
+    out = tmp_path / "cmp"
+    assert main(["compare", str(tmp_path / "run"), str(trk), "--out", str(out)]) == 0
+    payload = json.loads((out / "comparison.json").read_text())
+    assert payload["window_source"] == "the scenario's metrics window"
+    assert payload["window_s"][0] == pytest.approx(0.8, abs=0.06)
+
+
+def test_track_several_animals(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    import math
+
+    from thunnus.video.render import render_group_frames
+
+    spec = CameraSpec(
+        width_px=240, height_px=120, tank_length_m=1.0, tank_width_m=0.6,
+        tank_corners_px=((-20.0, -24.0), (260.0, -24.0), (260.0, 144.0), (-20.0, 144.0)), fps=30.0,
+    )
+    a = synthetic_result(1.5, speed_m_s=0.1, start_xy_m=(0.35, 0.17))
+    b = synthetic_result(1.5, speed_m_s=0.1, start_xy_m=(0.65, 0.43), start_psi_rad=math.pi)
+    video = tmp_path / "two.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (240, 120))
+    for _k, _t, image, _rows in render_group_frames([a, b], spec):
+        writer.write(image)
+    writer.release()
+    out = tmp_path / "one"
+    assert main(["track", str(video), "--out", str(out), "--overlay", "none"]) == 2
+    assert "--animals 2" in _one_error_line(capsys) and not out.exists()
+    out = tmp_path / "two"
+    assert main(["track", str(video), "--out", str(out), "--animals", "2", "--overlay", "png"]) == 0
+    names = {p.name for p in out.iterdir()}
+    assert {"track_1.csv", "track_2.csv", "track_1.json", "metrics_1.json", "metrics_2.json", "metrics.json",
+            "problems.csv", "overlay.png", "overlay_strip.png"} <= names
+    summary = json.loads((out / "metrics.json").read_text())
+    assert summary["tracks"] == ["track_1.csv", "track_2.csv"]
+    first = read_csv_columns(out / "track_1.csv")
+    second = read_csv_columns(out / "track_2.csv")
+    assert np.nanmean(first["mid_x_px"]) < np.nanmean(second["mid_x_px"]) or np.nanmean(
+        first["mid_y_px"]
+    ) < np.nanmean(second["mid_y_px"])
+    assert (out / "problems.csv").read_text().startswith("frame,t_s,animal,problem,detail")
+    assert capsys.readouterr().out.count("wrote") == 2
