@@ -14,8 +14,6 @@ partial DIR. ``docs/tracking.md`` describes the files and every column.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import sys
 from pathlib import Path
@@ -34,19 +32,21 @@ _OVERLAYS = ("mp4", "png", "none")
 
 
 def _write_problems(path: Path, tracks: list[Any], with_animal: bool) -> None:
-    from thunnus.io import atomic_write_text
+    """``problems.csv``: one row per problem of a frame (``animal`` numbered from 1 with several)."""
+    from thunnus.io import write_table
 
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["frame", "t_s", *(["animal"] if with_animal else []), "problem", "detail"])
-    rows = []
-    for k, track in enumerate(tracks):
-        for p in track.problems:
-            animal = [k + 1] if with_animal else []
-            rows.append((p.frame, k, [p.frame, f"{p.t:.6g}", *animal, p.kind.value, p.detail]))
-    for _, _, row in sorted(rows, key=lambda r: (r[0], r[1])):
-        writer.writerow(row)
-    atomic_write_text(path, buf.getvalue())
+    rows = sorted(
+        ((p.frame, k, p) for k, track in enumerate(tracks) for p in track.problems), key=lambda r: (r[0], r[1])
+    )
+    columns: dict[str, Any] = {
+        "frame": np.array([r[0] for r in rows], dtype=np.int64),
+        "t_s": np.array([r[2].t for r in rows], dtype=float),
+    }
+    if with_animal:
+        columns["animal"] = np.array([r[1] + 1 for r in rows], dtype=np.int64)
+    columns["problem"] = np.array([r[2].kind.value for r in rows], dtype=object)
+    columns["detail"] = np.array([r[2].detail for r in rows], dtype=object)
+    write_table(path, columns, float_format="%.6g")
 
 
 @app.command("track")
@@ -55,7 +55,7 @@ def track_command(
         Path, typer.Argument(help="Video file, or folder of TIFF/PNG/JPEG frames in name order.")
     ],
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+        Path, typer.Option("--out", "-o", help="Output directory (created; never replaces what thunnus did not write).")
     ],
     fps: Annotated[
         float | None, typer.Option("--fps", help="Frame rate in frames/s; overrides the file's.")
@@ -113,10 +113,16 @@ def track_command(
         int,
         typer.Option("--animals", help="Animals to follow, each as its own track (track_<i>.csv when more than 1)."),
     ] = 1,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
+    ] = False,
 ) -> None:
     """Track a fish in a video: track.csv, metrics.json, problems.csv and an overlay in OUT."""
-    from thunnus.io import atomic_output_dir, write_csv_columns, write_json
+    from thunnus.io import atomic_output_dir, check_output_dir, write_json, write_table
     from thunnus.video.calibration import calibration_from_options
+
+    inputs = tuple(p for p in (input_path, mask, background) if p is not None)
+    check_output_dir(out, inputs=inputs, overwrite=overwrite)
     from thunnus.video.source import open_source
     from thunnus.video.tracking import TrackerOptions, load_mask, track_animals, track_source
     from thunnus.video.tracking.options import load_background_image
@@ -152,11 +158,14 @@ def track_command(
         else:
             tracks = track_animals(source, options, update, calibration, keep)
     names = ["track"] if animals == 1 else [f"track_{k + 1}" for k in range(animals)]
-    with atomic_output_dir(out) as staging:
+    with atomic_output_dir(out, command="track", inputs=inputs, overwrite=overwrite) as staging:
         for name, track in zip(names, tracks):
             animal = None if animals == 1 else int(name.rsplit("_", 1)[1])
-            write_csv_columns(staging / f"{name}.csv", track.columns(calibration))
-            write_json(staging / f"{name}.json", track_metadata(track, calibration, input_path, animal))
+            write_table(
+                staging / f"{name}.csv",
+                track.columns(calibration),
+                track_metadata(track, calibration, input_path, animal),
+            )
             metrics_name = "metrics.json" if animals == 1 else f"metrics_{animal}.json"
             write_json(staging / metrics_name, track_metrics(track, calibration, body_length))
         if animals > 1:
@@ -206,7 +215,7 @@ def _series(label: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np
 def analyze_command(
     track_csv: Annotated[Path, typer.Argument(help="track.csv written by 'thunnus track' (or its folder).")],
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+        Path, typer.Option("--out", "-o", help="Output directory (created; never replaces what thunnus did not write).")
     ],
     body_length: Annotated[
         float | None,
@@ -217,12 +226,17 @@ def analyze_command(
         ),
     ] = None,
     title: Annotated[str, typer.Option("--title", help="Figure title.")] = "",
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
+    ] = False,
 ) -> None:
     """Metrics and paper-style figures (trajectory in the tank, heading against time) of a track."""
-    from thunnus.io import atomic_output_dir, write_json
+    from thunnus.io import atomic_output_dir, check_output_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
     from thunnus.video.tracking.summary import body_length_policy, metrics_payload
     from thunnus.video.tracking.table import read_track_table
+
+    check_output_dir(out, inputs=(track_csv,), overwrite=overwrite)
 
     table = read_track_table(track_csv)
     lengths = table.columns.get("length_px")
@@ -240,7 +254,7 @@ def analyze_command(
     }
     series = [_series("tracked mid-body", t, x, y, heading)]
     tank = table.tank_size_m if table.calibration_kind == "tank-corners" else None
-    with atomic_output_dir(out) as staging:
+    with atomic_output_dir(out, command="analyze", inputs=(track_csv,), overwrite=overwrite) as staging:
         write_json(staging / "metrics.json", payload)
         save_figure(
             figure_trajectories(
@@ -288,7 +302,7 @@ def compare_command(
     run_dir: Annotated[Path, typer.Argument(help="Simulated run directory (trajectory.csv, run.json).")],
     track_dir: Annotated[Path, typer.Argument(help="Track directory (track.csv) or the track.csv itself.")],
     out: Annotated[
-        Path, typer.Option("--out", "-o", help="Output directory (created; replaced if present).")
+        Path, typer.Option("--out", "-o", help="Output directory (created; never replaces what thunnus did not write).")
     ],
     time_offset: Annotated[
         float,
@@ -324,6 +338,9 @@ def compare_command(
             "fit to the model's path).",
         ),
     ] = None,
+    overwrite: Annotated[
+        bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
+    ] = False,
 ) -> None:
     """Compare a simulated run with a tracked one in the same frame and window: figures, each metric's error."""
     from thunnus.compare import (
@@ -334,9 +351,11 @@ def compare_command(
         model_reference_point,
         position_error,
     )
-    from thunnus.io import atomic_output_dir, atomic_write_text, read_run_dir, write_json
+    from thunnus.io import atomic_output_dir, atomic_write_text, check_output_dir, read_run_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
     from thunnus.video.tracking.table import read_track_table
+
+    check_output_dir(out, inputs=(run_dir, track_dir), overwrite=overwrite)
 
     if reference not in ("mid", "cg"):
         raise ParameterError(f"--reference: must be mid or cg, got {reference!r}")
@@ -410,7 +429,7 @@ def compare_command(
         _series("model", run.t, mx, my, psi, "-"),
         _series("measured", t_track, tx, ty, th, "--"),
     ]
-    with atomic_output_dir(out) as staging:
+    with atomic_output_dir(out, command="compare", inputs=(run_dir, track_dir), overwrite=overwrite) as staging:
         write_json(staging / "comparison.json", payload)
         atomic_write_text(staging / "comparison.md", _markdown(metrics_table, header))
         save_figure(figure_trajectories(series, title="model vs measured"), staging / "trajectories.png")

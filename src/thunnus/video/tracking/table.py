@@ -9,7 +9,6 @@ beside it. :func:`read_track_table` also reads the previous format (``#`` commen
 
 from __future__ import annotations
 
-import json
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -126,32 +125,25 @@ class TrackTable:
         return (float(size[0]), float(size[1])) if size else None
 
 
-def _old_metadata(path: Path) -> tuple[str, dict[str, Any]]:
+def _old_metadata(comments: list[str]) -> tuple[str, dict[str, Any]]:
+    """Units, tank size and calibration from the previous format's comment lines."""
     units, meta = "m", {}
     kind = None
-    try:
-        with path.open(encoding="utf-8") as handle:
-            for line in handle:
-                if not line.startswith("#"):
-                    break
-                text = line.lstrip("#").strip()
-                if text.startswith("units:"):
-                    units = text.split(":", 1)[1].strip() or "m"
-                elif text.startswith("tank_size_m:"):
-                    try:
-                        parts = [float(v) for v in text.split(":", 1)[1].split(",")[:2]]
-                        meta["tank_size_m"] = parts
-                    except ValueError:
-                        pass
-                elif text.startswith("coordinates:"):
-                    if "tank corners" in text:
-                        kind = {"kind": "tank-corners"}
-                    else:
-                        m = re.search(r"uniform ([0-9.eE+-]+) px/m", text)
-                        if m:
-                            kind = {"kind": "px-per-m", "px_per_m": float(m.group(1))}
-    except OSError as exc:
-        raise InputFileError(f"{path}: cannot read: {exc}") from None
+    for text in comments:
+        if text.startswith("units:"):
+            units = text.split(":", 1)[1].strip() or "m"
+        elif text.startswith("tank_size_m:"):
+            try:
+                meta["tank_size_m"] = [float(v) for v in text.split(":", 1)[1].split(",")[:2]]
+            except ValueError:
+                pass
+        elif text.startswith("coordinates:"):
+            if "tank corners" in text:
+                kind = {"kind": "tank-corners"}
+            else:
+                m = re.search(r"uniform ([0-9.eE+-]+) px/m", text)
+                if m:
+                    kind = {"kind": "px-per-m", "px_per_m": float(m.group(1))}
     meta["calibration"] = kind or ({"kind": "uncalibrated"} if units == "px" else {"kind": "unknown"})
     meta["units"] = units
     meta["format"] = "previous (comment header)"
@@ -166,14 +158,14 @@ def read_track_table(path: str | Path) -> TrackTable:
     InputFileError
         Missing file, unknown units, a required column (time, mid-body, heading) missing, malformed JSON.
     """
-    from thunnus.io import read_csv_columns
+    from thunnus.io import read_table
 
     path = Path(path)
     if path.is_dir():
         path = path / "track.csv"
-    raw = read_csv_columns(path)
+    raw, meta = read_table(path)
     if "t" in raw and "t_s" not in raw:  # the previous format
-        units, meta = _old_metadata(path)
+        units, meta = _old_metadata(list(meta.get("comments", [])))
         if units not in ("m", "px"):
             raise InputFileError(f"{path}: unknown units {units!r} in the '# units:' line (expected m or px)")
         cols: dict[str, np.ndarray] = {}
@@ -183,16 +175,9 @@ def read_track_table(path: str | Path) -> TrackTable:
             else:
                 cols[_OLD_NAMES.get(name, name)] = values
     else:
-        meta_path = path.with_suffix(".json")
-        meta = {}
-        if meta_path.is_file():
-            try:
-                meta = json.loads(meta_path.read_text(encoding="utf-8"))
-            except (OSError, json.JSONDecodeError) as exc:
-                raise InputFileError(f"{meta_path}: malformed JSON: {exc}") from None
         units = str(meta.get("units") or ("m" if "mid_x_m" in raw else "px"))
         if units not in ("m", "px"):
-            raise InputFileError(f"{meta_path}: units: expected m or px, got {units!r}")
+            raise InputFileError(f"{path.with_suffix('.json')}: units: expected m or px, got {units!r}")
         cols = raw
     for name in ("t_s", f"mid_x_{units}", f"mid_y_{units}", "heading_rad"):
         if name not in cols:
