@@ -14,6 +14,12 @@ tip (last point), in any Cartesian frame whose ``y`` lies to the right of ``x`` 
 
 Angles are wrapped to ``[-pi, pi)`` by :func:`wrap_angle`; a heading series is made continuous by
 :func:`unwrap_angle`, which skips NaN gaps.
+
+The mid-body of a swimming body sways sideways at the tail-beat frequency (the head recoil yaws the
+body about its centre of mass, and the point at half the length lies behind it: about 1 % of the body
+length for the paper's robot at a strong beat), in the truth as in a track. :func:`beat_average` gives
+the sway-free **beat-averaged mid-body**: the same landmark averaged over one tail-beat period, centred
+on each sample, applied the same way to the renderer's truth and to tracks.
 """
 
 from __future__ import annotations
@@ -28,6 +34,7 @@ __all__ = [
     "MID_BODY_FRACTION",
     "TAIL_SEGMENT_FRACTION",
     "Landmarks",
+    "beat_average",
     "body_axis_point",
     "heading_angle",
     "landmark_arrays",
@@ -213,3 +220,52 @@ def body_axis_point(
         np.asarray(x, dtype=float) - behind_m * np.cos(psi_a),
         np.asarray(y, dtype=float) - behind_m * np.sin(psi_a),
     )
+
+
+def beat_average(t: ArrayLike, values: ArrayLike, period_s: float | None) -> np.ndarray:
+    """Average of a sampled series over one period centred on each sample (the beat-averaged landmark).
+
+    The series is treated as piecewise linear between samples and averaged exactly over
+    ``[t - period / 2, t + period / 2]``, so a sinusoid of that period (and its harmonics) averages out
+    whatever the frame rate. Samples closer than half a period to an end or to a NaN gap are NaN.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,)
+        Times, increasing [s].
+    values : array_like, shape (N,) or (N, 2)
+        The series (a coordinate, or points).
+    period_s : float or None
+        The tail-beat period [s]; None or not positive: the series is returned unchanged.
+    """
+    tt = np.asarray(t, dtype=float)
+    v = np.asarray(values, dtype=float)
+    if period_s is None or not (math.isfinite(period_s) and period_s > 0):
+        return v.copy()
+    flat = v.reshape(v.shape[0], -1)
+    out = np.full(flat.shape, np.nan)
+    half = 0.5 * float(period_s)
+    ok = np.all(np.isfinite(flat), axis=1) & np.isfinite(tt)
+    for col in range(flat.shape[1]):
+        y = flat[:, col]
+        # runs of finite samples, each averaged on its own
+        idx = np.flatnonzero(ok)
+        if idx.size < 2:
+            continue
+        breaks = np.flatnonzero(np.diff(idx) > 1)
+        for run in np.split(idx, breaks + 1):
+            if run.size < 2:
+                continue
+            tr, yr = tt[run], y[run]
+            cum = np.concatenate([[0.0], np.cumsum(0.5 * (yr[1:] + yr[:-1]) * np.diff(tr))])
+
+            def integral(x: np.ndarray, tr: np.ndarray = tr, yr: np.ndarray = yr, cum: np.ndarray = cum) -> np.ndarray:
+                k = np.clip(np.searchsorted(tr, x, side="right") - 1, 0, tr.size - 2)
+                dt = x - tr[k]
+                slope = (yr[k + 1] - yr[k]) / (tr[k + 1] - tr[k])
+                return cum[k] + yr[k] * dt + 0.5 * slope * dt * dt
+
+            inside = (tr - half >= tr[0] - 1e-12) & (tr + half <= tr[-1] + 1e-12)
+            a, b = tr[inside] - half, tr[inside] + half
+            out[run[inside], col] = (integral(b) - integral(a)) / (2 * half)
+    return out.reshape(v.shape)

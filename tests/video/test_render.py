@@ -122,12 +122,13 @@ def test_truth_csv_columns_units_and_consistency(tmp_path: Path) -> None:
     result = _circle(1.0)
     spec = CameraSpec()
     table = render_video(result, tmp_path / "v.mp4", spec, truth_path=tmp_path / "truth.csv")
-    assert tuple(table) == TRUTH_COLUMNS
+    assert tuple(table) == (*TRUTH_COLUMNS, "mid_beat_x_m", "mid_beat_y_m", "mid_beat_x_px", "mid_beat_y_px")
     text = (tmp_path / "truth.csv").read_text()
     header = next(line for line in text.splitlines() if not line.startswith("#"))
     assert header == (
         "frame,t,nose_x_px,nose_y_px,mid_x_px,mid_y_px,tail_x_px,tail_y_px,"
-        "nose_x_m,nose_y_m,mid_x_m,mid_y_m,tail_x_m,tail_y_m,heading,tail_angle"
+        "nose_x_m,nose_y_m,mid_x_m,mid_y_m,tail_x_m,tail_y_m,heading,tail_angle,"
+        "mid_beat_x_m,mid_beat_y_m,mid_beat_x_px,mid_beat_y_px"
     )
     cols = read_csv_columns(tmp_path / "truth.csv", required=TRUTH_COLUMNS)
     n = len(frame_times(result, FPS))

@@ -148,3 +148,31 @@ def test_folder_of_png_frames(tmp_path: Path) -> None:
     stats = evaluate(track, truth, _calibration(CameraSpec()))
     assert stats["found_fraction"] == 1.0
     assert stats["mid_rms_percent_BL"] < 1.0 and stats["heading_rms_deg"] < 1.5, stats
+
+
+def test_beat_averaged_mid_body_does_not_sway(tmp_path: Path) -> None:
+    """A strong tail wave (4.5 cm at 2 Hz): the head recoil makes the mid-body itself sway at the beat
+    frequency by about 1.2 % BL, in the truth as in the track; the beat-averaged mid-body (the same
+    landmark averaged over the measured beat period, the same function applied to the truth) does not."""
+    run = synthetic_result(3.0, speed_m_s=0.1, start_xy_m=(0.7, 0.3), tail_amplitude_m=0.045, tail_frequency_hz=2.0)
+    truth = render_video(run, tmp_path / "wave.mp4", CameraSpec())
+    cal = _calibration(CameraSpec())
+    track = track_source(open_source(tmp_path / "wave.mp4"), calibration=cal)
+    assert track.tail_beat_period_s == pytest.approx(0.5, rel=0.03)
+    cols = track.columns(cal)
+    t = truth["t"]
+
+    def sway(y: np.ndarray) -> float:
+        ok = np.isfinite(y)
+        tt = t[ok]
+        design = np.stack([np.sin(4 * np.pi * tt), np.cos(4 * np.pi * tt), np.ones_like(tt), tt], axis=1)
+        c = np.linalg.lstsq(design, y[ok], rcond=None)[0]
+        return float(100 * math.hypot(c[0], c[1]) / BODY_LENGTH_M)  # amplitude at 2 Hz [% BL]
+
+    assert sway(truth["mid_y_m"]) > 0.9 and sway(cols["mid_y_m"]) > 0.9  # the sway is real
+    assert sway(truth["mid_beat_y_m"]) < 0.05
+    assert sway(cols["mid_beat_y_m"]) < 0.3
+    both = np.isfinite(cols["mid_beat_x_m"]) & np.isfinite(truth["mid_beat_x_m"])
+    assert both.sum() > 0.7 * both.size
+    err = np.hypot(cols["mid_beat_x_m"] - truth["mid_beat_x_m"], cols["mid_beat_y_m"] - truth["mid_beat_y_m"])[both]
+    assert 100 * np.sqrt(np.mean(err**2)) / BODY_LENGTH_M < 0.3

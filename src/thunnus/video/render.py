@@ -24,7 +24,7 @@ import cv2
 import numpy as np
 
 from thunnus.errors import InputFileError, ParameterError
-from thunnus.geometry import landmarks, wrap_angle
+from thunnus.geometry import beat_average, landmarks, wrap_angle
 from thunnus.simulation import SimulationResult
 from thunnus.video.body_kinematics import BodyGeometry, TailState, body_shape, body_to_tank
 from thunnus.video.camera import CameraSpec, apply_homography, tank_to_pixel_homography
@@ -32,6 +32,7 @@ from thunnus.video.camera import CameraSpec, apply_homography, tank_to_pixel_hom
 __all__ = [
     "CODECS",
     "TRUTH_COLUMNS",
+    "beat_averaged_mid",
     "frame_times",
     "render_frames",
     "render_group_frames",
@@ -470,7 +471,7 @@ def render_video(
         writer.release()
         if not tmp.is_file() or tmp.stat().st_size == 0:
             raise InputFileError(f"{final}: the video writer produced no data")
-        truth = _truth_table(rows)
+        truth = _truth_table(rows, result.tail_frequency_hz)
         if truth_path is not None:
             from thunnus.io import write_csv_columns
 
@@ -484,10 +485,24 @@ def render_video(
     return truth
 
 
-def _truth_table(rows: list[dict[str, float]]) -> dict[str, np.ndarray]:
+def _truth_table(rows: list[dict[str, float]], tail_frequency_hz: float = 0.0) -> dict[str, np.ndarray]:
+    """The truth columns, and the beat-averaged mid-body (:func:`thunnus.geometry.beat_average` over
+    the run's tail-beat period; the per-frame mid-body where the tail does not beat)."""
     table = {name: np.array([row[name] for row in rows], dtype=float) for name in TRUTH_COLUMNS}
     table["frame"] = table["frame"].astype(np.int64)
+    table.update(beat_averaged_mid(table, tail_frequency_hz))
     return table
+
+
+def beat_averaged_mid(table: Mapping[str, np.ndarray], tail_frequency_hz: float) -> dict[str, np.ndarray]:
+    """``mid_beat_{x,y}_{m,px}``: the truth's mid-body averaged over one tail-beat period."""
+    period = 1.0 / tail_frequency_hz if tail_frequency_hz and tail_frequency_hz > 0 else None
+    out = {}
+    for unit in ("m", "px"):
+        pts = np.stack([table[f"mid_x_{unit}"], table[f"mid_y_{unit}"]], axis=1)
+        avg = beat_average(table["t"], pts, period)
+        out[f"mid_beat_x_{unit}"], out[f"mid_beat_y_{unit}"] = avg[:, 0], avg[:, 1]
+    return out
 
 
 # ------------------------------------------------------------------------------------------------

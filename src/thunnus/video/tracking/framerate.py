@@ -43,6 +43,11 @@ def tail_beat_frequency(tail_angle: np.ndarray, found: np.ndarray) -> tuple[floa
     k = int(np.argmax(spectrum[1:])) + 1
     amplitude = float(np.sqrt(2.0) * np.std(series))
     f = float(freqs[k])
+    if 1 <= k < spectrum.size - 1:  # the peak between bins: a parabola through the log spectrum
+        lo, mid, hi = np.log(spectrum[k - 1 : k + 2] + 1e-300)
+        denom = lo - 2 * mid + hi
+        if denom < 0:
+            f += float(0.5 * (lo - hi) / denom) * float(freqs[1])
     if f * n < _MIN_CYCLES or amplitude < _MIN_AMPLITUDE_RAD:
         return None, amplitude
     return f, amplitude

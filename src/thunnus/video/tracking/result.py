@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from thunnus.geometry import landmark_arrays, unwrap_angle
+from thunnus.geometry import beat_average, landmark_arrays, unwrap_angle
 from thunnus.video.calibration import Calibration
 
 __all__ = ["TRACK_COLUMNS", "Problem", "ProblemKind", "Track", "track_columns"]
@@ -98,6 +98,8 @@ def track_columns(units: str) -> tuple[str, ...]:
         "tail_angle_rad",
         "found",
         "orientation_confidence",
+        f"mid_beat_x_{u}",
+        f"mid_beat_y_{u}",
         "mid_x_img_px",
         "mid_y_img_px",
         "length_px",
@@ -171,6 +173,12 @@ class Track:
     def body_length_px(self) -> float:
         """Median centreline length over the found frames [px]."""
         return float(self.info.get("body_length_px", math.nan))
+
+    @property
+    def tail_beat_period_s(self) -> float | None:
+        """The tail-beat period measured from the tail angle [s] (None: no clear beat)."""
+        beat = (self.info.get("frame_rate_check") or {}).get("tail_beat_hz")
+        return 1.0 / beat if beat else None
 
     @property
     def problem_frames(self) -> np.ndarray:
@@ -249,6 +257,7 @@ class Track:
         u = _unit_suffix(cal.units)
         n = len(self.frame)
         zeros = np.zeros(n)
+        beat = beat_average(self.t, marks["mid"], self.tail_beat_period_s)
         return {
             "frame": self.frame.astype(np.int64),
             "t_s": self.t,
@@ -262,6 +271,8 @@ class Track:
             "tail_angle_rad": marks["tail_angle"],
             "found": self.found.astype(np.int64),
             "orientation_confidence": self.orientation_confidence,
+            f"mid_beat_x_{u}": beat[:, 0],
+            f"mid_beat_y_{u}": beat[:, 1],
             "mid_x_img_px": marks["mid_px"][:, 0],
             "mid_y_img_px": marks["mid_px"][:, 1],
             "length_px": self.length_px,

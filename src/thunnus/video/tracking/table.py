@@ -38,6 +38,9 @@ def column_descriptions(units: str) -> dict[str, str]:
         "tail_angle_rad": "body line minus the reversed tail line (0.75 arc -> tail tip), + to starboard [rad]",
         "found": "1 = fish measured, 0 = gap (empty fields, never interpolated)",
         "orientation_confidence": "0..1 that nose and tail are not swapped (0 in gaps)",
+        f"mid_beat_x_{u}": f"beat-averaged mid-body x [{u}]: the mid-body averaged over one tail-beat period "
+        "(centred; NaN within half a period of an end or gap; the mid-body itself when no beat is measured)",
+        f"mid_beat_y_{u}": f"beat-averaged mid-body y [{u}]",
         "mid_x_img_px": "mid-body in image pixels, x = column [px]",
         "mid_y_img_px": "mid-body in image pixels, y = row down [px]",
         "length_px": "centreline arc length, nose to tail tip [px]",
