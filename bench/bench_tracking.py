@@ -5,11 +5,13 @@ the same process, alternates
 
 - plain decoding: ``cv2.VideoCapture(path).read()`` in a loop (BGR frames, OpenCV's default), and
 - tracking: :func:`thunnus.video.tracking.track_source` (background sampling and model, per-frame
-  segmentation and landmarks, head/tail resolution), and the whole ``thunnus track --overlay none``
-  command (adds writing ``track.csv``, ``metrics.json`` and ``problems.csv``),
+  segmentation and landmarks, head/tail resolution), the whole ``thunnus track --overlay none``
+  command (adds writing ``track.csv``, ``metrics.json`` and ``problems.csv``), and the default command
+  with its overlay video (``--overlay mp4``),
 
-``--repeats`` times, then prints the frames per second of each, the ratio of tracking to decoding
-(median of the per-repeat ratios; the goal is at least 0.70 on 2 cores) and the machine. With
+``--repeats`` times, then prints the frames per second of each, the ratios to decoding (median of the
+per-repeat ratios; the goals on 2 cores: the pipeline at least 0.70, the default command with its
+overlay at least 0.50) and the machine. With
 ``--write docs/performance.md`` it replaces that file's ``## Tracking`` section (creating the file if
 needed) and leaves the other sections alone.
 
@@ -83,12 +85,12 @@ def track_fps(path: Path) -> tuple[float, float, float, float]:
     return len(track.frame) / elapsed, track.found_fraction, float(track.info["seconds"]["background"]), cpu
 
 
-def cli_fps(path: Path, frames: int, out: Path) -> float:
-    """The whole ``thunnus track --overlay none`` command, in process: frames/s."""
+def cli_fps(path: Path, frames: int, out: Path, overlay: str = "none") -> float:
+    """The whole ``thunnus track`` command (``--overlay none``, or the default ``mp4``), in process: frames/s."""
     from thunnus.cli import main
 
     start = time.perf_counter()
-    code = main(["track", str(path), "--out", str(out), "--tank-corners", CORNERS, "--overlay", "none"])
+    code = main(["track", str(path), "--out", str(out), "--tank-corners", CORNERS, "--overlay", overlay])
     elapsed = time.perf_counter() - start
     if code != 0:
         raise SystemExit(f"thunnus track failed with status {code}")
@@ -127,6 +129,8 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
     ratios = [a / b for a, b in zip(results["track"], results["decode"])]
     ratio = statistics.median(ratios)
     ratio_cli = statistics.median(a / b for a, b in zip(results["cli"], results["decode"]))
+    overlay_ratios = [a / b for a, b in zip(results["cli_mp4"], results["decode"])]
+    ratio_mp4 = statistics.median(overlay_ratios)
     n = len(results["decode"])
     lines = [
         "## Tracking",
@@ -144,6 +148,11 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         f"| `track_source` (background, tracking, head/tail) | {med['track']:.0f} | {best['track']:.0f} |",
         f"| `thunnus track --overlay none` (in process, with the output files) | {med['cli']:.0f} | "
         f"{best['cli']:.0f} |",
+        f"| `thunnus track` (the default: with the overlay video) | {med['cli_mp4']:.0f} | {best['cli_mp4']:.0f} |",
+        "",
+        f"The default command, overlay video included, runs at **{100 * ratio_mp4:.0f} %** of plain decoding "
+        f"speed (median; {100 * min(overlay_ratios):.0f} % to {100 * max(overlay_ratios):.0f} %); the goal is "
+        "at least 50 % on 2 cores.",
         "",
         f"Tracking runs at **{100 * ratio:.0f} %** of plain decoding speed (median of the per-repeat ratios, "
         f"which ranged from {100 * min(ratios):.0f} % to {100 * max(ratios):.0f} %; the whole command "
@@ -169,10 +178,11 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "(about 1.5 body lengths square); the background median uses an element-wise sorting network on "
         "whole "
         "frames; the midline comes from one rotation of the weight image (`warpAffine`) and column sums "
-        "instead of per-pixel Python work. The overlay video (`--overlay mp4`, the default) re-decodes in "
-        "colour and encodes MPEG-4, which runs at about the encoder's speed (roughly 100-150 frames/s here); "
-        "use "
-        "`--overlay none` or `png` when speed matters.",
+        "instead of per-pixel Python work. The overlay video (`--overlay mp4`, the default) does not decode "
+        "the input again: the decoding thread keeps a half-size grey copy of every frame while tracking "
+        "(at most 768 MiB; beyond that the overlay decodes the video again in colour), and the overlay is "
+        "drawn on those copies and encoded (MPEG-4 Part 2, at half the input's size, at least 320 px wide) "
+        "in a second thread while the next frame is drawn.",
         "",
     ]
     return "\n".join(lines)
@@ -225,6 +235,7 @@ def main(argv: list[str] | None = None) -> int:
             "decode": [],
             "track": [],
             "cli": [],
+            "cli_mp4": [],
             "background": [],
             "cpu_decode": [],
             "cpu_track": [],
@@ -234,6 +245,8 @@ def main(argv: list[str] | None = None) -> int:
             fps_decode, frames, cpu_decode = decode_fps(video_path)
             fps_track, found, background_s, cpu_track = track_fps(video_path)
             fps_cli = cli_fps(video_path, frames, tmpdir / f"out{k}")
+            fps_mp4 = cli_fps(video_path, frames, tmpdir / f"mp4_{k}", overlay="mp4")
+            results["cli_mp4"].append(fps_mp4)
             results["decode"].append(fps_decode)
             results["track"].append(fps_track)
             results["cli"].append(fps_cli)
@@ -243,7 +256,7 @@ def main(argv: list[str] | None = None) -> int:
             print(
                 f"repeat {k + 1}: decode {fps_decode:.0f} frames/s, track {fps_track:.0f} frames/s "
                 f"(ratio {fps_track / fps_decode:.2f}; found {100 * found:.1f} %), command {fps_cli:.0f} "
-                "frames/s; "
+                f"frames/s, with the overlay {fps_mp4:.0f} frames/s ({fps_mp4 / fps_decode:.2f}); "
                 f"CPU {1000 * cpu_decode / frames:.2f} / {1000 * cpu_track / frames:.2f} ms per frame"
             )
         from thunnus.video.tracking import TrackerOptions

@@ -5,9 +5,10 @@ Two forms:
 - :func:`write_overlay_video`: every frame with the trail of mid-body positions so far (white diamonds
   every 0.5 s, as the paper's Fig. 4 marks the mid-body), the nose (red), mid-body (green) and tail
   tip (blue) of the frame joined by the body line, the animal's number when there are several, a label
-  (frame, time, and for problem frames what is wrong) and a key to the marks. By default it is drawn
-  on the reduced grey copies of the frames kept while tracking (:class:`~thunnus.video.source.FrameStore`)
-  and encoded in a second thread, so the video is not decoded twice;
+  (frame, time, and for problem frames what is wrong) and, in a bar under the frame, a key to the
+  marks. By default it is drawn on the reduced grey copies of the frames kept while tracking
+  (:class:`~thunnus.video.source.FrameStore`) and encoded in a second thread, so the video is not
+  decoded twice;
 - :func:`write_overlay_strips`: ``overlay.png`` (one full frame with the whole trail and the key) and
   ``overlay_strip.png``, a grid of tiles around the fish at frames spread over the video (problem frames
   among them), each tile as wide as the fish needs and with its label in a bar above it, so wide, short
@@ -59,11 +60,13 @@ def _pt(p: np.ndarray, scale: float) -> tuple[int, int]:
     return int(round(float(p[0]) * scale * (1 << _SHIFT))), int(round(float(p[1]) * scale * (1 << _SHIFT)))
 
 
-def _diamond(image: np.ndarray, c: np.ndarray, r: float) -> None:
+def _diamond(
+    image: np.ndarray, c: np.ndarray, r: float, colour: object = _WHITE, outline: object = _BLACK
+) -> None:
     poly = np.array([c + [0, -r], c + [r, 0], c + [0, r], c + [-r, 0]])
     pts = np.round(poly * (1 << _SHIFT)).astype(np.int32)
-    cv2.fillPoly(image, [pts], _WHITE, lineType=cv2.LINE_AA, shift=_SHIFT)
-    cv2.polylines(image, [pts], True, _BLACK, 1, lineType=cv2.LINE_AA, shift=_SHIFT)
+    cv2.fillPoly(image, [pts], colour, lineType=cv2.LINE_AA, shift=_SHIFT)
+    cv2.polylines(image, [pts], True, outline, 1, lineType=cv2.LINE_AA, shift=_SHIFT)
 
 
 def _trail_indices(track: Track, every_s: float) -> np.ndarray:
@@ -169,28 +172,34 @@ def _label(
     cv2.putText(image, text, (5, th + 4), _FONT, size, colour, 1, cv2.LINE_AA)
 
 
-def _key_image(size: float = 0.4) -> np.ndarray:
-    """The key to the marks: nose, mid-body, tail tip, the trail's diamonds (BGR, on black)."""
+def _key_bar(width: int, size: float = 0.4) -> np.ndarray:
+    """The key to the marks as a bar to put under a frame: nose, mid-body, tail tip, the trail's
+    diamonds (BGR, white on black; the items wrap onto more rows when the frame is narrow)."""
     items = [("nose", _NOSE), ("mid-body", _MID), ("tail tip", _TAIL), ("mid-body every 0.5 s", None)]
     (_, th), base = cv2.getTextSize("Ag", _FONT, size, 1)
-    row = th + base + 4
-    width = max(cv2.getTextSize(name, _FONT, size, 1)[0][0] for name, _ in items) + 24
-    key = np.zeros((row * len(items) + 4, width, 3), np.uint8)
-    for k, (name, colour) in enumerate(items):
-        cy = 2 + k * row + row // 2
-        if colour is None:
-            _diamond(key, np.array([9.0, float(cy)]), 4.0)
-        else:
-            cv2.circle(key, (9, cy), 4, colour, -1, cv2.LINE_AA)
-        cv2.putText(key, name, (20, cy + th // 2), _FONT, size, _WHITE, 1, cv2.LINE_AA)
-    return key
-
-
-def _paste_key(image: np.ndarray, key: np.ndarray) -> None:
-    h, w = image.shape[:2]
-    kh, kw = key.shape[:2]
-    if kh < h and kw < w:
-        image[h - kh : h, 0:kw] = key
+    row_h = th + base + 6
+    widths = [cv2.getTextSize(name, _FONT, size, 1)[0][0] + 30 for name, _ in items]
+    rows: list[list[int]] = [[]]
+    used = 4
+    for k, item_w in enumerate(widths):
+        if rows[-1] and used + item_w > width:
+            rows.append([])
+            used = 4
+        rows[-1].append(k)
+        used += item_w
+    bar = np.zeros((row_h * len(rows) + 2, width, 3), np.uint8)
+    for r, members in enumerate(rows):
+        x = 4
+        cy = 1 + r * row_h + row_h // 2
+        for k in members:
+            name, colour = items[k]
+            if colour is None:
+                _diamond(bar, np.array([x + 6.0, float(cy)]), 4.0)
+            else:
+                cv2.circle(bar, (x + 6, cy), 4, colour, -1, cv2.LINE_AA)
+            cv2.putText(bar, name, (x + 16, cy + th // 2), _FONT, size, _WHITE, 1, cv2.LINE_AA)
+            x += widths[k]
+    return bar
 
 
 def _colour(frame: np.ndarray) -> np.ndarray:
@@ -230,12 +239,13 @@ def write_overlay_video(
         if use_store
         else (info.width_px, info.height_px)
     )
-    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), size)
+    key = _key_bar(size[0])
+    out_size = (size[0], size[1] + key.shape[0])
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), out_size)
     if not writer.isOpened():
         raise InputFileError(f"{path}: cannot open an mp4v video writer")
     trails = [_trail_indices(t, trail_every_s) for t in all_tracks]
     total = len(all_tracks[0].frame)
-    key = _key_image()
     kinds = _kinds(all_tracks)
     numbered = len(all_tracks) > 1
     pending: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=32)
@@ -261,16 +271,32 @@ def write_overlay_video(
             with source.stream(colour=True) as stream:
                 yield from stream
 
+    # the trails only grow: drawn once into a layer and pasted through its mask on every frame
+    layer = np.zeros((size[1], size[0], 3), np.uint8)
+    layer_mask = np.zeros((size[1], size[0]), np.uint8)
+    mask_now = layer_mask
+    r = max(2.0, 3.0 * max(scale, 0.5))
+    pending_trail = [list(trail) for trail in trails]
+    empty = np.zeros(0, dtype=int)
     try:
         for index, frame in frame_iter():
             if index >= total or failure:
                 break
             image = _colour(frame)
-            for k, (track, trail) in enumerate(zip(all_tracks, trails)):
-                draw_frame(image, track, index, trail, scale, k + 1 if numbered else None)
+            grew = False
+            for track, todo in zip(all_tracks, pending_trail):
+                while todo and todo[0] <= index:
+                    centre = track.mid[todo.pop(0)] * scale
+                    _diamond(layer, centre, r)
+                    _diamond(layer_mask, centre, r, colour=255, outline=255)
+                    grew = True
+            if grew or index == 0:
+                mask_now = cv2.compare(layer_mask, 0, cv2.CMP_GT)
+            cv2.copyTo(layer, mask_now, image)
+            for k, track in enumerate(all_tracks):
+                draw_frame(image, track, index, empty, scale, k + 1 if numbered else None)
             _label(image, all_tracks, index, kinds, size=0.5 if scale >= 0.75 else 0.4)
-            _paste_key(image, key)
-            pending.put(image)
+            pending.put(np.vstack([image, key]))
             if progress is not None and (index + 1) % 25 == 0:
                 progress(index + 1, total)
     finally:
@@ -337,9 +363,8 @@ def write_overlay_strips(
         draw_frame(image, track, last, trail, 1.0, k + 1 if len(all_tracks) > 1 else None)
     kinds = _kinds(all_tracks)
     _label(image, all_tracks, last, kinds)
-    _paste_key(image, _key_image())
     full = directory / "overlay.png"
-    if not cv2.imwrite(str(full), image):
+    if not cv2.imwrite(str(full), np.vstack([image, _key_bar(image.shape[1])])):
         raise InputFileError(f"{full}: cannot write the overlay image")
     out.append(full)
     problems = sorted({p.frame for t in all_tracks for p in t.problems})
@@ -358,6 +383,7 @@ def write_overlay_strips(
     for k, t in enumerate(made):
         r, c = divmod(k, cols)
         grid[r * tile_h : r * tile_h + t.shape[0], c * tile_width_px : (c + 1) * tile_width_px] = t
+    grid = np.vstack([grid, _key_bar(grid.shape[1])])
     strip = directory / "overlay_strip.png"
     if not cv2.imwrite(str(strip), grid):
         raise InputFileError(f"{strip}: cannot write the overlay strip")

@@ -173,7 +173,7 @@ class FrameSource:
         prefetch : int or None
             Frames to decode ahead (default: as many as fit in 192 MiB, at most 600).
         keep : FrameStore or None
-            Also keep a reduced copy of every frame there (made in the decoding thread), for an
+            Also keep a reduced copy of every frame there (made as each frame is consumed), for an
             overlay written without decoding the video again.
 
         Returns
@@ -258,8 +258,6 @@ class FrameStream:
     def _run(self) -> None:
         try:
             for item in self._frames:
-                if self._keep is not None:
-                    self._keep.add(item[1])
                 if not self._put(item):
                     return
         except BaseException as exc:  # forwarded to the consumer
@@ -277,6 +275,8 @@ class FrameStream:
                 return
             if isinstance(item, BaseException):
                 raise item
+            if self._keep is not None:  # in the consuming thread: the decoding thread is the busier one
+                self._keep.add(item[1])  # type: ignore[index]
             yield item  # type: ignore[misc]
 
     def close(self) -> None:

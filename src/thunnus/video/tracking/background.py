@@ -278,7 +278,7 @@ def field_surface(image: np.ndarray, mask: np.ndarray | None = None) -> tuple[np
     coef = np.zeros(6)
     for _ in range(3):
         a = _design(xn[sel], yn[sel])
-        coef = np.linalg.lstsq(a, small[sel].astype(np.float64), rcond=None)[0]
+        coef = np.linalg.solve(a.T @ a + 1e-9 * np.eye(6), a.T @ small[sel].astype(np.float64))
         resid = small.astype(np.float64) - (_design(xn.ravel(), yn.ravel()) @ coef).reshape(sh, sw)
         spread = 1.4826 * float(np.median(np.abs(resid[sel]))) + 1e-6
         sel = field & (np.abs(resid) < 3.0 * spread + 2.0)

@@ -31,7 +31,7 @@ __all__ = ["COUNT_EVERY", "track_animals", "track_source"]
 _AREA_BOUNDS = (0.3, 3.0)  # plausible blob area relative to the expected one
 #: While one animal is followed in a crop, the whole frame is searched every this many frames to
 #: count the animals in view.
-COUNT_EVERY = 10
+COUNT_EVERY = 30
 
 
 def _learn_size(found: list[Measurement]) -> tuple[float | None, float | None, float | None]:
