@@ -277,14 +277,12 @@ def test_analyze_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
 # ------------------------------------------------------------------------------------------------
 # plain tables, honest keys, the previous format, compare's frame and window
 # ------------------------------------------------------------------------------------------------
-def test_track_tables_load_plainly_and_metrics_keys_match_simulated(clip, tmp_path: Path) -> None:
+def test_track_tables_load_plainly_and_metrics_keys_match_simulated(tracked) -> None:
     import pandas as pd
 
     from thunnus.metrics import METRIC_KEYS
 
-    video, _, _ = clip
-    out = tmp_path / "trk"
-    assert main(["track", str(video), "--out", str(out), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
+    out = tracked["corners"]
     table = pd.read_csv(out / "track.csv")
     assert list(table.columns[:4]) == ["frame", "t_s", "nose_x_m", "nose_y_m"]
     assert set(pd.read_csv(out / "problems.csv").columns) == {"frame", "t_s", "problem", "detail"}
@@ -296,6 +294,17 @@ def test_track_tables_load_plainly_and_metrics_keys_match_simulated(clip, tmp_pa
     assert metrics["segmentation"]["model"] == "median"
     assert metrics["problems"]["frames_with_problems"] == 0
     assert metrics["tracking"]["frame_rate_check"]["plausible_for_the_motion"]
+
+
+@pytest.fixture(scope="module")
+def tracked(clip, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """The clip tracked once with a uniform scale and once with its tank corners (no overlay)."""
+    video, _, _ = clip
+    folder = tmp_path_factory.mktemp("tracked")
+    assert main(["track", str(video), "--out", str(folder / "scale"), "--px-per-m", "280", "--overlay", "none"]) == 0
+    assert main(["track", str(video), "--out", str(folder / "corners"), "--tank-corners", CORNERS,
+                 "--overlay", "none"]) == 0
+    return {"scale": folder / "scale", "corners": folder / "corners"}
 
 
 def _old_format(new_csv: Path, path: Path, units: str) -> None:
@@ -318,10 +327,9 @@ def _old_format(new_csv: Path, path: Path, units: str) -> None:
     path.write_text("\n".join([*comments, ",".join(header), *lines[1:]]) + "\n")
 
 
-def test_analyze_and_compare_read_the_previous_format(clip, tmp_path: Path) -> None:
-    video, run, _ = clip
-    trk = tmp_path / "trk"
-    assert main(["track", str(video), "--out", str(trk), "--px-per-m", "280", "--overlay", "none"]) == 0
+def test_analyze_and_compare_read_the_previous_format(clip, tracked, tmp_path: Path) -> None:
+    _, run, _ = clip
+    trk = tracked["scale"]
     old = tmp_path / "old" / "track.csv"
     old.parent.mkdir()
     _old_format(trk / "track.csv", old, "m")
@@ -339,10 +347,9 @@ def test_analyze_and_compare_read_the_previous_format(clip, tmp_path: Path) -> N
     assert result["position_error"]["rms_m"] < 0.003
 
 
-def test_compare_frames_and_window(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    video, run, _ = clip
-    trk = tmp_path / "scale"
-    assert main(["track", str(video), "--out", str(trk), "--px-per-m", "280", "--overlay", "none"]) == 0
+def test_compare_frames_and_window(clip, tracked, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    _, run, _ = clip
+    trk = tracked["scale"]
     fitted = tmp_path / "fit"
     assert main(["compare", str(run), str(trk), "--out", str(fitted)]) == 0
     result = json.loads((fitted / "comparison.json").read_text())
@@ -357,8 +364,7 @@ def test_compare_frames_and_window(clip, tmp_path: Path, capsys: pytest.CaptureF
     assert result["window_s"] == [1.0, 2.5] and result["window_source"] == "--window"
     assert result["metrics"]["duration_s"]["model"] == pytest.approx(1.5, abs=0.05)
     assert result["metrics"]["duration_s"]["measured"] == pytest.approx(1.5, abs=0.05)
-    corners = tmp_path / "corners"
-    assert main(["track", str(video), "--out", str(corners), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
+    corners = tracked["corners"]
     tank = tmp_path / "tank"
     assert main(["compare", str(run), str(corners), "--out", str(tank)]) == 0
     result = json.loads((tank / "comparison.json").read_text())
