@@ -3,13 +3,16 @@
 Usage::
 
     thunnus track INPUT --out DIR [--fps F] [--tank-corners x1,y1,...,x4,y4 [--tank-size 2.5,0.6] |
-        --px-per-m P] [--polarity auto|dark|light] [--mask M.png] [--ignore-rect x0,y0,x1,y1 ...]
-        [--max-jump BL] [--body-length L] [--overlay mp4|png|none]
-    thunnus analyze TRACK.csv --out DIR [--body-length L]
-    thunnus compare RUN_DIR TRACK_DIR --out DIR [--time-offset S] [--reference mid|cg]
+        --px-per-m P] [--segmentation auto|background|threshold] [--background EMPTY.png] [--animals N]
+        [--polarity auto|dark|light] [--mask M.png] [--ignore-rect x0,y0,x1,y1 ...]
+        [--max-jump BL] [--body-length L] [--overlay mp4|png|none] [--overwrite]
+    thunnus analyze TRACK.csv --out DIR [--body-length L] [--overwrite]
+    thunnus compare RUN_DIR TRACK_DIR --out DIR [--time-offset S] [--reference mid|cg] [--window A,B]
+        [--origin X,Y] [--overwrite]
 
-Every output goes to a temporary sibling of DIR renamed into place at the end, so a failure leaves no
-partial DIR. ``docs/tracking.md`` describes the files and every column.
+This module parses and reports: tracking is :mod:`thunnus.video.tracking`, the metrics of a track and
+its tables are its ``summary`` and ``table`` modules, model-versus-measurement is :mod:`thunnus.compare`.
+Outputs go through :func:`thunnus.io.atomic_output_dir`; ``docs/tracking.md`` describes every file.
 """
 
 from __future__ import annotations
@@ -364,6 +367,8 @@ def compare_command(
     if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
         raise ParameterError(f"--body-length: must be a positive length in metres, got {body_length!r}")
     window_opt = _pair(window, "--window")
+    if window_opt is not None and not window_opt[1] > window_opt[0]:
+        raise ParameterError(f"--window: START must be before END, got {window!r}")
     origin_px = _pair(origin, "--origin")
     run = read_run_dir(run_dir)
     table = read_track_table(track_dir)

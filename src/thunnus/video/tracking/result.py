@@ -199,6 +199,8 @@ class Track:
             "contrast_grey_levels",
             "threshold_grey_levels",
             "frames_per_second",
+            "frames_truncated",
+            "jump_warning_bl_per_frame",
             "segmentation",
             "animals",
             "frame_rate_check",
