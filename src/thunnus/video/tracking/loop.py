@@ -193,10 +193,11 @@ def track_source(
     track = assemble_track(measurements, notes, source.info.fps, 1, _base_info(source, prep, opts, n))
     animals = track.info["animals"]
     counted = animals["frames_counted"]
-    if counted and animals["frames_with_more_in_view"] > opts.several_animals_limit * counted:
+    several = animals["frames_with_more_in_view"]
+    if counted and several >= 2 and several > opts.several_animals_limit * counted:
         k = animals["most_in_view"]
         raise TrackingError(
-            f"{source.info.path}: {k} fish-sized animals in view in {animals['frames_with_more_in_view']} of "
+            f"{source.info.path}: {k} fish-sized animals in view in {several} of "
             f"{counted} checked frames; follow each with --animals {k} (one track_<i>.csv each), or hide the "
             "others with --mask or --ignore-rect"
         )

@@ -52,7 +52,8 @@ class TrackerOptions:
         Animals to follow (1: one track; more: one track each, identities kept through short gaps).
     several_animals_limit : float
         With ``animals`` fewer than the fish-sized silhouettes seen in more than this fraction of the
-        frames, tracking is refused (one line saying what to do) rather than following one of them.
+        counted frames (and in at least 2), tracking is refused (one line saying what to do) rather than
+        following one of them.
     """
 
     polarity: str = "auto"
