@@ -516,7 +516,7 @@ def instantaneous_turning_rate(
             f"{caller}: t and heading have {n_valid} valid samples (both finite); need {_MIN_SAMPLES}"
         )
     tv = t_arr[valid]
-    psi = np.unwrap(psi_arr[valid])
+    psi = unwrap_angle(psi_arr[valid])
     period = None
     if remove_oscillation:
         degree = default_polynomial_degree(float(tv[-1] - tv[0]), n_valid)
@@ -695,7 +695,7 @@ def maneuver_metrics(
         )
 
     tv, xv, yv = t_arr[valid], x_arr[valid], y_arr[valid]
-    psi = np.unwrap(psi_arr[valid])
+    psi = unwrap_angle(psi_arr[valid])
     duration = float(tv[-1] - tv[0])
 
     if polynomial_degree is None:

@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from thunnus.geometry import unwrap_angle
+
 __all__ = [
     "TrackSeries",
     "figure_headings",
@@ -86,9 +88,7 @@ def figure_headings(series: Sequence[TrackSeries], *, title: str = ""):
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7, 3.6), constrained_layout=True)
     for s in series:
-        ok = np.isfinite(s.heading)
-        heading = np.full(s.heading.shape, np.nan)
-        heading[ok] = np.unwrap(s.heading[ok])
+        heading = unwrap_angle(s.heading)
         ax.plot(s.t, np.degrees(heading), s.style, lw=1.4, label=s.label)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("heading [deg]")

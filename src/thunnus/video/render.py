@@ -24,7 +24,7 @@ import cv2
 import numpy as np
 
 from thunnus.errors import InputFileError, ParameterError
-from thunnus.geometry import beat_average, landmarks, wrap_angle
+from thunnus.geometry import beat_average, landmarks, unwrap_angle, wrap_angle
 from thunnus.simulation import SimulationResult
 from thunnus.video.body_kinematics import BodyGeometry, TailState, body_shape, body_to_tank
 from thunnus.video.camera import CameraSpec, apply_homography, tank_to_pixel_homography
@@ -127,7 +127,7 @@ class _Interpolated:
         t = np.asarray(result.t, dtype=float)
         self.x = np.interp(times, t, np.asarray(result.x, dtype=float))
         self.y = np.interp(times, t, np.asarray(result.y, dtype=float))
-        self.psi = np.interp(times, t, np.unwrap(np.asarray(result.psi, dtype=float)))
+        self.psi = np.interp(times, t, unwrap_angle(result.psi))
         self.tail_angle = np.interp(times, t, np.asarray(result.tail_angle, dtype=float))
         self.tail_amplitude = np.interp(times, t, np.asarray(result.tail_amplitude, dtype=float))
 
