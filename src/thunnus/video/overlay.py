@@ -172,13 +172,13 @@ def _label(
     cv2.putText(image, text, (5, th + 4), _FONT, size, colour, 1, cv2.LINE_AA)
 
 
-def _key_bar(width: int, size: float = 0.4) -> np.ndarray:
+def _key_bar(width: int, size: float = 0.35) -> np.ndarray:
     """The key to the marks as a bar to put under a frame: nose, mid-body, tail tip, the trail's
     diamonds (BGR, white on black; the items wrap onto more rows when the frame is narrow)."""
-    items = [("nose", _NOSE), ("mid-body", _MID), ("tail tip", _TAIL), ("mid-body every 0.5 s", None)]
+    items = [("nose", _NOSE), ("mid-body", _MID), ("tail tip", _TAIL), ("mid-body, every 0.5 s", None)]
     (_, th), base = cv2.getTextSize("Ag", _FONT, size, 1)
-    row_h = th + base + 6
-    widths = [cv2.getTextSize(name, _FONT, size, 1)[0][0] + 30 for name, _ in items]
+    row_h = th + base + 5
+    widths = [cv2.getTextSize(name, _FONT, size, 1)[0][0] + 22 for name, _ in items]
     rows: list[list[int]] = [[]]
     used = 4
     for k, item_w in enumerate(widths):
@@ -197,7 +197,7 @@ def _key_bar(width: int, size: float = 0.4) -> np.ndarray:
                 _diamond(bar, np.array([x + 6.0, float(cy)]), 4.0)
             else:
                 cv2.circle(bar, (x + 6, cy), 4, colour, -1, cv2.LINE_AA)
-            cv2.putText(bar, name, (x + 16, cy + th // 2), _FONT, size, _WHITE, 1, cv2.LINE_AA)
+            cv2.putText(bar, name, (x + 13, cy + th // 2), _FONT, size, _WHITE, 1, cv2.LINE_AA)
             x += widths[k]
     return bar
 
