@@ -9,7 +9,8 @@ Small frames (240 x 120 px, 280 px/m: the 0.267 m body is 75 px long; the tank f
 - two fish crossing: each track stays on its own fish (never nearer the other one's truth), the frames
   where they touch are ``merged`` gaps;
 - a container frame rate ten times too low: reported from the tail beat, and ``--fps`` differing from
-  the container is reported.
+  the container is reported;
+- an image of the empty tank given as the background (``--background``).
 """
 
 from __future__ import annotations
@@ -143,3 +144,32 @@ def test_a_wrong_container_frame_rate_is_reported(tmp_path: Path) -> None:
     check = given.info["frame_rate_check"]
     assert check["tail_beat_hz"] == pytest.approx(2.0, rel=0.2) and check["plausible_for_the_motion"]
     assert "the container says 10 frames/s; --fps 100 used" in given.summary_line()
+
+
+def test_an_empty_tank_image_as_the_background(tmp_path: Path) -> None:
+    """``--background EMPTY.png``: the user's image of the empty tank, for a fish that never moves."""
+    from thunnus.cli import main
+
+    still = synthetic_result(1.0, speed_m_s=0.0, start_xy_m=(0.5, 0.3), tail_amplitude_m=0.02)
+    away = synthetic_result(1.0, speed_m_s=0.0, start_xy_m=(5.0, 5.0))  # out of the picture: the empty tank
+    frames, truth = _scene([still])
+    empty_frames, _ = _scene([away])
+    empty = np.clip(np.rint(np.mean(empty_frames[:8], axis=0)), 0, 255).astype(np.uint8)
+    options = TrackerOptions(background_image=empty)
+    track = track_source(ArraySource(frames, fps=30.0), options)
+    assert track.info["segmentation"]["model"] == "image" and track.info["background"]["model"] == "image"
+    assert track.found.all()
+    err = np.hypot(*(track.mid - _truth(truth, 0, "mid")).T)
+    assert np.sqrt(np.mean(err**2)) < 0.01 * BODY_PX
+    # the command line: the image file, and the choice reported in metrics.json
+    video = tmp_path / "still.avi"
+    _write_avi(frames, video, 30.0)
+    cv2.imwrite(str(tmp_path / "empty.png"), empty)
+    out = tmp_path / "out"
+    assert main(["track", str(video), "--out", str(out), "--background", str(tmp_path / "empty.png"),
+                 "--overlay", "none"]) == 0
+    import json
+
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["segmentation"]["chosen_by"] == "--background"
+    assert metrics["tracking"]["frames_found"] == len(frames)
