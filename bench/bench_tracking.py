@@ -86,18 +86,23 @@ def track_fps(path: Path) -> tuple[float, float, float, float]:
 
 
 def cli_fps(path: Path, frames: int, out: Path, overlay: str = "none") -> float:
-    """The whole ``thunnus track`` command (``--overlay none``, or the default ``mp4``), in process: frames/s."""
+    """The whole ``thunnus track`` command (``--overlay none``, or the default ``mp4``), in process: frames/s.
+
+    The CPU time it took (all threads) is kept in ``cli_fps.cpu_ms_per_frame``.
+    """
     from thunnus.cli import main
 
+    cpu = cpu_seconds()
     start = time.perf_counter()
     code = main(["track", str(path), "--out", str(out), "--tank-corners", CORNERS, "--overlay", overlay])
     elapsed = time.perf_counter() - start
     if code != 0:
         raise SystemExit(f"thunnus track failed with status {code}")
+    cli_fps.cpu_ms_per_frame = 1000 * (cpu_seconds() - cpu) / max(frames, 1)  # type: ignore[attr-defined]
     return frames / elapsed
 
 
-def machine() -> dict[str, str]:
+def machine(load_before: str = "unknown") -> dict[str, str]:
     """Cores, CPU model, versions, load."""
     model = platform.processor() or "unknown"
     try:
@@ -118,6 +123,7 @@ def machine() -> dict[str, str]:
         "opencv": cv2.__version__,
         "numpy": np.__version__,
         "load": load,
+        "load_before": load_before,
         "date": _dt.date.today().isoformat(),
     }
 
@@ -137,7 +143,8 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "",
         f"Measured with `python bench/bench_tracking.py --write docs/performance.md` on {info['date']}: "
         f"{info['cores']} cores (`nproc`), {info['cpu']}, Python {info['python']}, OpenCV {info['opencv']}, "
-        f"NumPy {info['numpy']}; load average at the end {info['load']} (the machine is shared: other jobs "
+        f"NumPy {info['numpy']}; load average at the start {info['load_before']}, at the end {info['load']} "
+        "(the machine is shared: other jobs "
         "may run at the same time, so single numbers vary by up to 2x; the ratios are taken per repeat).",
         "",
         f"Video: {video['description']}.",
@@ -161,7 +168,9 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "",
         f"CPU time per frame (all threads of the process, median): decoding {med['cpu_decode']:.2f} ms, "
         "tracking "
-        f"{med['cpu_track']:.2f} ms ({med['cpu_track'] / med['cpu_decode']:.1f} times as much). Tracking "
+        f"{med['cpu_track']:.2f} ms ({med['cpu_track'] / med['cpu_decode']:.1f} times as much), the command "
+        f"{med['cpu_cli']:.2f} ms, the command with its overlay {med['cpu_cli_mp4']:.2f} ms "
+        f"({med['cpu_cli_mp4'] / med['cpu_decode']:.1f} times decoding's). Tracking "
         "keeps up "
         "with decoding by running the decoder and the measurement in two threads on the two cores, so its "
         "ratio "
@@ -228,6 +237,10 @@ def main(argv: list[str] | None = None) -> int:
         else:
             video_path = args.video
             description = f"`{args.video.name}`"
+        try:
+            load_before = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+        except OSError:
+            load_before = "unknown"
         decode_fps(video_path)  # warm the file cache and the decoder
         track_fps(video_path)  # and the imports of the first run
         cli_fps(video_path, 1, tmpdir / "warm")
@@ -239,13 +252,17 @@ def main(argv: list[str] | None = None) -> int:
             "background": [],
             "cpu_decode": [],
             "cpu_track": [],
+            "cpu_cli": [],
+            "cpu_cli_mp4": [],
         }
         frames = 0
         for k in range(args.repeats):
             fps_decode, frames, cpu_decode = decode_fps(video_path)
             fps_track, found, background_s, cpu_track = track_fps(video_path)
             fps_cli = cli_fps(video_path, frames, tmpdir / f"out{k}")
+            results["cpu_cli"].append(cli_fps.cpu_ms_per_frame)  # type: ignore[attr-defined]
             fps_mp4 = cli_fps(video_path, frames, tmpdir / f"mp4_{k}", overlay="mp4")
+            results["cpu_cli_mp4"].append(cli_fps.cpu_ms_per_frame)  # type: ignore[attr-defined]
             results["cli_mp4"].append(fps_mp4)
             results["decode"].append(fps_decode)
             results["track"].append(fps_track)
@@ -265,7 +282,7 @@ def main(argv: list[str] | None = None) -> int:
             "description": f"{description}; {frames} frames",
             "samples": str(TrackerOptions().background_samples),
         }
-        info = machine()
+        info = machine(load_before)
         text = section(results, info, video)
         print()
         print(text)
