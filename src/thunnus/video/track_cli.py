@@ -291,6 +291,17 @@ def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _run_metrics_window(run_dir: Path) -> tuple[float, float] | None:
+    """``window_s`` of the run's ``metrics.json`` (as ``thunnus simulate`` writes it), or None."""
+    import json
+
+    try:
+        window = json.loads((Path(run_dir) / "metrics.json").read_text(encoding="utf-8")).get("window_s")
+        return (float(window[0]), float(window[1])) if window else None
+    except (OSError, ValueError, TypeError, IndexError, AttributeError):
+        return None
+
+
 def _pair(text: str | None, option: str) -> tuple[float, float] | None:
     if text is None:
         return None
@@ -390,6 +401,8 @@ def compare_command(
     elif run.metadata.get("metrics_window_s"):
         scenario_window = tuple(float(v) for v in run.metadata["metrics_window_s"][:2])
         window_source = "the scenario's metrics window"
+    elif _run_metrics_window(run_dir) is not None:
+        scenario_window, window_source = _run_metrics_window(run_dir), "the run's metrics.json window_s"
     else:
         scenario_window, window_source = None, "the common time span"
     t_track = table.t + time_offset
