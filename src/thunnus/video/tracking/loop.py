@@ -348,9 +348,16 @@ def track_animals(
         stream.close()
     elapsed = time.perf_counter() - started
     tracks = []
+    most = max((note.animals for _, notes in per_animal for note in notes), default=0)
     for k, (measurements, notes) in enumerate(per_animal):
         n = len(measurements)
-        _check_found(source.info.path, prep.model, n, sum(m is not None for m in measurements), opts)
+        found = sum(m is not None for m in measurements)
+        if found < max(1, opts.min_found_fraction * n) and most < opts.animals:
+            raise TrackingError(
+                f"{source.info.path}: --animals {opts.animals}: animal {k + 1} is found in {found} of {n} frames; "
+                f"at most {most} fish-sized animals are in view at once (give --animals {max(most, 1)})"
+            )
+        _check_found(source.info.path, prep.model, n, found, opts)
         info = _base_info(source, prep, opts, n)
         info["animal"] = k
         track = assemble_track(measurements, notes, source.info.fps, opts.animals, info)
