@@ -100,7 +100,7 @@ def test_two_fish_apart_refused_as_one_and_followed_as_two(two_apart) -> None:
         err = np.hypot(*(track.mid - _truth(truth, k, "mid")).T)[fine]
         assert np.sqrt(np.mean(err**2)) < 0.01 * BODY_PX
         assert track.info["animals"]["most_in_view"] == 2
-    with pytest.raises(TrackingError, match=r"--animals 3: animal 3 is found in 0 of .* give --animals 2"):
+    with pytest.raises(TrackingError, match=r"--animals 3: animal 3 is found in 0 of .*give --animals 2"):
         track_animals(ArraySource(frames, fps=30.0), TrackerOptions(animals=3))
 
 
