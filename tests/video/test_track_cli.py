@@ -428,3 +428,8 @@ def test_track_several_animals(tmp_path: Path, capsys: pytest.CaptureFixture[str
     ) < np.nanmean(second["mid_y_px"])
     assert (out / "problems.csv").read_text().startswith("frame,t_s,animal,problem,detail")
     assert capsys.readouterr().out.count("wrote") == 2
+    ana = tmp_path / "ana"
+    assert main(["analyze", str(out / "track_2.csv"), "--out", str(ana)]) == 0
+    metrics = json.loads((ana / "metrics.json").read_text())
+    assert metrics["units"] == "px" and metrics["body_length_m"] is None and metrics["distance_m"] is None
+    assert metrics["body_length_px"] == pytest.approx(0.267 * 280, rel=0.05)
