@@ -216,6 +216,12 @@ class Track:
             f"{f['frames_found']} of {f['frames']} frames tracked ({100 * f['found_fraction']:.1f} %), "
             f"{counts['frames_with_problems']} problem frames" + (f" ({kinds})" if kinds else "")
         )
+        animals = f.get("animals") or {}
+        if animals.get("most_in_view", 0) > animals.get("followed", 1):
+            text += (
+                f"; up to {animals['most_in_view']} animals in view in {animals['frames_with_more_in_view']} of "
+                f"{animals['frames_counted']} counted frames (following {animals['followed']})"
+            )
         seg = f.get("segmentation")
         if seg:
             text += f"; segmentation: {seg['method']}"
