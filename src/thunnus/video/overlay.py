@@ -221,8 +221,8 @@ def write_overlay_video(
     """Write ``path`` (MP4, FourCC ``mp4v``): every frame with the trails, landmarks, label and key.
 
     With ``frames`` (a complete :class:`FrameStore` filled while tracking) the overlay is drawn on those
-    reduced grey frames at their size; otherwise the video is decoded again in colour at full size. The
-    encoder runs in a second thread.
+    reduced grey frames at their size; otherwise the video is decoded again in colour and reduced by
+    :func:`overlay_scale`. The encoder runs in a second thread.
 
     Raises
     ------
@@ -233,12 +233,12 @@ def write_overlay_video(
     all_tracks = _as_tracks(tracks)
     info = source.info
     use_store = frames is not None and frames.complete and len(frames.frames) >= len(all_tracks[0].frame)
-    scale = frames.scale if use_store else 1.0  # type: ignore[union-attr]
-    size = (
-        (frames.frames[0].shape[1], frames.frames[0].shape[0])  # type: ignore[union-attr]
-        if use_store
-        else (info.width_px, info.height_px)
-    )
+    if use_store:
+        scale = frames.scale  # type: ignore[union-attr]
+        size = (frames.frames[0].shape[1], frames.frames[0].shape[0])  # type: ignore[union-attr]
+    else:  # decoded again, in colour, and reduced the same way
+        scale = overlay_scale(info.width_px)
+        size = (int(round(info.width_px * scale)), int(round(info.height_px * scale)))
     key = _key_bar(size[0])
     out_size = (size[0], size[1] + key.shape[0])
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), out_size)
@@ -283,6 +283,8 @@ def write_overlay_video(
             if index >= total or failure:
                 break
             image = _colour(frame)
+            if not use_store and scale != 1.0:
+                image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
             grew = False
             for track, todo in zip(all_tracks, pending_trail):
                 while todo and todo[0] <= index:

@@ -1,0 +1,51 @@
+"""The overlay video: drawn on the frames kept while tracking, or (past the memory budget) decoded again."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from thunnus.video.camera import CameraSpec
+from thunnus.video.overlay import overlay_scale, write_overlay_video
+from thunnus.video.render import render_video, synthetic_result
+from thunnus.video.source import FrameStore, open_source
+from thunnus.video.tracking import track_source
+
+
+def _frames(path: Path) -> list[np.ndarray]:
+    capture = cv2.VideoCapture(str(path))
+    out = []
+    while True:
+        ok, frame = capture.read()
+        if not ok:
+            break
+        out.append(frame)
+    capture.release()
+    return out
+
+
+def test_kept_frames_and_decoding_again_give_the_same_overlay(tmp_path: Path) -> None:
+    spec = CameraSpec(width_px=360, height_px=240)
+    render_video(synthetic_result(1.0, start_xy_m=(1.0, 0.3)), tmp_path / "in.mp4", spec)
+    source = open_source(tmp_path / "in.mp4")
+    kept = FrameStore(overlay_scale(360))
+    track = track_source(source, keep=kept)
+    assert kept.complete and len(kept.frames) == len(track.frame)
+    tiny = FrameStore(overlay_scale(360), budget_bytes=1000)
+    track_source(source, keep=tiny)
+    assert not tiny.complete and tiny.frames == []  # over its budget it keeps nothing
+    write_overlay_video(source, track, tmp_path / "kept.mp4", frames=kept)
+    write_overlay_video(source, track, tmp_path / "again.mp4", frames=tiny)
+    a, b = _frames(tmp_path / "kept.mp4"), _frames(tmp_path / "again.mp4")
+    assert len(a) == len(b) == len(track.frame)
+    assert a[0].shape == b[0].shape and a[0].shape[1] == 320  # at least 320 px wide
+    # the same picture, grey kept copies against colour decoded again (the renderer's scene is nearly grey)
+    diff = np.abs(cv2.cvtColor(a[10], cv2.COLOR_BGR2GRAY).astype(int) - cv2.cvtColor(b[10], cv2.COLOR_BGR2GRAY))
+    assert np.median(diff) < 6
+    # the landmarks are drawn: the nose's red near the tracked nose
+    nose = track.nose[10] * (320 / 360)
+    x, y = int(round(nose[0])), int(round(nose[1]))
+    patch = a[10][max(y - 3, 0) : y + 4, max(x - 3, 0) : x + 4].reshape(-1, 3).astype(int)
+    assert np.any((patch[:, 2] > 150) & (patch[:, 0] < 120))  # BGR: red high, blue low
