@@ -248,7 +248,12 @@ def write_overlay_video(
     total = len(all_tracks[0].frame)
     kinds = _kinds(all_tracks)
     numbered = len(all_tracks) > 1
-    pending: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=32)
+    depth = 32
+    pending: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=depth)
+    # a ring of output frames (the key bar filled once): the encoder holds at most depth + 1 of them
+    ring = [np.empty((out_size[1], out_size[0], 3), np.uint8) for _ in range(depth + 2)]
+    for buffer in ring:
+        buffer[size[1] :] = key
     failure: list[BaseException] = []
 
     def encode() -> None:
@@ -282,9 +287,12 @@ def write_overlay_video(
         for index, frame in frame_iter():
             if index >= total or failure:
                 break
-            image = _colour(frame)
-            if not use_store and scale != 1.0:
-                image = cv2.resize(image, size, interpolation=cv2.INTER_AREA)
+            out = ring[index % len(ring)]
+            image = out[: size[1]]  # a contiguous view: the picture part of the output frame
+            if use_store:
+                cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR, dst=image)
+            else:
+                cv2.resize(_colour(frame), size, dst=image, interpolation=cv2.INTER_AREA)
             grew = False
             for track, todo in zip(all_tracks, pending_trail):
                 while todo and todo[0] <= index:
@@ -298,7 +306,7 @@ def write_overlay_video(
             for k, track in enumerate(all_tracks):
                 draw_frame(image, track, index, empty, scale, k + 1 if numbered else None)
             _label(image, all_tracks, index, kinds, size=0.5 if scale >= 0.75 else 0.4)
-            pending.put(np.vstack([image, key]))
+            pending.put(out)
             if progress is not None and (index + 1) % 25 == 0:
                 progress(index + 1, total)
     finally:
