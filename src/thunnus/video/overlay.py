@@ -168,8 +168,25 @@ def _label(
 ) -> None:
     text, colour = _label_text(tracks, index, kinds)
     (tw, th), base = cv2.getTextSize(text, _FONT, size, 1)
+    room = image.shape[1] - 10
+    if tw > room:  # a narrow frame: a smaller font, down to 0.3, then two lines
+        size = max(0.3, size * room / tw)
+        (tw, th), base = cv2.getTextSize(text, _FONT, size, 1)
+        if tw > room and "  " in text:
+            first, rest = text.split("  ", 1)
+            _label_lines(image, [first, rest.strip()], colour, size)
+            return
     cv2.rectangle(image, (0, 0), (tw + 10, th + base + 8), _BLACK, -1)
     cv2.putText(image, text, (5, th + 4), _FONT, size, colour, 1, cv2.LINE_AA)
+
+
+def _label_lines(image: np.ndarray, lines: list[str], colour: tuple[int, int, int], size: float) -> None:
+    (_, th), base = cv2.getTextSize("Ag", _FONT, size, 1)
+    row = th + base + 3
+    width = max(cv2.getTextSize(line, _FONT, size, 1)[0][0] for line in lines) + 10
+    cv2.rectangle(image, (0, 0), (min(width, image.shape[1] - 1), row * len(lines) + 4), _BLACK, -1)
+    for k, line in enumerate(lines):
+        cv2.putText(image, line, (5, th + 3 + k * row), _FONT, size, colour, 1, cv2.LINE_AA)
 
 
 def _key_bar(width: int, size: float = 0.35) -> np.ndarray:
