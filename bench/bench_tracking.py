@@ -179,7 +179,8 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         f"Background (sampling {video['samples']} frames by seeking, median, size learning): median "
         f"{statistics.median(results['background']):.2f} s of each tracking run.",
         "",
-        "Why it is fast: frames are decoded in a background thread into a bounded queue (OpenCV releases the "
+        "How the time is kept down: frames are decoded in a background thread into a bounded queue "
+        "(OpenCV releases the "
         "GIL), as the decoder's luma plane when the stream is planar YUV (no colour conversion at all); "
         "after "
         "the first frames every frame is processed on a crop around the position predicted from the last "
@@ -188,10 +189,10 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "whole "
         "frames; the midline comes from one rotation of the weight image (`warpAffine`) and column sums "
         "instead of per-pixel Python work. The overlay video (`--overlay mp4`, the default) does not decode "
-        "the input again: the decoding thread keeps a half-size grey copy of every frame while tracking "
-        "(at most 768 MiB; beyond that the overlay decodes the video again in colour), and the overlay is "
-        "drawn on those copies and encoded (MPEG-4 Part 2, at half the input's size, at least 320 px wide) "
-        "in a second thread while the next frame is drawn.",
+        "the input again: a half-size grey copy of every frame is kept as the tracker takes it (at most "
+        "768 MiB; beyond that the overlay decodes the video again), the trails are drawn once into a layer, "
+        "and the frames are encoded (MPEG-4 Part 2, at half the input's size, at least 320 px wide) in a "
+        "second thread while the next one is drawn; the encoder is then the overlay's bottleneck.",
         "",
     ]
     return "\n".join(lines)
