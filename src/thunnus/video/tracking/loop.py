@@ -80,10 +80,12 @@ class _Prepared:
 
 def _check_found(path: Any, model: BackgroundModel, n: int, found: int, opts: TrackerOptions) -> None:
     if n == 0 or found < max(1, opts.min_found_fraction * n):
-        detail = (
-            f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels, background {model.method}; "
+        hint = (
             "a fish that never moves is part of a learnt background (try --segmentation threshold)"
+            if model.method == "median"
+            else "check --polarity and the mask"
         )
+        detail = f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels, background {model.method}; {hint}"
         if not found:
             raise TrackingError(f"{path}: no fish found in any frame ({n} frames; {detail})")
         raise TrackingError(
