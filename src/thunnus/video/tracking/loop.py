@@ -85,7 +85,10 @@ def _check_found(path: Any, model: BackgroundModel, n: int, found: int, opts: Tr
             if model.method == "median"
             else "check --polarity and the mask"
         )
-        detail = f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels, background {model.method}; {hint}"
+        detail = (
+            f"polarity {model.polarity}, noise {model.noise_sigma:.1f} grey levels, background {model.method}; "
+            + hint
+        )
         if not found:
             raise TrackingError(f"{path}: no fish found in any frame ({n} frames; {detail})")
         raise TrackingError(
