@@ -278,7 +278,7 @@ def test_analyze_bad_input(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
 # plain tables, honest keys, the previous format, compare's frame and window
 # ------------------------------------------------------------------------------------------------
 def test_track_tables_load_plainly_and_metrics_keys_match_simulated(tracked) -> None:
-    import pandas as pd
+    pd = pytest.importorskip("pandas", reason="pandas is in the dev extra (issue 6)")
 
     from thunnus.metrics import METRIC_KEYS
 
