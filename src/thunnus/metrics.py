@@ -25,6 +25,7 @@ from scipy.optimize import least_squares, minimize_scalar
 from scipy.signal import savgol_filter
 
 from thunnus.errors import ParameterError
+from thunnus.geometry import unwrap_angle
 
 __all__ = [
     "METRIC_KEYS",
@@ -223,11 +224,7 @@ def unwrap_heading(heading: ArrayLike) -> FloatArray:
         Continuous heading [rad], equal to the input at the first finite sample; NaN where the input
         is not finite.
     """
-    psi = _vector(heading, "heading", "unwrap_heading")
-    out = np.full(psi.shape, np.nan)
-    finite = np.isfinite(psi)
-    out[finite] = np.unwrap(psi[finite])
-    return out
+    return unwrap_angle(_vector(heading, "heading", "unwrap_heading"))
 
 
 def default_polynomial_degree(duration_s: float, n_samples: int) -> int:
@@ -524,7 +521,7 @@ def instantaneous_turning_rate(
             f"{caller}: t and heading have {n_valid} valid samples (both finite); need {_MIN_SAMPLES}"
         )
     tv = t_arr[valid]
-    psi = np.unwrap(psi_arr[valid])
+    psi = unwrap_angle(psi_arr[valid])
     period = None
     if remove_oscillation:
         degree = default_polynomial_degree(float(tv[-1] - tv[0]), n_valid)
@@ -703,7 +700,7 @@ def maneuver_metrics(
         )
 
     tv, xv, yv = t_arr[valid], x_arr[valid], y_arr[valid]
-    psi = np.unwrap(psi_arr[valid])
+    psi = unwrap_angle(psi_arr[valid])
     duration = float(tv[-1] - tv[0])
 
     if polynomial_degree is None:
