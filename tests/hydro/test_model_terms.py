@@ -9,7 +9,13 @@ import pytest
 
 from thunnus.hydro.drag import crossflow_drag, crossflow_quadrature
 from thunnus.hydro.rudder import fin_force, helmbold_lift_slope
-from thunnus.hydro.thrust import tail_apparent_mass, tail_swing
+from thunnus.hydro.thrust import (
+    reactive_trailing_edge_force,
+    tail_apparent_mass,
+    tail_frame_force,
+    tail_swing,
+    trailing_edge_flow,
+)
 
 
 @dataclass
@@ -105,3 +111,67 @@ def test_tail_stroke_starts_and_ends_at_rest():
     rates = np.array([tail_swing(s, d, start, end)[1] for s in t])
     assert np.trapezoid(rates, t) == pytest.approx(end - start, rel=1e-6)
     assert tail_swing(1.0, 0.0, start, end) == (end, 0.0)
+
+
+def test_trailing_edge_forces_leave_exactly_the_wake_energy():
+    """Energy (Lighthill 1960, 1971): the reactive trailing-edge forces of a tail in a steady cross-flow
+    take from the body exactly the kinetic energy shed into the wake, 1/2 m(l) w^2 per unit length of
+    wake, shed at the speed U_t. The power is computed from the body's rigid motion, the geometry of
+    the deflected tail by hand."""
+    m_l = tail_apparent_mass(0.075, 1000.0)
+    hinge, ell = -0.032, 0.147
+    for u, v, r, theta in RNG_STATES:
+        x_te, y_te = hinge - ell * math.cos(theta), ell * math.sin(theta)
+        vx, vy = u - r * y_te, v + r * x_te                                  # trailing edge through the water
+        tangent, normal = (math.cos(theta), -math.sin(theta)), (math.sin(theta), math.cos(theta))
+        u_t, w = vx * tangent[0] + vy * tangent[1], vx * normal[0] + vy * normal[1]
+        assert trailing_edge_flow(u, v, r, theta, hinge, ell) == pytest.approx((x_te, y_te, u_t, w), rel=1e-12)
+        T, F = reactive_trailing_edge_force(m_l, u_t, w, 0.0)
+        X, Y, N = tail_frame_force(T, F, theta, x_te, y_te)
+        assert X * u + Y * v + N * r == pytest.approx(-0.5 * m_l * w * w * u_t, rel=1e-10, abs=1e-16)
+
+
+RNG_STATES = [(0.115, 0.0, 0.0, math.radians(12.5)), (0.1, -0.04, 0.08, math.radians(12.5)),
+              (0.2, 0.03, -0.5, -0.3), (0.05, 0.0, 1.2, 0.4)]
+
+
+def test_posture_of_a_biased_beat_in_straight_swimming_by_hand():
+    """The consistent model's surge and sway force on a robot swimming straight at u with the tail
+    deflected by theta, against a hand computation of the body's mean posture: the beat's thrust
+    (eq. 7) along the deflected tail, the slender wing's induced drag 1/2 m(l) w0^2 of the trailing
+    edge at incidence (w0 = u sin theta, U_t = u cos theta), whose lateral force is -m(l) U_t w0 along
+    the tail's normal, and the cross-flow drag of the deflected rear body (a flat plate at incidence
+    theta from the actuation point to the fin root: normal force 1/2 rho Cdy A (u sin theta)^2)."""
+    from thunnus import models
+    from thunnus.hydro.outline import default_body_outline
+    from thunnus.hydro.strip_theory import side_area_between
+    from thunnus.hydro.tail import tail_response
+    from thunnus.parameters import default_parameters
+
+    P = default_parameters()
+    p = models.pack_parameters(P, "consistent")
+    tr = tail_response(P)
+    u = 0.115
+    outline = default_body_outline()
+    scale = outline.length_m / P.body_length
+    area = side_area_between(outline, P.actuation_from_nose * scale, P.fin_root_from_nose * scale) / scale**2
+    T7 = tr.tail_added_mass / 4 * (tr.amplitude**2 * (tr.omega**2 - tr.wave_number**2 * u**2) - u**2 * tr.slope**2)
+    friction = -0.5 * P.rho * P.k * P.Cdx * P.wetted_area * u * u
+    m_l = tr.tail_added_mass
+    for deg in (3.0, 12.5):
+        th = math.radians(deg)
+        c, s = math.cos(th), math.sin(th)
+        w0, u_t = u * s, u * c
+        plate = 0.5 * P.rho * P.Cdy * area * w0**2
+        X = friction + (T7 + 0.5 * m_l * w0**2) * c - m_l * u_t * w0 * s - plate * s
+        Y = -(T7 + 0.5 * m_l * w0**2) * s - m_l * u_t * w0 * c - plate * c
+        got = models.body_forces(0.0, u, 0.0, 0.0, models.MODE_SWIM, th, 0.0, p)
+        # the quadrature's 48 strips integrate the side area to 0.5 %; the plate is under 1 % of Y
+        # (thrust and friction nearly cancel in X: compare to 1e-5 of the thrust)
+        assert got[0] == pytest.approx(X, abs=1e-5 * T7)
+        assert got[1] == pytest.approx(Y, rel=2e-3)
+        # the posture's surge drag: the induced drag along the tail plus the plate's share
+        posture = T7 * c + friction - got[0]
+        assert posture == pytest.approx(0.5 * m_l * w0**2 * c + plate * s, rel=5e-3)
+    # at 12.5 deg it is 1.5 % of the thrust: the posture by itself cannot slow a biased turn much
+    assert 0.01 < posture / T7 < 0.02

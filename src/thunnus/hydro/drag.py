@@ -156,12 +156,16 @@ def crossflow_drag(u, v, r, tail_angle, x_hinge, nodes_x, nodes_w):
 
 
 def crossflow_quadrature(outline, body_length: float, cg_from_nose: float, end_from_nose: float,
-                         rho: float, drag_coefficient: float, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:
+                         rho: float, drag_coefficient: float, n_nodes: int,
+                         break_from_nose: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Nodes and weights of the cross-flow integral over the side outline from the nose to ``end``.
 
-    Midpoint rule on ``n_nodes`` equal strips; the outline is scaled to ``body_length``. The
-    integrand ``h |w_n| w_n`` has a kink where ``w_n`` changes sign, so a higher-order rule gains
-    nothing; 48 strips integrate the shipped outline's yaw-drag lever ``Int h |x|^3 dx`` to 0.1 %.
+    Midpoint rule on ``n_nodes`` strips; the outline is scaled to ``body_length``. With
+    ``break_from_nose`` (the actuation point) a strip edge falls there, so that every strip lies
+    wholly on the body or wholly on the deflecting tail (the strips of each part are equal, their
+    numbers in proportion to the lengths). The integrand ``h |w_n| w_n`` has a kink where ``w_n``
+    changes sign, so a higher-order rule gains nothing; 48 strips integrate the shipped outline's
+    yaw-drag lever ``Int h |x|^3 dx`` to 0.1 %.
 
     Returns
     -------
@@ -171,7 +175,12 @@ def crossflow_quadrature(outline, body_length: float, cg_from_nose: float, end_f
         ``1/2 rho Cd h dx`` [kg/m].
     """
     scale = body_length / outline.length_m
-    edges = np.linspace(0.0, end_from_nose, n_nodes + 1)
+    if break_from_nose is None or not 0.0 < break_from_nose < end_from_nose:
+        edges = np.linspace(0.0, end_from_nose, n_nodes + 1)
+    else:
+        n_front = min(max(round(n_nodes * break_from_nose / end_from_nose), 1), n_nodes - 1)
+        edges = np.concatenate([np.linspace(0.0, break_from_nose, n_front + 1),
+                                np.linspace(break_from_nose, end_from_nose, n_nodes - n_front + 1)[1:]])
     mid = 0.5 * (edges[:-1] + edges[1:])
     depth = np.interp(mid / scale, outline.x_m, outline.depth_m) * scale
     return cg_from_nose - mid, 0.5 * rho * drag_coefficient * depth * np.diff(edges)

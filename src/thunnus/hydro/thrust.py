@@ -19,6 +19,7 @@ __all__ = [
     "tail_frame_force",
     "tail_swing",
     "thrust_force_and_moment",
+    "trailing_edge_flow",
     "wave_number",
 ]
 
@@ -130,23 +131,69 @@ def beat_kinematics(tau, omega, phase, amplitude, slope, kappa, speed):
 
 
 @njit(cache=True)
-def reactive_trailing_edge_force(tail_added_mass, speed, w, h_t):
+def reactive_trailing_edge_force(tail_added_mass, speed, w, slope_term):
     """Instantaneous reactive forces of elongated-body theory at the trailing edge.
 
-    Lighthill (1960; 1971, Proc. R. Soc. B 179, the trailing-edge terms of the large-amplitude
-    theory taken in the frame of the tail's mean line): the thrust ``T = m(l) (w h_t - w^2 / 2)``
-    along the tail and the lateral force ``F = -m(l) U w`` of the lateral momentum ``m(l) w`` shed
-    into the wake at the rate ``U``. Over a beat of eq. (6) ``T`` averages to eq. (7) and ``F`` to
-    zero; for the body's own cross-flow ``w = v + r x_T`` the lateral force is the slender-body
-    trailing-edge damping ``Y = -m(l) U (v + r x_T)`` (Newman 1977, ch. 7).
+    Lighthill's trailing-edge terms (J. Fluid Mech. 9, 1960; Proc. R. Soc. B 179, 1971, the
+    large-amplitude theory), written in the frame of the tail's mean line: the lateral momentum
+    ``m(l) w`` per unit length is shed into the wake at the rate ``U``, which gives the lateral force
+    ``F = -m(l) U w`` along the mean line's normal, and the tangential force
+
+        T = 1/2 m(l) w^2 - m(l) w U h_x,
+
+    ``h_x`` the trailing edge's slope to the mean line. ``1/2 m(l) w^2`` is the slender wing's
+    leading-edge suction: with ``T`` and ``F`` together the power lost by the body and tail is exactly
+    the kinetic energy left in the wake, ``1/2 m(l) w^2 U`` per unit time (a test checks it). For a
+    beat about a fixed mean line with ``w = h_t + U h_x`` (eq. 6) it is Lighthill's
+    ``m(l) (w h_t - w^2 / 2)``, whose beat average is eq. (7); a steady cross-flow ``w0`` of the mean
+    line adds ``+1/2 m(l) w0^2`` along it and ``-m(l) U w0`` across it, i.e. the slender-body
+    trailing-edge damping ``Y = -m(l) U (v + r x_T)`` (Newman 1977, ch. 7) with its induced drag
+    ``1/2 m(l) w0^2`` along the flow.
+
+    Parameters
+    ----------
+    tail_added_mass : float
+        ``m(l)`` [kg/m].
+    speed : float
+        Speed ``U`` at which the trailing edge moves forward along the mean line through the water
+        [m/s] (``U_t`` of :func:`trailing_edge_flow`).
+    w : float
+        Normal velocity of the trailing edge relative to the water, in the mean line's frame [m/s].
+    slope_term : float
+        ``U h_x``, the forward speed times the trailing edge's slope to the mean line [m/s] (zero for a
+        straight tail along its mean line).
 
     Returns
     -------
     (T, F) : tuple of float
-        Thrust forward along the tail [N] and force along its starboard normal [N].
+        Force forward along the mean line [N] and force along its starboard normal [N].
     """
     m = tail_added_mass
-    return m * (w * h_t - 0.5 * w * w), -m * speed * w
+    return m * w * (0.5 * w - slope_term), -m * speed * w
+
+
+@njit(cache=True)
+def trailing_edge_flow(u, v, r, tail_angle, x_hinge, tail_length):
+    """Position and velocity through the water of the trailing edge of a deflected tail.
+
+    The tail, a straight line from the actuation point ``x_hinge`` (body frame) of length
+    ``tail_length`` deflected by ``theta`` (positive to starboard), ends at
+    ``(x_hinge - l cos theta, l sin theta)``. Its velocity through the water from the body's motion,
+    ``(u - r y, v + r x)``, has the component ``U_t = w_x cos theta - w_y sin theta`` forward along
+    the tail and ``w0 = w_x sin theta + w_y cos theta`` along the tail's starboard normal. In straight
+    swimming ``U_t = u cos theta`` and ``w0 = u sin theta``: the body's mean posture, the fin's real
+    inclination to the flow.
+
+    Returns
+    -------
+    (x, y, U_t, w0) : tuple of float
+        Trailing edge in the body frame [m], its tangential and normal velocity [m/s].
+    """
+    c, s = math.cos(tail_angle), math.sin(tail_angle)
+    x = x_hinge - tail_length * c
+    y = tail_length * s
+    wx, wy = u - r * y, v + r * x
+    return x, y, wx * c - wy * s, wx * s + wy * c
 
 
 @njit(cache=True)

@@ -273,7 +273,8 @@ def pack_parameters(parameters, model_name: str = DEFAULT_MODEL, thrust_model: s
         p[P_FIN_STALL] = math.radians(q.fin_stall_angle)
         p[P_FIN_CN90] = q.fin_normal_coefficient
     nodes, weights = crossflow_quadrature(default_body_outline(), q.body_length, q.cg_from_nose,
-                                          q.fin_root_from_nose, q.rho, q.Cdy, QUADRATURE_NODES)
+                                          q.fin_root_from_nose, q.rho, q.Cdy, QUADRATURE_NODES,
+                                          q.actuation_from_nose)
     p[P_NQ] = QUADRATURE_NODES
     p[P_Q0:P_Q0 + QUADRATURE_NODES] = nodes
     p[P_Q0 + QUADRATURE_NODES:P_Q0 + 2 * QUADRATURE_NODES] = weights

@@ -13,7 +13,7 @@ import numpy as np
 from numba import njit
 
 from thunnus.hydro.drag import crossflow_drag, quadratic_drag, sway_drag_yaw_moment, two_plate_yaw_moment
-from thunnus.hydro.rudder import deflected_tail_drag, fin_force, point_velocity, rudder_lift
+from thunnus.hydro.rudder import deflected_tail_drag, fin_force, rudder_lift
 from thunnus.hydro.thrust import (
     beat_kinematics,
     lighthill_mean_thrust,
@@ -21,6 +21,7 @@ from thunnus.hydro.thrust import (
     tail_frame_force,
     tail_swing,
     thrust_force_and_moment,
+    trailing_edge_flow,
 )
 from thunnus.models.layout import (
     MODE_COAST,
@@ -104,7 +105,7 @@ def _paper_forces(t, u, v, r, mode, theta, t0, p):
     N += sway_drag_yaw_moment(v, rho, cdy, k, p[P_D1], p[P_A1], p[P_D2], p[P_A2])
     if swimming and p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED:
         h_t, w = beat_kinematics(t - t0, p[P_OMEGA], p[P_PHI], p[P_H], p[P_HP], p[P_KAPPA], u)
-        T, F = reactive_trailing_edge_force(p[P_ML], u, w, h_t)
+        T, F = reactive_trailing_edge_force(p[P_ML], u, w, w - h_t)
         tx, ty, tn = tail_frame_force(T, F, theta, -p[P_L_TAIL], 0.0)
         X += tx
         Y += ty
@@ -144,28 +145,25 @@ def _consistent_forces(t, u, v, r, mode, theta, t0, p):
     X += cx
     Y = cy
     N = cn
-    c, s = math.cos(theta), math.sin(theta)
     if mode == MODE_SWIM or mode == MODE_COAST_IMPULSE:
         # the moving tail: Lighthill's reactive forces at the trailing edge, whose normal velocity
-        # through the water is w0 from the body's motion (and the tail's mean deflection) plus the
-        # tail's own lateral velocity (the beat, or the stroke into the coast)
+        # through the water is w0 from the body's motion and the tail's deflection (the posture)
+        # plus the tail's own lateral velocity (the beat, or the stroke into the coast)
         m_l = p[P_ML]
-        ell = p[P_TAIL_LENGTH]
-        tx, ty = xh - ell * c, ell * s
-        wx, wy = point_velocity(u, v, r, tx, ty)
-        w0 = wx * s + wy * c
+        tx, ty, u_t, w0 = trailing_edge_flow(u, v, r, theta, xh, p[P_TAIL_LENGTH])
         if mode == MODE_COAST_IMPULSE:
-            h_t = ell * theta_dot
-            T, F = reactive_trailing_edge_force(m_l, u, h_t + w0, h_t)
+            # the straight tail swings as a whole: in its own frame the trailing edge has no slope
+            T, F = reactive_trailing_edge_force(m_l, u_t, p[P_TAIL_LENGTH] * theta_dot + w0, 0.0)
         elif p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED:
             h_t, w = beat_kinematics(t - t0, p[P_OMEGA], p[P_PHI], p[P_H], p[P_HP], p[P_KAPPA], u)
-            T, F = reactive_trailing_edge_force(m_l, u, w + w0, h_t)
+            T, F = reactive_trailing_edge_force(m_l, u_t, w + w0, w - h_t)
         else:
-            T, F = reactive_trailing_edge_force(m_l, u, w0, 0.0)
+            T, F = reactive_trailing_edge_force(m_l, u_t, w0, 0.0)
             T += lighthill_mean_thrust(m_l, p[P_H], p[P_HP], p[P_OMEGA], p[P_KAPPA], u)
         fx, fy, fn = tail_frame_force(T, F, theta, tx, ty)
     else:
         # the tail held still: the fin as a low-aspect-ratio wing in its local flow
+        c, s = math.cos(theta), math.sin(theta)
         px, py = xh - p[P_FIN_REACH] * c, p[P_FIN_REACH] * s
         fx, fy, fn = fin_force(u, v, r, theta, px, py, rho, p[P_FIN_AREA], p[P_FIN_SLOPE], p[P_FIN_STALL],
                                p[P_FIN_CN90])
