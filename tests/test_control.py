@@ -50,15 +50,16 @@ def test_step_info_of_an_exact_first_order_response():
     assert info["settling_time_s"] == pytest.approx(-tau * math.log(math.radians(2) / ref), abs=2e-3)
 
 
-def test_heading_control_reaches_the_reference_and_is_mirror_symmetric():
-    # the default gains and docs/control.md's figures are for the paper model
-    run = simulate(heading_change(90.0, 25.0, model="paper"))
+@pytest.mark.parametrize("model", ["paper", "consistent"])
+def test_heading_control_reaches_the_reference_and_is_mirror_symmetric(model):
+    # the default gains (docs/control.md) settle a 90-degree step under both models
+    run = simulate(heading_change(90.0, 25.0, model=model))
     info = heading_step_info(run.t, run.psi, math.radians(90))
     assert info["overshoot_percent"] < 10.0
     assert info["settling_time_s"] < 20.0
     assert abs(math.degrees(run.psi[-1]) - 90.0) < 2.0
     assert np.max(np.abs(run.tail_angle)) <= math.radians(15.0) + 1e-12
-    mirrored = simulate(heading_change(-90.0, 25.0, model="paper"))
+    mirrored = simulate(heading_change(-90.0, 25.0, model=model))
     np.testing.assert_allclose(mirrored.psi, -run.psi, atol=1e-8)
 
 

@@ -86,9 +86,9 @@ class HeadingAutopilot:
     """
 
     heading_ref: float
-    kp: float = 1.0
+    kp: float = 3.0
     ki: float = 0.02
-    kd: float = 1.0
+    kd: float = 2.0
     max_tail_angle: float = math.radians(15.0)
     sample_time_s: float = 0.05
 

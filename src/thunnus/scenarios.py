@@ -53,9 +53,9 @@ __all__ = [
 
 #: Default settings of the closed-loop scenarios' controller (docs/control.md explains the tuning).
 CONTROL_DEFAULTS: dict[str, float] = {
-    "kp": 1.0,                 # rad of tail per rad of heading error
+    "kp": 3.0,                 # rad of tail per rad of heading error
     "ki": 0.02,                # 1/s
-    "kd": 1.0,                 # s
+    "kd": 2.0,                 # s
     "sample_time_s": 0.05,     # a 20 Hz microcontroller loop
     "max_tail_angle_deg": 15.0,
     "lookahead_m": 0.5,        # about two body lengths: smooth at the robot's 0.7 m turning radius
