@@ -4,12 +4,14 @@ Renders (or reuses, ``--video``) a 20-second 720 x 480, 29.97 frames/s video of 
 the same process, alternates
 
 - plain decoding: ``cv2.VideoCapture(path).read()`` in a loop (BGR frames, OpenCV's default), and
-- tracking: :func:`thunnus.video.track.track_source` (background sampling and model, per-frame
-  segmentation and landmarks, head/tail resolution), and the whole ``thunnus track --overlay none``
-  command (adds writing ``track.csv``, ``metrics.json`` and ``problems.csv``),
+- tracking: :func:`thunnus.video.tracking.track_source` (background sampling and model, per-frame
+  segmentation and landmarks, head/tail resolution), the whole ``thunnus track --overlay none``
+  command (adds writing ``track.csv``, ``metrics.json`` and ``problems.csv``), and the default command
+  with its overlay video (``--overlay mp4``),
 
-``--repeats`` times, then prints the frames per second of each, the ratio of tracking to decoding
-(median of the per-repeat ratios; the goal is at least 0.70 on 2 cores) and the machine. With
+``--repeats`` times, then prints the frames per second of each, the ratios to decoding (median of the
+per-repeat ratios; the goals on 2 cores: the pipeline at least 0.70, the default command with its
+overlay at least 0.50) and the machine. With
 ``--write docs/performance.md`` it replaces that file's ``## Tracking`` section (creating the file if
 needed) and leaves the other sections alone.
 
@@ -73,7 +75,7 @@ def decode_fps(path: Path) -> tuple[float, int, float]:
 def track_fps(path: Path) -> tuple[float, float, float, float]:
     """Library tracking: frames/s, found fraction, seconds spent on the background, CPU seconds."""
     from thunnus.video.source import open_source
-    from thunnus.video.track import track_source
+    from thunnus.video.tracking import track_source
 
     cpu = cpu_seconds()
     start = time.perf_counter()
@@ -83,19 +85,24 @@ def track_fps(path: Path) -> tuple[float, float, float, float]:
     return len(track.frame) / elapsed, track.found_fraction, float(track.info["seconds"]["background"]), cpu
 
 
-def cli_fps(path: Path, frames: int, out: Path) -> float:
-    """The whole ``thunnus track --overlay none`` command, in process: frames/s."""
+def cli_fps(path: Path, frames: int, out: Path, overlay: str = "none") -> float:
+    """The whole ``thunnus track`` command (``--overlay none``, or the default ``mp4``), in process: frames/s.
+
+    The CPU time it took (all threads) is kept in ``cli_fps.cpu_ms_per_frame``.
+    """
     from thunnus.cli import main
 
+    cpu = cpu_seconds()
     start = time.perf_counter()
-    code = main(["track", str(path), "--out", str(out), "--tank-corners", CORNERS, "--overlay", "none"])
+    code = main(["track", str(path), "--out", str(out), "--tank-corners", CORNERS, "--overlay", overlay])
     elapsed = time.perf_counter() - start
     if code != 0:
         raise SystemExit(f"thunnus track failed with status {code}")
+    cli_fps.cpu_ms_per_frame = 1000 * (cpu_seconds() - cpu) / max(frames, 1)  # type: ignore[attr-defined]
     return frames / elapsed
 
 
-def machine() -> dict[str, str]:
+def machine(load_before: str = "unknown") -> dict[str, str]:
     """Cores, CPU model, versions, load."""
     model = platform.processor() or "unknown"
     try:
@@ -116,6 +123,7 @@ def machine() -> dict[str, str]:
         "opencv": cv2.__version__,
         "numpy": np.__version__,
         "load": load,
+        "load_before": load_before,
         "date": _dt.date.today().isoformat(),
     }
 
@@ -127,13 +135,16 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
     ratios = [a / b for a, b in zip(results["track"], results["decode"])]
     ratio = statistics.median(ratios)
     ratio_cli = statistics.median(a / b for a, b in zip(results["cli"], results["decode"]))
+    overlay_ratios = [a / b for a, b in zip(results["cli_mp4"], results["decode"])]
+    ratio_mp4 = statistics.median(overlay_ratios)
     n = len(results["decode"])
     lines = [
         "## Tracking",
         "",
         f"Measured with `python bench/bench_tracking.py --write docs/performance.md` on {info['date']}: "
         f"{info['cores']} cores (`nproc`), {info['cpu']}, Python {info['python']}, OpenCV {info['opencv']}, "
-        f"NumPy {info['numpy']}; load average at the end {info['load']} (the machine is shared: other jobs "
+        f"NumPy {info['numpy']}; load average at the start {info['load_before']}, at the end {info['load']} "
+        "(the machine is shared: other jobs "
         "may run at the same time, so single numbers vary by up to 2x; the ratios are taken per repeat).",
         "",
         f"Video: {video['description']}.",
@@ -144,6 +155,11 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         f"| `track_source` (background, tracking, head/tail) | {med['track']:.0f} | {best['track']:.0f} |",
         f"| `thunnus track --overlay none` (in process, with the output files) | {med['cli']:.0f} | "
         f"{best['cli']:.0f} |",
+        f"| `thunnus track` (the default: with the overlay video) | {med['cli_mp4']:.0f} | {best['cli_mp4']:.0f} |",
+        "",
+        f"The default command, overlay video included, runs at **{100 * ratio_mp4:.0f} %** of plain decoding "
+        f"speed (median; {100 * min(overlay_ratios):.0f} % to {100 * max(overlay_ratios):.0f} %); the goal is "
+        "at least 50 % on 2 cores.",
         "",
         f"Tracking runs at **{100 * ratio:.0f} %** of plain decoding speed (median of the per-repeat ratios, "
         f"which ranged from {100 * min(ratios):.0f} % to {100 * max(ratios):.0f} %; the whole command "
@@ -152,7 +168,9 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "",
         f"CPU time per frame (all threads of the process, median): decoding {med['cpu_decode']:.2f} ms, "
         "tracking "
-        f"{med['cpu_track']:.2f} ms ({med['cpu_track'] / med['cpu_decode']:.1f} times as much). Tracking "
+        f"{med['cpu_track']:.2f} ms ({med['cpu_track'] / med['cpu_decode']:.1f} times as much), the command "
+        f"{med['cpu_cli']:.2f} ms, the command with its overlay {med['cpu_cli_mp4']:.2f} ms "
+        f"({med['cpu_cli_mp4'] / med['cpu_decode']:.1f} times decoding's). Tracking "
         "keeps up "
         "with decoding by running the decoder and the measurement in two threads on the two cores, so its "
         "ratio "
@@ -161,7 +179,8 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         f"Background (sampling {video['samples']} frames by seeking, median, size learning): median "
         f"{statistics.median(results['background']):.2f} s of each tracking run.",
         "",
-        "Why it is fast: frames are decoded in a background thread into a bounded queue (OpenCV releases the "
+        "How the time is kept down: frames are decoded in a background thread into a bounded queue "
+        "(OpenCV releases the "
         "GIL), as the decoder's luma plane when the stream is planar YUV (no colour conversion at all); "
         "after "
         "the first frames every frame is processed on a crop around the position predicted from the last "
@@ -169,10 +188,11 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "(about 1.5 body lengths square); the background median uses an element-wise sorting network on "
         "whole "
         "frames; the midline comes from one rotation of the weight image (`warpAffine`) and column sums "
-        "instead of per-pixel Python work. The overlay video (`--overlay mp4`, the default) re-decodes in "
-        "colour and encodes MPEG-4, which runs at about the encoder's speed (roughly 100-150 frames/s here); "
-        "use "
-        "`--overlay none` or `png` when speed matters.",
+        "instead of per-pixel Python work. The overlay video (`--overlay mp4`, the default) does not decode "
+        "the input again: a half-size grey copy of every frame is kept as the tracker takes it (at most "
+        "768 MiB; beyond that the overlay decodes the video again), the trails are drawn once into a layer, "
+        "and the frames are encoded (MPEG-4 Part 2, at half the input's size, at least 320 px wide) in a "
+        "second thread while the next one is drawn; the encoder is then the overlay's bottleneck.",
         "",
     ]
     return "\n".join(lines)
@@ -218,6 +238,10 @@ def main(argv: list[str] | None = None) -> int:
         else:
             video_path = args.video
             description = f"`{args.video.name}`"
+        try:
+            load_before = ", ".join(f"{v:.2f}" for v in os.getloadavg())
+        except OSError:
+            load_before = "unknown"
         decode_fps(video_path)  # warm the file cache and the decoder
         track_fps(video_path)  # and the imports of the first run
         cli_fps(video_path, 1, tmpdir / "warm")
@@ -225,15 +249,22 @@ def main(argv: list[str] | None = None) -> int:
             "decode": [],
             "track": [],
             "cli": [],
+            "cli_mp4": [],
             "background": [],
             "cpu_decode": [],
             "cpu_track": [],
+            "cpu_cli": [],
+            "cpu_cli_mp4": [],
         }
         frames = 0
         for k in range(args.repeats):
             fps_decode, frames, cpu_decode = decode_fps(video_path)
             fps_track, found, background_s, cpu_track = track_fps(video_path)
             fps_cli = cli_fps(video_path, frames, tmpdir / f"out{k}")
+            results["cpu_cli"].append(cli_fps.cpu_ms_per_frame)  # type: ignore[attr-defined]
+            fps_mp4 = cli_fps(video_path, frames, tmpdir / f"mp4_{k}", overlay="mp4")
+            results["cpu_cli_mp4"].append(cli_fps.cpu_ms_per_frame)  # type: ignore[attr-defined]
+            results["cli_mp4"].append(fps_mp4)
             results["decode"].append(fps_decode)
             results["track"].append(fps_track)
             results["cli"].append(fps_cli)
@@ -243,16 +274,16 @@ def main(argv: list[str] | None = None) -> int:
             print(
                 f"repeat {k + 1}: decode {fps_decode:.0f} frames/s, track {fps_track:.0f} frames/s "
                 f"(ratio {fps_track / fps_decode:.2f}; found {100 * found:.1f} %), command {fps_cli:.0f} "
-                "frames/s; "
+                f"frames/s, with the overlay {fps_mp4:.0f} frames/s ({fps_mp4 / fps_decode:.2f}); "
                 f"CPU {1000 * cpu_decode / frames:.2f} / {1000 * cpu_track / frames:.2f} ms per frame"
             )
-        from thunnus.video.track import TrackerOptions
+        from thunnus.video.tracking import TrackerOptions
 
         video = {
             "description": f"{description}; {frames} frames",
             "samples": str(TrackerOptions().background_samples),
         }
-        info = machine()
+        info = machine(load_before)
         text = section(results, info, video)
         print()
         print(text)

@@ -22,7 +22,7 @@ CORNERS = "9.5,155.5,709.5,155.5,709.5,323.5,9.5,323.5"
 #: A column name carries a unit suffix, or is one of the dimensionless counts/flags/indices.
 UNIT = re.compile(r".*_(s|m|px|rad|deg|Hz|us|m_per_s|rad_per_s|px_per_s|px2|m2)$")
 DIMENSIONLESS = {"frame", "phase", "ok", "found", "truncated", "animal", "orientation_confidence", "width_evidence",
-                 "motion_evidence"}
+                 "motion_evidence", "problem", "detail"}  # problem, detail: text (empty tables read as numbers)
 
 
 @pytest.fixture(scope="module")
@@ -65,9 +65,7 @@ def _check_plain(path: Path) -> None:
         assert UNIT.match(name) or name in DIMENSIONLESS, f"{path}: column {name!r} has no unit in its name"
 
 
-TABLE_COMMANDS = ["simulate", "reproduce", "gait", "gait-run", "render",
-                  pytest.param("track", marks=pytest.mark.xfail(
-                      strict=True, reason="track.csv and problems.csv move to write_table on branch issue8-tracking"))]
+TABLE_COMMANDS = ["simulate", "reproduce", "gait", "gait-run", "render", "track"]
 
 
 @pytest.mark.parametrize("command", TABLE_COMMANDS)

@@ -16,7 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -24,24 +24,20 @@ import cv2
 import numpy as np
 
 from thunnus.errors import InputFileError, ParameterError
+from thunnus.geometry import beat_average, landmarks, unwrap_angle, wrap_angle
 from thunnus.simulation import SimulationResult
-from thunnus.video.body_kinematics import (
-    BodyGeometry,
-    TailState,
-    body_shape,
-    body_to_tank,
-    landmarks,
-    wrap_angle,
-)
+from thunnus.video.body_kinematics import BodyGeometry, TailState, body_shape, body_to_tank
 from thunnus.video.camera import CameraSpec, apply_homography, tank_to_pixel_homography
 
 __all__ = [
     "CODECS",
     "TRUTH_COLUMNS",
     "TRUTH_FILE_COLUMNS",
+    "beat_averaged_mid",
     "frame_times",
     "read_truth",
     "render_frames",
+    "render_group_frames",
     "render_video",
     "synthetic_result",
     "truth_comments",
@@ -141,7 +137,7 @@ class _Interpolated:
         t = np.asarray(result.t, dtype=float)
         self.x = np.interp(times, t, np.asarray(result.x, dtype=float))
         self.y = np.interp(times, t, np.asarray(result.y, dtype=float))
-        self.psi = np.interp(times, t, np.unwrap(np.asarray(result.psi, dtype=float)))
+        self.psi = np.interp(times, t, unwrap_angle(result.psi))
         self.tail_angle = np.interp(times, t, np.asarray(result.tail_angle, dtype=float))
         self.tail_amplitude = np.interp(times, t, np.asarray(result.tail_amplitude, dtype=float))
 
@@ -264,7 +260,7 @@ class _Renderer:
         row["tail_angle"] = lm.tail_angle
         return row, pts_px
 
-    def draw_fish(self, image: np.ndarray, polygon_px: np.ndarray) -> None:
+    def draw_fish(self, image: np.ndarray, polygon_px: np.ndarray, over_image: bool = False) -> None:
         h, w = image.shape[:2]
         lo = np.floor(polygon_px.min(axis=0)).astype(int) - self.pad
         hi = np.ceil(polygon_px.max(axis=0)).astype(int) + self.pad + 1
@@ -282,7 +278,8 @@ class _Renderer:
             big, [np.round(local * (1 << _SHIFT)).astype(np.int32)], 255, lineType=cv2.LINE_8, shift=_SHIFT
         )
         alpha = cv2.resize(big, (rw, rh), interpolation=cv2.INTER_AREA).astype(np.float32) * (1.0 / 255.0)
-        bg = self.background_f[y0:y1, x0:x1]
+        # the first fish over the empty scene; another one over what is drawn already
+        bg = image[y0:y1, x0:x1].astype(np.float32) if over_image else self.background_f[y0:y1, x0:x1]
         keep = 1.0 - alpha
         if self.spec.shadow_strength > 0:
             dx, dy = self.spec.shadow_offset_px
@@ -303,25 +300,36 @@ class _Renderer:
         return cv2.add(image, view, dtype=cv2.CV_8U)
 
     def frames(self) -> Iterator[tuple[int, float, np.ndarray, dict[str, float]]]:
+        for k, t, image, rows in self.group_frames(()):
+            yield k, t, image, rows[0]
+
+    def group_frames(
+        self, others: Sequence[SimulationResult], outline: Any | None = None
+    ) -> Iterator[tuple[int, float, np.ndarray, list[dict[str, float]]]]:
         times = frame_times(self.result, self.spec.fps)
-        state = _Interpolated(self.result, times)
-        r = self.result
+        fish = [(self.result, self.geometry)]
+        for other in others:
+            _check_result(other)
+            fish.append((other, BodyGeometry.from_result(other, outline)))
+        states = [_Interpolated(r, times) for r, _ in fish]
         for k, t in enumerate(times):
-            tail = TailState(
-                amplitude_m=float(state.tail_amplitude[k]),
-                angle_rad=float(state.tail_angle[k]),
-                frequency_hz=float(r.tail_frequency_hz),
-                wave_number=float(r.tail_wave_number),
-            )
-            shape = body_shape(self.geometry, float(t), tail)
-            x, y, psi = float(state.x[k]), float(state.y[k]), float(state.psi[k])
-            both = body_to_tank(np.concatenate([shape.midline, shape.polygon]), x, y, psi)
-            n = shape.midline.shape[0]
-            row, _ = self.truth_row(k, float(t), both[:n], psi)
-            polygon_px = apply_homography(self.h_mat, both[n:])
             image = self.background.copy()
-            self.draw_fish(image, polygon_px)
-            yield k, float(t), self.add_noise(image), row
+            rows = []
+            for j, ((r, geometry), state) in enumerate(zip(fish, states)):
+                tail = TailState(
+                    amplitude_m=float(state.tail_amplitude[k]),
+                    angle_rad=float(state.tail_angle[k]),
+                    frequency_hz=float(r.tail_frequency_hz),
+                    wave_number=float(r.tail_wave_number),
+                )
+                shape = body_shape(geometry, float(t), tail)
+                x, y, psi = float(state.x[k]), float(state.y[k]), float(state.psi[k])
+                both = body_to_tank(np.concatenate([shape.midline, shape.polygon]), x, y, psi)
+                n = shape.midline.shape[0]
+                row, _ = self.truth_row(k, float(t), both[:n], psi)
+                rows.append(row)
+                self.draw_fish(image, apply_homography(self.h_mat, both[n:]), over_image=j > 0)
+            yield k, float(t), self.add_noise(image), rows
 
 
 def render_frames(
@@ -370,6 +378,8 @@ def truth_metadata(spec: CameraSpec) -> dict[str, Any]:
             "*_m": "tank frame [m] (origin at the tank corner (0,0), x along the tank, y across it)",
             "heading_rad": "angle of mid-body -> nose against the tank +x axis towards +y, unwrapped [rad]",
             "tail_angle_rad": "body line minus reversed tail line (0.75 L -> tip), positive to starboard [rad]",
+            "mid_beat_*": "beat-averaged mid-body: the mid-body averaged over one tail-beat period centred on "
+                          "the frame (thunnus.geometry.beat_average); NaN within half a period of the ends",
         },
         "camera": {"width_px": spec.width_px, "height_px": spec.height_px, "fps": spec.fps,
                    "tank_length_m": spec.tank_length_m, "tank_width_m": spec.tank_width_m,
@@ -394,6 +404,21 @@ def read_truth(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
     columns.update({name: col for name, col in table.items() if name not in known})  # further columns as named
     columns["frame"] = columns["frame"].astype(np.int64)
     return columns
+
+
+def render_group_frames(
+    results: Sequence[SimulationResult], spec: CameraSpec | None = None, outline: Any | None = None
+) -> Iterator[tuple[int, float, np.ndarray, list[dict[str, float]]]]:
+    """Render several fish in one scene, frame by frame (for tests of tracking several animals).
+
+    Like :func:`render_frames`, at the frame times of the first run; each frame's truth is a list with
+    one :data:`TRUTH_COLUMNS` row per fish, in the order given. Later fish are drawn over earlier ones
+    where they overlap.
+    """
+    if not results:
+        raise ParameterError("render_group_frames: need at least one run")
+    spec = CameraSpec() if spec is None else spec
+    yield from _Renderer(results[0], spec, outline).group_frames(results[1:], outline)
 
 
 def truth_comments(spec: CameraSpec) -> list[str]:
@@ -499,7 +524,7 @@ def render_video(
         writer.release()
         if not tmp.is_file() or tmp.stat().st_size == 0:
             raise InputFileError(f"{final}: the video writer produced no data")
-        truth = _truth_table(rows)
+        truth = _truth_table(rows, result.tail_frequency_hz)
         if truth_path is not None:
             from thunnus.io import write_table
 
@@ -514,10 +539,24 @@ def render_video(
     return truth
 
 
-def _truth_table(rows: list[dict[str, float]]) -> dict[str, np.ndarray]:
+def _truth_table(rows: list[dict[str, float]], tail_frequency_hz: float = 0.0) -> dict[str, np.ndarray]:
+    """The truth columns, and the beat-averaged mid-body (:func:`thunnus.geometry.beat_average` over
+    the run's tail-beat period; the per-frame mid-body where the tail does not beat)."""
     table = {name: np.array([row[name] for row in rows], dtype=float) for name in TRUTH_COLUMNS}
     table["frame"] = table["frame"].astype(np.int64)
+    table.update(beat_averaged_mid(table, tail_frequency_hz))
     return table
+
+
+def beat_averaged_mid(table: Mapping[str, np.ndarray], tail_frequency_hz: float) -> dict[str, np.ndarray]:
+    """``mid_beat_{x,y}_{m,px}``: the truth's mid-body averaged over one tail-beat period."""
+    period = 1.0 / tail_frequency_hz if tail_frequency_hz and tail_frequency_hz > 0 else None
+    out = {}
+    for unit in ("m", "px"):
+        pts = np.stack([table[f"mid_x_{unit}"], table[f"mid_y_{unit}"]], axis=1)
+        avg = beat_average(table["t"], pts, period)
+        out[f"mid_beat_x_{unit}"], out[f"mid_beat_y_{unit}"] = avg[:, 0], avg[:, 1]
+    return out
 
 
 # ------------------------------------------------------------------------------------------------
