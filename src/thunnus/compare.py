@@ -61,6 +61,8 @@ def common_window(
     """
     tm = np.asarray(t_model, dtype=float)
     tt = np.asarray(t_track, dtype=float)
+    if not np.isfinite(tt).any():  # an empty track (a header without rows) or no valid time at all
+        raise ParameterError(f"{where}: the track has no sample with a finite time; nothing to compare")
     t0 = max(float(np.nanmin(tm)), float(np.nanmin(tt)))
     t1 = min(float(np.nanmax(tm)), float(np.nanmax(tt)))
     if window is not None:

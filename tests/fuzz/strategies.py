@@ -39,6 +39,8 @@ __all__ = [
     "scenario_tables",
     "toml_text",
     "track_csv_texts",
+    "TRACK_COLUMNS",
+    "TRACK_COLUMNS_WITH_UNITS",
 ]
 
 KINDS = ("steady", "biased", "coasted", "glide", "heading", "waypoints")
@@ -195,7 +197,9 @@ def assignments() -> st.SearchStrategy[list[str]]:
 # track files
 # ----------------------------------------------------------------------------------------------
 
+#: the previous track format (``# units:`` line, bare names) and the current one (units in the names)
 TRACK_COLUMNS = ("t", "mid_x", "mid_y", "heading")
+TRACK_COLUMNS_WITH_UNITS = ("t_s", "mid_x_m", "mid_y_m", "heading_rad")
 
 
 @st.composite

@@ -18,6 +18,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from fuzz.strategies import (
+    TRACK_COLUMNS,
+    TRACK_COLUMNS_WITH_UNITS,
     assignments,
     parameter_tables,
     run_cli,
@@ -137,7 +139,7 @@ def run_dir(tmp_path_factory):
 
 
 @FUZZ_SLOW
-@given(text=track_csv_texts())
+@given(text=st.one_of(track_csv_texts(TRACK_COLUMNS), track_csv_texts(TRACK_COLUMNS_WITH_UNITS)))
 def test_any_track_csv_is_analyzed_or_refused_with_one_line(text):
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)
@@ -150,7 +152,7 @@ def test_any_track_csv_is_analyzed_or_refused_with_one_line(text):
 
 
 @FUZZ_SLOW
-@given(text=track_csv_texts())
+@given(text=st.one_of(track_csv_texts(TRACK_COLUMNS), track_csv_texts(TRACK_COLUMNS_WITH_UNITS)))
 def test_any_track_csv_is_compared_or_refused_with_one_line(run_dir, text):
     with tempfile.TemporaryDirectory() as tmp:
         d = Path(tmp)

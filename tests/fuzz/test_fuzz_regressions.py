@@ -58,3 +58,15 @@ def test_a_heading_scenario_that_holds_the_initial_heading_simulates(tmp_path):
     metrics = json.loads((tmp_path / "o" / "metrics.json").read_text())
     assert metrics["heading_step"] is None
     assert abs(metrics["heading_change_deg"]) < 1e-6
+
+
+def test_comparing_an_empty_track_is_refused_with_one_line(tmp_path):
+    """A track CSV with its header and no rows made compare's time window a NaN-min of nothing
+    (ValueError traceback)."""
+    scenario = tmp_path / "coast.toml"
+    scenario.write_text('[scenario]\nkind = "coasted"\nduration_s = 2.0\nturn_at_s = 0.5\ntail_angle_deg = 23.0\n')
+    assert run_cli(["simulate", scenario, "--out", tmp_path / "run", "--no-plots"])[0] == 0
+    (tmp_path / "track.csv").write_text("t,mid_x,mid_y,heading\n")
+    code, _, err = run_cli(["compare", tmp_path / "run", tmp_path / "track.csv", "--out", tmp_path / "cmp"])
+    line = _one_line_error(code, err)
+    assert "track.csv" in line and not (tmp_path / "cmp").exists()
