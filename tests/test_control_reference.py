@@ -31,6 +31,9 @@ def test_rise_time_counts_a_sample_exactly_at_ten_and_ninety_percent():
     t = np.arange(6.0)
     info = heading_step_info(t, [0.0, 0.1, 0.5, 0.9, 1.0, 1.0], 1.0)
     assert info["rise_time_s"] == 2.0
+    # only the 10 % level hit exactly: 3 - 1 (counting the sample at the level), not 3 - 2
+    info = heading_step_info(t, [0.0, 0.1, 0.5, 0.95, 1.0, 1.0], 1.0)
+    assert info["rise_time_s"] == 2.0
 
 
 def test_step_info_from_a_nonzero_initial_heading():
