@@ -1,0 +1,131 @@
+"""Hydrodynamic helpers against hand computations and limits, and the models' tail stroke in a coast.
+
+Written against the survivors of a mutation run (docs/testing.md): a cylinder's wetted area by hand,
+the ellipse perimeter's limits, the outline outside the body, the compliant tail's slope against the
+design notes, zero forces without deflection or flow, the stroke of the consistent model's coast.
+"""
+
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from thunnus.errors import ParameterError
+from thunnus.hydro.outline import BodyOutline
+from thunnus.hydro.rudder import fin_force, rudder_lift
+from thunnus.hydro.strip_theory import ellipse_perimeter, wetted_area
+from thunnus.hydro.tail import tail_response
+from thunnus.parameters import default_parameters, with_overrides
+from thunnus.scenarios import coasted_turn
+from thunnus.simulation import simulate
+
+P = default_parameters()
+
+
+def _cylinder(length=0.2, diameter=0.04, n=41):
+    x = np.linspace(0.0, length, n)
+    return BodyOutline.from_columns({"x_m": x, "depth_m": np.full(n, diameter), "width_m": np.full(n, diameter)})
+
+
+def test_wetted_area_of_a_cylinder_by_hand():
+    """Side pi d L plus the two flat ends 2 (pi d^2 / 4): 0.025133 + 0.002513 m^2."""
+    L, d = 0.2, 0.04
+    assert wetted_area(_cylinder(L, d)) == pytest.approx(math.pi * d * L + 2 * math.pi * d**2 / 4, rel=1e-9)
+
+
+def test_wetted_area_counts_each_end_by_its_own_section():
+    x = np.linspace(0.0, 0.2, 41)
+    depth = np.linspace(0.04, 0.02, 41)                     # a cone frustum of round sections
+    outline = BodyOutline.from_columns({"x_m": x, "depth_m": depth, "width_m": depth})
+    ends = math.pi / 4 * (0.04**2 + 0.02**2)
+    slant = math.hypot(0.2, 0.01)
+    side_exact = math.pi * (0.02 + 0.01) * slant            # lateral area of the frustum
+    assert wetted_area(outline) == pytest.approx(side_exact + ends, rel=2e-3)
+
+
+def test_ellipse_perimeter_limits():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert ellipse_perimeter(0.0, 0.0) == 0.0                    # no section: no NaN, no warning
+    assert ellipse_perimeter(1.0, 1.0) == pytest.approx(2 * math.pi, rel=1e-12)
+    # a flat plate, both faces (Ramanujan's formula is 0.04 % short in this limit)
+    assert ellipse_perimeter(1.0, 0.0) == pytest.approx(4.0, rel=5e-4)
+
+
+def test_outline_is_empty_outside_the_body():
+    outline = _cylinder()
+    depth, width = outline.at(np.array([-0.01, 0.1, 0.25]))
+    np.testing.assert_array_equal(depth, [0.0, 0.04, 0.0])
+    np.testing.assert_array_equal(width, [0.0, 0.04, 0.0])
+
+
+@pytest.mark.parametrize(("columns", "message"), [
+    ({"x_m": [0.1, 0.2, 0.3], "depth_m": [0.01] * 3, "width_m": [0.01] * 3},
+     "box.csv: x_m must start at 0 (the nose), got x_m[0]=0.1"),
+    ({"x_m": [0.0, 0.2, 0.1], "depth_m": [0.01] * 3, "width_m": [0.01] * 3},
+     "box.csv: x_m must be strictly increasing, but x_m[2]=0.1 follows x_m[1]=0.2"),
+    ({"x_m": [0.0, 0.1, 0.2], "depth_m": [0.01] * 2, "width_m": [0.01] * 3},
+     "box.csv: depth_m has 2 values but x_m has 3"),
+])
+def test_outline_errors_name_the_file_and_the_values(columns, message):
+    with pytest.raises(ParameterError) as info:
+        BodyOutline.from_columns(columns, source="box.csv")
+    assert str(info.value) == message
+
+
+def test_tail_slope_is_the_design_notes_value():
+    """The design notes estimate the tail's slope at the tip H'(l) of about 0.35 rad at 2 Hz."""
+    assert tail_response(P).slope == pytest.approx(0.35, rel=0.05)
+
+
+def test_actuation_point_behind_the_tail_tip_is_refused():
+    # a hinge behind the tip (a = 0.3 m on a 0.267 m body) leaves no tail to bend
+    with pytest.raises(ValueError, match="^actuation point must lie ahead of the tail tip$"):
+        tail_response(P.model_copy(update={"actuation_from_nose": 0.3}))
+
+
+def test_no_deflection_or_no_flow_gives_no_fin_force():
+    assert rudder_lift(0.1, 0.02, 0.3, 0.0, 1000.0, 1.5e-3, 0.5, -0.16, 0.0) == (0.0, 0.0, 0.0)
+    assert fin_force(0.0, 0.0, 0.0, 0.3, -0.16, 0.05, 1000.0, 1.5e-3, 3.0, 0.3, 1.2) == (0.0, 0.0, 0.0)
+
+
+def test_unknown_model_name_lists_the_models():
+    from thunnus.models import MODEL_NAMES, model_code
+
+    with pytest.raises(ParameterError) as info:
+        model_code("tuna")
+    assert str(info.value) == f"model.name = 'tuna': unknown model (one of {', '.join(MODEL_NAMES)})"
+
+
+# ----------------------------------------------------------------------------------------------
+# the coast through the compiled models
+# ----------------------------------------------------------------------------------------------
+
+def test_paper_coast_turns_towards_the_deflected_tail():
+    run = simulate(coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=1.5, model="paper"), P)
+    assert np.all(run.r[run.t > 1.05] > 0) and run.psi[-1] > 0.1
+    mirrored = simulate(coasted_turn(-23.0, turn_at_s=1.0, coast_duration_s=1.5, model="paper"), P)
+    np.testing.assert_allclose(mirrored.psi, -run.psi, atol=1e-9)
+
+
+def test_consistent_coast_strokes_the_tail_from_the_beats_far_extreme():
+    """The consistent model's coast starts with a stroke: from the beat's extreme on the far side,
+    where the tail tip (l - a behind the hinge) is displaced by the beat amplitude H, to the static
+    deflection, reached coast_impulse_duration after the command."""
+    run = simulate(coasted_turn(23.0, turn_at_s=1.0, coast_duration_s=1.0, model="consistent"), P)
+    tail_length = P.body_length - P.actuation_from_nose
+    H = tail_response(P).amplitude
+    k0 = int(np.flatnonzero(np.isclose(run.t, 1.0))[0])
+    k1 = int(np.flatnonzero(np.isclose(run.t, 1.0 + P.coast_impulse_duration))[0])
+    assert tail_length * math.sin(-run.tail_angle[k0]) == pytest.approx(H, rel=1e-6)
+    assert np.all(np.diff(run.tail_angle[k0:k1 + 1]) > 0)
+    assert run.tail_angle[k1] == pytest.approx(math.radians(23.0), abs=1e-12)
+    assert np.all(run.tail_angle[:k0] == 0.0)
+
+
+def test_a_coast_with_the_tail_straight_never_deflects_it():
+    for model in ("paper", "consistent"):
+        run = simulate(coasted_turn(0.0, turn_at_s=0.5, coast_duration_s=1.0, model=model),
+                       with_overrides(P, {}))
+        assert np.all(run.tail_angle == 0.0), model
