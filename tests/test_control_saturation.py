@@ -53,8 +53,8 @@ def test_a_larger_limit_turns_faster_while_saturated():
 
 
 def test_small_step_is_not_saturated_and_starts_at_kp_times_the_error():
-    """A 5 deg step with kp = 1: the first command is 5 deg of tail (under the limit), exactly."""
-    run = _saturated_run(5.0)
+    """A 5 deg step with kp = 1 (2): the first command is 5 (10) deg of tail, under the limit, exactly."""
+    run = _saturated_run(5.0, kp=1.0)
     assert run.tail_angle[0] == pytest.approx(math.radians(5.0), rel=1e-12)
     run2 = _saturated_run(5.0, kp=2.0)
     assert run2.tail_angle[0] == pytest.approx(math.radians(10.0), rel=1e-12)
