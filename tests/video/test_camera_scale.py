@@ -111,3 +111,82 @@ def test_image_size_given_as_a_whole_float_is_stored_as_an_int():
     spec = CameraSpec(width_px=640.0, height_px=np.int64(400))
     assert (spec.width_px, spec.height_px) == (640, 400)
     assert type(spec.width_px) is int and type(spec.height_px) is int
+
+
+def _dart(delta, unit=1.0, reverse=False):
+    q = unit * np.array([[0.0, 0.0], [1000.0, 0.0], [1000.0, 1000.0], [500.0 - delta, 500.0 + delta]])
+    return q[::-1] if reverse else q
+
+
+@pytest.mark.parametrize("reverse", [False, True])
+def test_convexity_tolerance_is_a_fixed_fraction_of_the_squared_size(reverse):
+    """The tolerance on each corner's cross product is 1e-9 of the squared largest corner distance
+    from the centroid (625 px here: 3.9e-4 px^2). A bend of 1.6e-7 (cross 3.2e-4) is flat, one of
+    1e-6 (cross 2e-3) is not; either winding."""
+    from thunnus.video.camera import convex_in_order
+
+    assert convex_in_order(_dart(1e-6, reverse=reverse))
+    assert not convex_in_order(_dart(1.6e-7, reverse=reverse))
+    assert not convex_in_order(_dart(5e-8, reverse=reverse))
+    assert not convex_in_order(_dart(0.0, reverse=reverse))
+
+
+def test_convexity_of_darts_bowties_and_a_small_square():
+    from thunnus.video.camera import convex_in_order
+
+    assert not convex_in_order([[0, 0], [10, 0], [3, 3], [0, 10]])          # a dart: one corner inside
+    assert not convex_in_order([[0, 0], [10, 10], [10, 0], [0, 10]])        # a bowtie order
+    assert convex_in_order([[0, 0], [2, 0], [2, 2], [0, 2]])                # corners 1 from the centroid
+    assert convex_in_order([[0, 0], [0, 2], [2, 2], [2, 0]])
+
+
+def test_default_corners_limited_by_the_height_by_hand():
+    """A 1 m x 1 m tank in a 100 x 40 px image, 5 px margin: min(90, 30) = 30 px/m, centred on (49.5, 19.5)."""
+    from thunnus.video.camera import default_tank_corners_px
+
+    corners = default_tank_corners_px(100, 40, 1.0, 1.0, margin_px=5)
+    np.testing.assert_allclose(corners, [[34.5, 4.5], [64.5, 4.5], [64.5, 34.5], [34.5, 34.5]], rtol=1e-12)
+
+
+def test_default_corners_refuse_an_image_with_no_room_inside_the_margin():
+    from thunnus.errors import ParameterError
+    from thunnus.video.camera import default_tank_corners_px
+
+    with pytest.raises(ParameterError) as info:
+        default_tank_corners_px(20, 20, 1.0, 1.0, margin_px=10)
+    assert str(info.value) == "CameraSpec: image 20x20 px too small for a 10 px margin"
+
+
+SMALL = [[1, 1], [14, 1], [14, 14], [1, 14]]
+
+
+@pytest.mark.parametrize(("kwargs", "message"), [
+    ({"width_px": True}, "CameraSpec.width_px: must be an integer, got True"),
+    ({"width_px": "720"}, "CameraSpec.width_px: must be an integer, got '720'"),
+    ({"width_px": 720.5}, "CameraSpec.width_px: must be an integer, got 720.5"),
+    ({"fps": "fast"}, "CameraSpec.fps: must be a number, got 'fast'"),
+    ({"fps": math.nan}, "CameraSpec.fps: must be a finite number, got nan"),
+    ({"fps": 10000.5}, "CameraSpec.fps: must be <= 10000, got 10000.5"),
+    ({"fish_dark": "yes"}, "CameraSpec.fish_dark: must be true or false, got 'yes'"),
+    ({"shadow_offset_px": (1.0, 2.0, 3.0)},
+     "CameraSpec.shadow_offset_px: must be two finite numbers within +-100 px, got (1.0, 2.0, 3.0)"),
+    ({"tank_corners_px": [[0, 0], [10, 0], [10, 10]]},
+     "CameraSpec.tank_corners_px: must be 4 (x, y) pixel points, got shape (3, 2)"),
+    ({"tank_corners_px": [[0, 0], [10, 0], [10, math.nan], [0, 10]]},
+     "CameraSpec.tank_corners_px: must be finite numbers"),
+])
+def test_more_camera_settings_refused_with_their_message(kwargs, message):
+    from thunnus.errors import ParameterError
+
+    with pytest.raises(ParameterError) as info:
+        CameraSpec(**kwargs)
+    assert str(info.value) == message
+
+
+def test_camera_settings_at_their_bounds_are_accepted():
+    spec = CameraSpec(width_px=16, height_px=16, tank_corners_px=SMALL, fps=10000, lighting_gradient=0.9,
+                      noise_sigma=0.5, shadow_offset_px=(100.0, -100.0))
+    assert (spec.width_px, spec.height_px) == (16, 16)
+    assert type(spec.fps) is float and spec.fps == 10000.0
+    assert spec.lighting_gradient == 0.9 and spec.noise_sigma == 0.5
+    assert spec.shadow_offset_px == (100.0, -100.0)
