@@ -199,7 +199,23 @@ def test_servo_saturation_of_a_biased_gait_counted_by_hand():
     assert sat.first_s == pytest.approx(0.08, abs=1e-12)
     assert sat.max_requested_deg == pytest.approx(bias + 25.0 * math.sin(4 * math.pi * 0.12), rel=1e-9)
     assert sat.max_played_deg == P.servo_max_angle
-    assert sat.to_dict()["frames"] == 10 and "10 of 51 frames" in sat.message()
+    assert sat.to_dict() == {"saturated": True, "frames": 10, "total_frames": 51,
+                             "max_requested_deg": sat.max_requested_deg, "max_played_deg": 45.0, "first_s": 0.08}
+    assert sat.message() == (
+        f"the servo saturates in 10 of 51 frames (from t = 0.08 s): up to {sat.max_requested_deg:.3g} deg asked "
+        "for, 45 deg played (the servo's travel); the robot cannot follow the simulated tail command there")
+
+
+def test_holding_full_travel_is_not_saturation():
+    """A coast at the maximum deflection asks for exactly the servo's travel: played, not clipped."""
+    run = simulate(coasted_turn(23.0, turn_at_s=0.2, coast_duration_s=1.0, model="paper"), P)
+    schedule = pulse_schedule(run, P)
+    after = schedule.t >= 0.2 + P.coast_impulse_duration
+    assert np.all(schedule.servo_angle_deg[after] == P.servo_max_angle)
+    impulse = (schedule.t >= 0.2) & ~after                  # the thrust input beats on top of full travel
+    assert schedule.saturation.frames == int(np.count_nonzero(
+        servo_angle_for_tail_angle(math.radians(23.0), P)
+        + P.servo_beat_amplitude * np.sin(4 * math.pi * schedule.t[impulse]) > P.servo_max_angle))
 
 
 def test_a_gait_within_the_travel_is_not_saturated():
