@@ -129,3 +129,57 @@ def test_a_coast_with_the_tail_straight_never_deflects_it():
         run = simulate(coasted_turn(0.0, turn_at_s=0.5, coast_duration_s=1.0, model=model),
                        with_overrides(P, {}))
         assert np.all(run.tail_angle == 0.0), model
+
+
+# ----------------------------------------------------------------------------------------------
+# the consistent model's cross-flow drag, section by section, by hand
+# ----------------------------------------------------------------------------------------------
+
+def test_crossflow_drag_of_one_section_on_the_deflected_tail_by_hand():
+    """One section 0.1 m aft of the hinge (at the centre of mass), tail deflected 30 deg to starboard,
+    u = 0.1 m/s, r = 0.4 rad/s. The section sits at p = (-0.1 cos 30, 0.1 sin 30) = (-0.0866, 0.05),
+    moves at V + omega x p = (0.08, -0.03464), its normal is (sin 30, cos 30); w_n = 0.04 - 0.03 = 0.01.
+    Load -w |w_n| w_n along the normal, moment p x F."""
+    from thunnus.hydro.drag import crossflow_drag
+
+    th = math.radians(30.0)
+    p = np.array([-0.1 * math.cos(th), 0.1 * math.sin(th), 0.0])
+    velocity = np.array([0.1, 0.0, 0.0]) + np.cross([0.0, 0.0, 0.4], p)
+    normal = np.array([math.sin(th), math.cos(th), 0.0])
+    wn = float(velocity @ normal)
+    assert wn == pytest.approx(0.01, abs=2e-4)
+    force = -2.0 * abs(wn) * wn * normal
+    X, Y, N = crossflow_drag(0.1, 0.0, 0.4, th, 0.0, np.array([-0.1]), np.array([2.0]))
+    np.testing.assert_allclose([X, Y], force[:2], rtol=1e-12)
+    assert N == pytest.approx(np.cross(p, force)[2], rel=1e-12)
+
+
+def test_crossflow_drag_of_a_section_ahead_of_the_hinge_by_hand():
+    """A section 0.05 m ahead of the centre of mass (hinge further aft): w_n = v + x r."""
+    from thunnus.hydro.drag import crossflow_drag
+
+    X, Y, N = crossflow_drag(0.1, 0.02, 0.4, math.radians(30.0), -0.03, np.array([0.05]), np.array([2.0]))
+    wn = 0.02 + 0.05 * 0.4
+    assert X == 0.0 and Y == pytest.approx(-2.0 * wn * wn, rel=1e-12) and N == pytest.approx(0.05 * Y, rel=1e-12)
+
+
+def test_crossflow_quadrature_scales_the_outline_to_the_body_length():
+    """Doubling the body length doubles every depth and strip: the weights' sum, 1/2 rho Cd times the
+    side area, grows four times; the side area of the cylinder is d L."""
+    from thunnus.hydro.drag import crossflow_quadrature
+
+    outline = _cylinder(0.2, 0.04)
+    _, w1 = crossflow_quadrature(outline, 0.2, 0.1, 0.2, 1000.0, 1.0, 40)
+    x2, w2 = crossflow_quadrature(outline, 0.4, 0.2, 0.4, 1000.0, 1.0, 40)
+    assert w1.sum() == pytest.approx(0.5 * 1000.0 * 0.04 * 0.2, rel=1e-12)
+    assert w2.sum() == pytest.approx(4 * w1.sum(), rel=1e-12)
+    assert x2[0] == pytest.approx(0.2 - 0.005, rel=1e-12)                  # first strip's centre, 0.2 - 0.01/2
+
+
+def test_spheroid_surge_added_mass_errors_name_their_argument():
+    from thunnus.hydro.strip_theory import spheroid_surge_added_mass
+
+    for kwargs, name in (({"volume_m3": 1e-3, "length_m": 0.0, "rho": 1000.0}, "length_m"),
+                         ({"volume_m3": 1e-3, "length_m": 0.3, "rho": -1.0}, "rho")):
+        with pytest.raises(ParameterError, match=f"^strip theory: {name} must be a positive finite number"):
+            spheroid_surge_added_mass(**kwargs)
