@@ -593,8 +593,7 @@ def simulate_observables(problem: FitProblem, values: np.ndarray) -> list[list[A
     try:
         runs = _run_simulations(jobs)
     except SimulationError as exc:
-        raise SimulationError(f"fit: {exc} (free parameters {_describe(problem.free, values)}); narrow "
-                              "[fit.bounds]") from None
+        raise SimulationError(f"{exc} (with {_describe(problem.free, values)})") from None
     out: list[list[Any]] = [[None] * len(problem.experiments) for _ in range(values.shape[0])]
     for (b, i), run, (_, params) in zip(keys, runs, jobs):
         e = problem.experiments[i]

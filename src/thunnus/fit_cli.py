@@ -1,0 +1,381 @@
+"""``thunnus fit FIT.toml --out DIR``: read a fit file, run :func:`thunnus.fit.fit`, write the results.
+
+An edge module: it reads the FIT file, its scenarios and its tracks, and writes
+``fitted_parameters.toml`` (usable with ``--params``), ``fit.json`` and the plots. The estimation
+itself is :mod:`thunnus.fit`. The file format is in ``docs/fit.md``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+import typer
+
+from thunnus.cli import ParamsOption, SetOption, _parameters, app
+from thunnus.errors import InputFileError, ParameterError, ThunnusError
+from thunnus.fit import DEFAULT_NOISE, Experiment, FitProblem, FitResult, MeasuredTrajectory, Noise
+
+__all__ = ["fit_command", "read_fit_file", "read_measured_trajectory", "write_fitted_parameters"]
+
+_FIT_KEYS = {"free", "model", "bounds", "start", "position_noise_m", "heading_noise_rad", "metric_noise",
+             "max_evaluations"}
+_EXPERIMENT_KEYS = {"name", "scenario", "track", "metrics", "alignment", "time_offset_s", "max_time_shift_s",
+                    "point", "position_noise_m", "heading_noise_rad", "metric_noise", "metrics_window_s"}
+# column names of a measured trajectory: (time, x, y, heading) in a trajectory.csv (centre of mass) or a
+# thunnus track.csv (mid-body), with or without the unit suffixes of the io conventions
+_CG_COLUMNS = (("t", "t_s"), ("x", "x_m"), ("y", "y_m"), ("psi", "psi_rad"))
+_MID_COLUMNS = (("t", "t_s"), ("mid_x", "mid_x_m"), ("mid_y", "mid_y_m"), ("heading", "heading_rad"))
+
+
+def _pick(columns: Mapping[str, np.ndarray], options: tuple[tuple[str, ...], ...]) -> list[np.ndarray] | None:
+    out = []
+    for names in options:
+        found = next((columns[n] for n in names if n in columns), None)
+        if found is None:
+            return None
+        out.append(found)
+    return out
+
+
+def _comment_units(path: Path) -> str | None:
+    try:
+        with path.open(encoding="utf-8") as handle:
+            for line in handle:
+                if not line.startswith("#"):
+                    break
+                text = line.lstrip("#").strip()
+                if text.startswith("units:"):
+                    return text.split(":", 1)[1].strip()
+    except (OSError, UnicodeDecodeError):
+        return None
+    return None
+
+
+def read_measured_trajectory(path: Path, point: str | None = None) -> MeasuredTrajectory:
+    """Read a measured run: a thunnus ``track.csv`` (mid-body) or a ``trajectory.csv`` (centre of mass).
+
+    A directory is searched for ``track.csv``, then ``trajectory.csv``. ``point`` overrides which body
+    point the positions are of.
+
+    Raises
+    ------
+    InputFileError
+        Missing file, no recognisable columns, a track in pixels, time not increasing.
+    """
+    from thunnus.io import read_csv_columns
+
+    path = Path(path)
+    if path.is_dir():
+        for name in ("track.csv", "trajectory.csv"):
+            if (path / name).is_file():
+                path = path / name
+                break
+        else:
+            raise InputFileError(f"{path}: no track.csv or trajectory.csv in this directory")
+    if not path.is_file():
+        raise InputFileError(f"{path}: file not found")
+    columns = read_csv_columns(path)
+    units = _comment_units(path)
+    if units == "px" or ("mid_x_px" in columns and "mid_x" not in columns and "mid_x_m" not in columns):
+        raise InputFileError(f"{path}: the track is in pixels; a fit needs positions in metres (track it with "
+                             "--tank-corners or --px-per-m)")
+    picked, found_point = _pick(columns, _MID_COLUMNS), "mid"
+    if picked is None:
+        picked, found_point = _pick(columns, _CG_COLUMNS), "cg"
+    if picked is None:
+        raise InputFileError(f"{path}: expected columns t, mid_x, mid_y, heading (a track.csv) or t, x, y, psi "
+                             f"(a trajectory.csv); has {', '.join(columns)}")
+    t, x, y, psi = picked
+    finite_t = t[np.isfinite(t)]
+    if finite_t.size > 1 and not np.all(np.diff(finite_t) > 0):
+        raise InputFileError(f"{path}: column t must be strictly increasing")
+    try:
+        return MeasuredTrajectory(t, x, y, psi, point=point or found_point, source=str(path))
+    except ParameterError as exc:
+        raise InputFileError(str(exc)) from None
+
+
+def _number(where: str, value: Any, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(f"{where} = {value!r}: must be a finite number")
+    if positive and value <= 0:
+        raise ParameterError(f"{where} = {value!r}: must be positive")
+    return float(value)
+
+
+def _table(where: str, value: Any) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ParameterError(f"{where}: must be a table")
+    return value
+
+
+def _noise(where: str, table: Mapping[str, Any], fit_table: Mapping[str, Any],
+           metric_keys: list[str] | None) -> Noise:
+    """An experiment's noise: its own levels, else the [fit] ones, else the defaults.
+
+    ``stated`` is True when every level the experiment uses was given: position and heading noise
+    for a track (``metric_keys`` None), the noise of each of ``metric_keys`` for metrics.
+    """
+    levels, given = {}, []
+    for key, attr in (("position_noise_m", "position_m"), ("heading_noise_rad", "heading_rad")):
+        if key in table:
+            levels[attr] = _number(f"{where}.{key}", table[key], positive=True)
+        elif key in fit_table:
+            levels[attr] = _number(f"fit.{key}", fit_table[key], positive=True)
+        else:
+            levels[attr] = getattr(DEFAULT_NOISE, attr)
+            continue
+        given.append(key)
+    own = _table(f"{where}.metric_noise", table.get("metric_noise", {}))
+    common = _table("fit.metric_noise", fit_table.get("metric_noise", {}))
+    metrics = dict(DEFAULT_NOISE.metrics)
+    for origin, values in ((f"{where}.metric_noise", own), ("fit.metric_noise", common)):
+        for key in values:
+            if key not in metrics:
+                raise ParameterError(f"{origin}.{key}: not a fittable metric")
+    for key in metrics:
+        if key in own:
+            metrics[key] = _number(f"{where}.metric_noise.{key}", own[key], positive=True)
+        elif key in common:
+            metrics[key] = _number(f"fit.metric_noise.{key}", common[key], positive=True)
+    if metric_keys is None:
+        stated = len(given) == 2
+    else:
+        stated = all(k in own or k in common for k in metric_keys)
+    return Noise(metrics=metrics, stated=stated, **levels)
+
+
+def read_fit_file(path: Path, parameters=None) -> tuple[FitProblem, dict[str, Any]]:
+    """Read a FIT file into a :class:`~thunnus.fit.FitProblem` (paths relative to the file).
+
+    Returns the problem and a description of its inputs (for ``fit.json``) including every file read.
+
+    Raises
+    ------
+    InputFileError, ParameterError, ScenarioError
+        One line naming the file and the key.
+    """
+    from thunnus.io import read_toml
+    from thunnus.parameters import default_parameters
+
+    path = Path(path)
+    table = read_toml(path)
+    try:
+        return _read_fit_table(path, table, parameters or default_parameters())
+    except ThunnusError as exc:
+        message = str(exc)
+        if message.startswith(str(path)):
+            raise
+        raise type(exc)(f"{path}: {message}") from None
+
+
+def _read_fit_table(path: Path, table: Mapping[str, Any], base):
+    from thunnus.parameters import with_overrides
+
+    for key in table:
+        if key not in ("fit", "experiment"):
+            raise ParameterError(f"unknown table [{key}] (expected [fit] and [[experiment]])")
+    if "fit" not in table:
+        raise ParameterError("missing table [fit]")
+    fit_table = _table("[fit]", table["fit"])
+    for key in fit_table:
+        if key not in _FIT_KEYS:
+            raise ParameterError(f"fit.{key}: unknown key")
+    free = fit_table.get("free")
+    if not isinstance(free, list) or not free or not all(isinstance(k, str) for k in free):
+        raise ParameterError("fit.free: must be a non-empty list of parameter names")
+    model = fit_table.get("model")
+    if model is not None and not isinstance(model, str):
+        raise ParameterError("fit.model: must be a string")
+    bounds = {}
+    for key, value in _table("fit.bounds", fit_table.get("bounds", {})).items():
+        if not isinstance(value, list) or len(value) != 2:
+            raise ParameterError(f"fit.bounds.{key}: must be [low, high]")
+        bounds[key] = (_number(f"fit.bounds.{key}", value[0]), _number(f"fit.bounds.{key}", value[1]))
+    start = {k: _number(f"fit.start.{k}", v) for k, v in _table("fit.start", fit_table.get("start", {})).items()}
+    for key in start:
+        if key not in free:
+            raise ParameterError(f"fit.start.{key}: not a free parameter")
+    if start:
+        base = with_overrides(base, start, origin=f"{path}: fit.start")
+    max_evaluations = fit_table.get("max_evaluations", 60)
+    if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or max_evaluations < 1:
+        raise ParameterError("fit.max_evaluations: must be a positive integer")
+
+    entries = table.get("experiment")
+    if not isinstance(entries, list) or not entries:
+        raise ParameterError("no [[experiment]] tables")
+    experiments, inputs, described = [], [path], []
+    for n, entry in enumerate(entries, start=1):
+        where = f"experiment[{n}]"
+        entry = _table(where, entry)
+        for key in entry:
+            if key not in _EXPERIMENT_KEYS:
+                raise ParameterError(f"{where}.{key}: unknown key")
+        if not isinstance(entry.get("scenario"), str):
+            raise ParameterError(f"{where}.scenario: missing (a scenario file, relative to the fit file)")
+        if ("track" in entry) == ("metrics" in entry):
+            raise ParameterError(f"{where}: give either track or metrics")
+        scenario_path = path.parent / entry["scenario"]
+        scenario = _read_scenario(scenario_path, base)
+        inputs.append(scenario_path)
+        kwargs: dict[str, Any] = {}
+        for key in ("alignment", "point", "name"):
+            if key in entry and not isinstance(entry[key], str):
+                raise ParameterError(f"{where}.{key}: must be a string")
+        for key in ("time_offset_s",):
+            if key in entry:
+                kwargs[key] = _number(f"{where}.{key}", entry[key])
+        if "max_time_shift_s" in entry:
+            kwargs["max_time_shift_s"] = _number(f"{where}.max_time_shift_s", entry["max_time_shift_s"], True)
+        if "metrics_window_s" in entry:
+            w = entry["metrics_window_s"]
+            if not isinstance(w, list) or len(w) != 2:
+                raise ParameterError(f"{where}.metrics_window_s: must be [start, end] in seconds")
+            kwargs["metrics_window_s"] = (_number(f"{where}.metrics_window_s", w[0]),
+                                          _number(f"{where}.metrics_window_s", w[1]))
+        name = entry.get("name", scenario_path.stem)
+        if "track" in entry:
+            if not isinstance(entry["track"], str):
+                raise ParameterError(f"{where}.track: must be a path")
+            track_path = path.parent / entry["track"]
+            trajectory = read_measured_trajectory(track_path, entry.get("point"))
+            inputs.append(track_path)
+            noise = _noise(where, entry, fit_table, None)
+            experiment = Experiment(scenario, trajectory=trajectory, name=name, noise=noise,
+                                    alignment=entry.get("alignment", "time"), **kwargs)
+            described.append({"name": name, "scenario": str(scenario_path), "track": str(track_path)})
+        else:
+            if "alignment" in entry or "point" in entry:
+                raise ParameterError(f"{where}: alignment and point apply to a track, not to metrics")
+            metrics = {k: _number(f"{where}.metrics.{k}", v)
+                       for k, v in _table(f"{where}.metrics", entry["metrics"]).items()}
+            noise = _noise(where, entry, fit_table, list(metrics))
+            experiment = Experiment(scenario, metrics=metrics, name=name, noise=noise, **kwargs)
+            described.append({"name": name, "scenario": str(scenario_path), "metrics": metrics})
+        experiments.append(experiment)
+    problem = FitProblem(tuple(experiments), tuple(free), base, bounds=bounds, model=model)
+    return problem, {"fit_file": str(path), "experiments": described, "inputs": [str(p) for p in inputs],
+                     "max_evaluations": max_evaluations}
+
+
+def _read_scenario(path: Path, base):
+    """A scenario file's scenario, its ``[parameters]`` kept (the fit applies them per experiment)."""
+    from thunnus.io import read_toml
+    from thunnus.parameters import with_overrides
+    from thunnus.scenarios import scenario_from_mapping
+
+    scenario = scenario_from_mapping(read_toml(path), origin=str(path))
+    scenario.phases(with_overrides(base, scenario.parameter_overrides, origin=f"{path}: [parameters]"))
+    return scenario
+
+
+def write_fitted_parameters(path: Path, result: FitResult, fit_file: Path) -> None:
+    """``fitted_parameters.toml``: the whole parameter set the fit used, the estimates in place.
+
+    Each entry is a table with ``value``, ``unit`` and ``source`` (how it was obtained), which
+    ``--params`` reads.
+    """
+    from thunnus.io import atomic_write_text
+    from thunnus.parameters import parameter_info
+
+    info = {i.key: i for i in parameter_info()}
+    by_name = {e.name: e for e in result.estimates}
+    lines = [f"# Parameters fitted by `thunnus fit {fit_file.name}` (model: {result.model}).",
+             "# Estimated keys come first; the others are the values the fit held fixed.",
+             f"# Standard errors: {result.covariance_rule}.", ""]
+    values = result.parameters.as_dict()
+    for key in [*by_name, *(k for k in values if k not in by_name)]:
+        unit = info[key].unit if key in info else ""
+        if key in by_name:
+            e = by_name[key]
+            source = (f"thunnus fit of {fit_file.name}: {e.value:.6g} +- {e.standard_error:.3g} (one standard "
+                      f"error, {result.covariance_rule})")
+            if not e.identifiable:
+                source += f"; NOT IDENTIFIABLE from these experiments: {e.note}"
+            elif e.bound_hit:
+                source += f"; on its {e.bound_hit} bound"
+        else:
+            source = "held fixed during the fit"
+        lines += [f"[{key}]", f"value = {values[key]!r}", f"unit = {_quote(unit)}", f"source = {_quote(source)}", ""]
+    atomic_write_text(path, "\n".join(lines))
+
+
+def _quote(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+def _plots(result: FitResult, staging: Path) -> list[str]:
+    from thunnus.plotting import TrackSeries, figure_headings, figure_trajectories, save_figure
+
+    written = []
+    for e in result.experiments:
+        stem = "".join(ch if ch.isalnum() or ch in "-_" else "_" for ch in e.name)
+        if e.kind == "trajectory":
+            series = [TrackSeries("measured", e.measured["t"], e.measured["x"], e.measured["y"], e.measured["psi"],
+                                  "."),
+                      TrackSeries("fitted model", e.curve["t"], e.curve["x"], e.curve["y"], e.curve["psi"], "-")]
+            save_figure(figure_trajectories(series, title=f"{e.name}: measured vs fitted"),
+                        staging / f"{stem}_trajectory.png")
+            save_figure(figure_headings(series, title=f"{e.name}: measured vs fitted"),
+                        staging / f"{stem}_heading.png")
+            written += [f"{stem}_trajectory.png", f"{stem}_heading.png"]
+    rows = [(e.name, k, m) for e in result.experiments if e.kind == "metrics"
+            for k, m in e.summary["metrics"].items()]
+    if rows:
+        save_figure(_figure_metrics(rows), staging / "metrics.png")
+        written.append("metrics.png")
+    return written
+
+
+def _figure_metrics(rows):
+    """Measured and fitted summary metrics, as residuals in units of their noise."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=False)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 0.5 * len(rows) + 1.5), constrained_layout=True)
+    z = [m["residual"] / m["noise"] for _, _, m in rows]
+    labels = [f"{name}: {key}\nmeasured {m['measured']:.4g}, fitted {m['fitted']:.4g}" for name, key, m in rows]
+    ax.barh(range(len(rows)), z, color="tab:blue")
+    ax.axvline(0, color="k", lw=0.8)
+    for edge in (-1, 1):
+        ax.axvline(edge, color="0.6", ls="--", lw=0.8)
+    ax.set_yticks(range(len(rows)), labels, fontsize=7)
+    ax.invert_yaxis()
+    ax.set_xlabel("(fitted - measured) / noise")
+    ax.set_title("summary metrics: fitted vs measured")
+    return fig
+
+
+@app.command("fit")
+def fit_command(
+    fit_file: Annotated[Path, typer.Argument(help="FIT.toml: [fit] free = [...], [[experiment]] scenario + track "
+                                                  "or metrics (docs/fit.md).")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory (created; replaced if present).")],
+    params_file: ParamsOption = None,
+    assignments: SetOption = None,
+    plots: Annotated[bool, typer.Option(help="Write PNG plots of measured vs fitted runs.")] = True,
+) -> None:
+    """Estimate parameters from experiments: fitted_parameters.toml, fit.json and plots in OUT."""
+    from thunnus.fit import fit
+    from thunnus.io import atomic_output_dir, write_json
+
+    problem, described = read_fit_file(fit_file, _parameters(params_file, assignments))
+    try:
+        result = fit(problem, max_evaluations=described["max_evaluations"])
+    except ThunnusError as exc:
+        raise type(exc)(f"{fit_file}: {exc}") from None
+    payload = {**result.to_dict(), "inputs": described}
+    with atomic_output_dir(out) as staging:
+        write_fitted_parameters(staging / "fitted_parameters.toml", result, Path(fit_file))
+        files = _plots(result, staging) if plots else []
+        payload["plots"] = files
+        write_json(staging / "fit.json", payload)
+    doubt = "" if result.identifiable and not result.notes else f" [{len(result.notes)} warning(s) in fit.json]"
+    typer.echo(f"wrote {out}: {result.summary_line()}; reduced chi-square {result.reduced_chi_square:.3g}{doubt}")
