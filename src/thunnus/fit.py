@@ -693,7 +693,8 @@ class _Objective:
         for e, idx in zip(problem.experiments, self.index):
             if idx is not None and idx.size < MIN_TRACK_SAMPLES:
                 raise ParameterError(
-                    f"experiment {e.name!r} ({e.trajectory.source or 'track'}): {idx.size} valid samples within "
+                    f"experiment {e.name!r} ({e.trajectory.source or 'track'}): {idx.size} valid samples (of "
+                    f"{e.trajectory.t.size}) within "
                     f"the scenario's 0..{e.scenario.duration_s:g} s (time offset {e.time_offset_s:g} s); need at "
                     f"least {MIN_TRACK_SAMPLES}")
         self.slices, start = [], self.n_free
@@ -832,7 +833,7 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
     z = solution.x
     if not solution.success:
         notes.append(f"the optimiser stopped before converging ({solution.message.strip()})")
-    J = objective.jacobian(z, lower, upper)
+    J = solution.jac  # our finite-difference Jacobian at the solution (no robust loss: unmodified)
     residuals = objective(z)
     return _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes)
 
@@ -875,7 +876,10 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     chi2 = 2.0 * cost / dof if dof > 0 else math.nan
     stated = all(e.noise.stated for e in problem.experiments)
     rule = "stated noise" if stated else "scaled by the residual variance"
-    factor = 1.0 if stated else (chi2 if dof > 0 else math.inf)
+    factor = 1.0 if stated else (chi2 if dof > 0 else math.nan)
+    if not math.isfinite(factor):
+        notes.append(f"{m} residuals for {n} unknowns leave no degrees of freedom to estimate the noise, and "
+                     "not every noise level was stated: no standard errors (state the noise)")
     if stated and dof > 0 and chi2 > 4.0:
         notes.append(f"the reduced chi-square is {chi2:.3g}: the model does not fit within the stated noise, so "
                      "the standard errors (from the stated noise) are too small by about a factor "
@@ -883,13 +887,17 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     col_scale = np.where(np.abs(z) > 0, np.abs(z), upper - lower)
     col_scale[n_free:] = 1.0
     cov, pinv, blind = _covariance(J, col_scale)
-    cov, pinv = cov * factor, pinv * factor
+    var0 = np.diag(cov)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        corr = cov / np.sqrt(np.outer(var0, var0))  # the correlation does not depend on the noise scale
+    corr[~np.isfinite(corr)] = np.nan
+    np.fill_diagonal(corr, [1.0 if math.isfinite(v) else math.nan for v in var0])
+    if math.isfinite(factor):
+        cov, pinv = cov * factor, pinv * factor
+    else:
+        cov, pinv = np.where(np.isinf(cov), cov, np.nan), np.full_like(pinv, np.nan)
     var = np.diag(cov)
     se = np.sqrt(np.where(var >= 0, var, np.nan))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        corr = cov / np.sqrt(np.outer(var, var))
-    corr[~np.isfinite(corr)] = np.nan
-    np.fill_diagonal(corr, [1.0 if math.isfinite(v) else math.nan for v in var])
 
     # identifiability: strong correlations, unseen directions, huge relative errors
     flagged: dict[int, list[str]] = {i: [] for i in range(n)}
@@ -910,7 +918,7 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     for i in range(n_free):
         if math.isfinite(se[i]) and z[i] != 0 and se[i] / abs(z[i]) > RELATIVE_ERROR_LIMIT:
             flagged[i].append(f"standard error {100 * se[i] / abs(z[i]):.0f} % of the value")
-        if not math.isfinite(se[i]) and not flagged[i]:
+        if np.isinf(se[i]) and not flagged[i]:
             flagged[i].append("no finite standard error")
 
     tol = 1e-6 * (upper - lower)

@@ -1,0 +1,269 @@
+"""Calibration (thunnus.fit, thunnus fit) against synthetic ground truth.
+
+Measured runs are simulated with hidden parameter values and Gaussian noise of stated size (seeded);
+the fit must recover each identifiable parameter within 5 % with the truth inside three of its
+standard errors, and must flag what the data cannot separate (k and Cdx from swimming alone: both
+enter the swimming drag only as the product k * Cdx, eq. 4).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from thunnus.cli import main
+from thunnus.errors import ParameterError
+from thunnus.fit import Experiment, FitProblem, MeasuredTrajectory, Noise, fit, model_point
+from thunnus.io import read_parameters
+from thunnus.parameters import default_parameters
+from thunnus.scenarios import InitialState, glide, steady_swimming
+from thunnus.simulation import simulate
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "fit"
+TRUTH = {"k": 3.6, "Cdx": 0.18}
+NOISE = Noise(position_m=1e-3, heading_rad=0.01, stated=True)
+CDX_BOUNDS = {"Cdx": (0.05, 0.5)}
+
+
+def measured(scenario, params, *, seed, offset_s=0.0, rate_hz=20.0, point="cg"):
+    """A run of ``scenario`` sampled at ``rate_hz`` on a clock ``offset_s`` late, 1 mm / 0.01 rad noise."""
+    rng = np.random.default_rng(seed)
+    run = simulate(scenario, params)
+    t = np.arange(0.0, scenario.duration_s - offset_s, 1.0 / rate_hz)
+    x, y, psi = (np.interp(t + offset_s, run.t, a) for a in (run.x, run.y, run.psi))
+    x, y = model_point(x, y, psi, 0.5 * params.body_length - params.cg_from_nose, point)
+    n = t.size
+    return MeasuredTrajectory(t, x + rng.normal(0, 1e-3, n), y + rng.normal(0, 1e-3, n),
+                              psi + rng.normal(0, 0.01, n), point=point)
+
+
+@pytest.fixture(scope="module")
+def truth():
+    return default_parameters().replace(**TRUTH)
+
+
+@pytest.fixture(scope="module")
+def steady_and_glide(truth):
+    steady = steady_swimming(6.0, name="steady")
+    coast = glide(InitialState(u=0.1), 6.0, name="glide")
+    return (Experiment(steady, measured(steady, truth, seed=1, offset_s=0.15, point="mid"), noise=NOISE),
+            Experiment(coast, measured(coast, truth, seed=2), noise=NOISE, alignment="none"))
+
+
+@pytest.fixture(scope="module")
+def both_fit(steady_and_glide):
+    return fit(FitProblem(steady_and_glide, ("k", "Cdx"), default_parameters(), bounds=CDX_BOUNDS))
+
+
+def test_recovers_hidden_parameters_within_5_percent_and_3_standard_errors(both_fit):
+    result = both_fit
+    assert result.success and result.identifiable and not result.groups
+    for key, true in TRUTH.items():
+        value, se = result.values[key], result.standard_errors[key]
+        assert abs(value / true - 1) < 0.05, key
+        assert abs(value - true) < 3 * se, (key, value, se)
+        assert se < 0.01 * true  # 1 mm noise over 6 s runs pins them to well under 1 %
+    offset = result.alignment[0]
+    assert offset.name == "steady.time_offset_s"
+    assert abs(offset.value - 0.15) < 3 * offset.standard_error
+    assert result.covariance_rule == "stated noise"
+    assert 0.8 < result.reduced_chi_square < 1.2  # the noise is what was stated
+
+
+def test_residuals_and_fitted_run_per_experiment(both_fit):
+    steady, coast = both_fit.experiments
+    assert steady.kind == "trajectory" and steady.summary["point"] == "mid"
+    assert steady.summary["rms_position_error_m"] == pytest.approx(1e-3 * math.sqrt(2), rel=0.25)
+    assert coast.summary["rms_heading_error_rad"] == pytest.approx(0.01, rel=0.25)
+    assert sum(e.cost for e in both_fit.experiments) == pytest.approx(both_fit.cost)
+    corr = both_fit.correlation
+    assert np.allclose(corr, corr.T, equal_nan=True) and np.allclose(np.diag(corr), 1.0)
+
+
+def test_k_and_Cdx_from_steady_swimming_alone_are_flagged(steady_and_glide, truth):
+    result = fit(FitProblem(steady_and_glide[:1], ("k", "Cdx"), default_parameters(), bounds=CDX_BOUNDS))
+    assert not result.identifiable
+    assert all(not e.identifiable for e in result.estimates)
+    (group,) = result.groups
+    assert set(group["names"]) == {"k", "Cdx"}
+    # what the data do determine is the product (to within the fit's precision)
+    assert group["determined"].startswith("k * Cdx^1")
+    assert group["determined_value"] == pytest.approx(truth.k * truth.Cdx, rel=3 * group[
+        "determined_relative_standard_error"] + 1e-4)
+    assert "cannot separate k and Cdx" in result.summary_line()
+    assert any("k is not identifiable" in n for n in result.notes)
+
+
+def test_metrics_experiment_recovers_k_from_a_speed(truth):
+    steady = steady_swimming(12.0, name="steady")
+    run = simulate(steady, truth)
+    window = (8.0, 12.0)
+    from thunnus.fit import simulated_metrics
+
+    speed = simulated_metrics(run, window)["speed_BL_per_s"]
+    exp = Experiment(steady, metrics={"speed_BL_per_s": speed}, metrics_window_s=window,
+                     noise=Noise(metrics={"speed_BL_per_s": 0.005}, stated=True))
+    result = fit(FitProblem((exp,), ("k",), truth.replace(k=4.0)))  # Cdx held at its true value
+    assert result.values["k"] == pytest.approx(truth.k, rel=1e-4)
+    assert result.n_residuals == 1 and math.isnan(result.reduced_chi_square)
+    # one speed of noise 0.005 BL/s: k to a few percent (d speed / d k ~ -0.05 BL/s per unit k)
+    assert 0.01 < result.standard_errors["k"] / truth.k < 0.2
+    fitted = result.experiments[0].summary["metrics"]["speed_BL_per_s"]
+    assert fitted["fitted"] == pytest.approx(speed, abs=1e-6)
+
+
+def test_unstated_noise_scales_the_covariance(steady_and_glide):
+    exps = tuple(Experiment(e.scenario, e.trajectory, name=e.name, alignment=e.alignment,
+                            noise=Noise(position_m=1e-3, heading_rad=0.01, stated=False)) for e in steady_and_glide)
+    result = fit(FitProblem(exps, ("k", "Cdx"), default_parameters(), bounds=CDX_BOUNDS))
+    assert result.covariance_rule == "scaled by the residual variance"
+
+
+def test_bad_problems_name_the_key():
+    sc = steady_swimming(2.0)
+    tr = MeasuredTrajectory(np.linspace(0, 2, 30), np.zeros(30), np.zeros(30), np.zeros(30))
+    exp = Experiment(sc, tr)
+    with pytest.raises(ParameterError, match="unknown parameter 'kk'"):
+        FitProblem((exp,), ("kk",), default_parameters())
+    with pytest.raises(ParameterError, match="'Cdx' has no defensible range"):
+        FitProblem((exp,), ("Cdx",), default_parameters())
+    with pytest.raises(ParameterError, match="no experiments"):
+        FitProblem((), ("k",), default_parameters())
+    with pytest.raises(ParameterError, match="outside its bounds"):
+        FitProblem((exp,), ("k",), default_parameters().replace(k=6.0))
+    short = Experiment(sc, MeasuredTrajectory(np.arange(5.0), np.zeros(5), np.zeros(5), np.zeros(5)))
+    with pytest.raises(ParameterError, match="3 valid samples"):
+        fit(FitProblem((short,), ("k",), default_parameters()))
+    with pytest.raises(ParameterError, match="metrics.duration_s: not a fittable metric"):
+        Experiment(sc, metrics={"duration_s": 2.0})
+
+
+# ------------------------------------------------------------------------------------------------
+# the command line, on the shipped example
+# ------------------------------------------------------------------------------------------------
+
+
+def _make_tracks():
+    sys.path.insert(0, str(EXAMPLE))
+    try:
+        import make_tracks
+    finally:
+        sys.path.remove(str(EXAMPLE))
+    return make_tracks
+
+
+@pytest.fixture(scope="module")
+def example_run(tmp_path_factory):
+    """``thunnus fit examples/fit/fit.toml`` on the shipped (simulated) tracks."""
+    out = tmp_path_factory.mktemp("fit_example") / "out"
+    assert main(["fit", str(EXAMPLE / "fit.toml"), "--out", str(out)]) == 0
+    return out
+
+
+def test_shipped_tracks_are_what_make_tracks_simulates(tmp_path):
+    _make_tracks().make_tracks(tmp_path)
+    for name in ("steady", "glide", "coast"):
+        shipped = np.loadtxt(EXAMPLE / f"{name}_track.csv", delimiter=",", skiprows=3)
+        fresh = np.loadtxt(tmp_path / f"{name}_track.csv", delimiter=",", skiprows=3)
+        np.testing.assert_allclose(fresh, shipped, rtol=0, atol=1e-8)
+
+
+def test_cli_fit_recovers_the_example_truth(example_run):
+    tracks = _make_tracks()
+    HIDDEN, OFFSETS, COAST_SHIFT = tracks.HIDDEN, tracks.OFFSETS, tracks.COAST_SHIFT
+    report = json.loads((example_run / "fit.json").read_text())
+    assert report["identifiable"] and report["covariance_rule"] == "stated noise"
+    for key, true in HIDDEN.items():
+        p = report["parameters"][key]
+        assert abs(p["value"] / true - 1) < 0.05, key
+        assert abs(p["value"] - true) < 3 * p["standard_error"], (key, p)
+        assert p["bound_hit"] is None
+    align = report["alignment"]
+    for name, offset in OFFSETS.items():
+        a = align[f"{name}.time_offset_s"]
+        assert abs(a["value"] - offset) < 3 * a["standard_error"] + 1e-3, name
+    dx, dy, dpsi = COAST_SHIFT
+    assert align["coast.x_offset_m"]["value"] == pytest.approx(dx, abs=2e-3)
+    assert align["coast.y_offset_m"]["value"] == pytest.approx(dy, abs=2e-3)
+    assert align["coast.heading_offset_rad"]["value"] == pytest.approx(dpsi, abs=3e-3)
+    names = report["correlation"]["names"]
+    assert names[:3] == ["k", "Cdx", "yaw_drag_factor_coast"] and len(report["correlation"]["matrix"]) == len(names)
+    for name in ("steady", "glide", "coast"):
+        assert report["experiments"][name]["rms_position_error_m"] < 3e-3
+        assert (example_run / f"{name}_trajectory.png").is_file()
+        assert (example_run / f"{name}_heading.png").is_file()
+
+
+def test_cli_fitted_parameters_load_with_params(example_run):
+    report = json.loads((example_run / "fit.json").read_text())
+    params = read_parameters(example_run / "fitted_parameters.toml")
+    for key in ("k", "Cdx", "yaw_drag_factor_coast"):
+        assert getattr(params, key) == pytest.approx(report["parameters"][key]["value"], rel=1e-12)
+    assert params.m == default_parameters().m
+
+
+# ------------------------------------------------------------------------------------------------
+# bad input: one line naming the file and the key, exit status 2, no output
+# ------------------------------------------------------------------------------------------------
+
+STEADY = '[scenario]\nkind = "steady"\nduration_s = 2.0\n'
+
+
+def _track(path: Path, n: int = 30) -> None:
+    t = np.linspace(0.0, 2.0, n)
+    rows = "\n".join(f"{a:.6f},{0.3 + 0.05 * a:.6f},0.3,0.0" for a in t)
+    path.write_text("t,x,y,psi\n" + rows + "\n")
+
+
+def _run(tmp_path, fit_text, capsys):
+    (tmp_path / "steady.toml").write_text(STEADY)
+    if not (tmp_path / "track.csv").exists():
+        _track(tmp_path / "track.csv")
+    fit_file = tmp_path / "fit.toml"
+    fit_file.write_text(fit_text)
+    out = tmp_path / "out"
+    code = main(["fit", str(fit_file), "--out", str(out), "--no-plots"])
+    err = capsys.readouterr().err
+    return code, err, out
+
+
+EXPERIMENT = '[[experiment]]\nscenario = "steady.toml"\ntrack = "track.csv"\n'
+
+
+@pytest.mark.parametrize("text, needle", [
+    ('[fit]\nfree = ["kk"]\n' + EXPERIMENT, "unknown parameter 'kk'"),
+    ('[fit]\nfree = ["Cdy"]\n' + EXPERIMENT, "'Cdy' has no defensible range"),
+    ('[fit]\nfree = ["k"]\n', "no [[experiment]]"),
+    ('[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "missing.toml"\ntrack = "track.csv"\n', "missing.toml"),
+    ('[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "steady.toml"\ntrack = "nope.csv"\n', "nope.csv"),
+    ('[fit]\nfree = ["k"]\nfoo = 1\n' + EXPERIMENT, "fit.foo: unknown key"),
+    ('[fit]\nfree = ["k"]\n[fit.bounds]\nk = [5, 3]\n' + EXPERIMENT, "fit.bounds.k"),
+    ('[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "steady.toml"\n', "give either track or metrics"),
+    ('[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "steady.toml"\nmetrics = { speed = 0.3 }\n',
+     "metrics.speed: not a fittable metric"),
+    ('[fit]\nfree = ["k"]\nposition_noise_m = -1\n' + EXPERIMENT, "fit.position_noise_m"),
+])
+def test_cli_bad_fit_file_exits_2_with_one_line(tmp_path, capsys, text, needle):
+    code, err, out = _run(tmp_path, text, capsys)
+    assert code == 2
+    assert err.count("\n") == 1 and err.startswith("thunnus: error: ") and "Traceback" not in err
+    assert str(tmp_path / "fit.toml") in err and needle in err, err
+    assert not out.exists()
+
+
+def test_cli_short_track_exits_2(tmp_path, capsys):
+    _track(tmp_path / "track.csv", n=4)
+    code, err, out = _run(tmp_path, '[fit]\nfree = ["k"]\n' + EXPERIMENT, capsys)
+    assert code == 2 and "4 valid samples" in err and "track.csv" in err and not out.exists()
+
+
+def test_cli_diverging_scenario_exits_2(tmp_path, capsys):
+    (tmp_path / "fast.toml").write_text('[scenario]\nkind = "glide"\nduration_s = 2.0\n[initial]\nr = 60.0\n')
+    code, err, out = _run(tmp_path, '[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "fast.toml"\n'
+                          'metrics = { speed_BL_per_s = 0.3 }\n', capsys)
+    assert code == 2 and "divergence limit" in err and "fit.toml" in err and not out.exists()
