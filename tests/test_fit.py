@@ -267,3 +267,15 @@ def test_cli_diverging_scenario_exits_2(tmp_path, capsys):
     code, err, out = _run(tmp_path, '[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "fast.toml"\n'
                           'metrics = { speed_BL_per_s = 0.3 }\n', capsys)
     assert code == 2 and "divergence limit" in err and "fit.toml" in err and not out.exists()
+
+
+def test_cli_output_is_refused_unless_thunnus_wrote_it(example_run, tmp_path, capsys):
+    foreign = tmp_path / "mine"
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("keep me")
+    assert main(["fit", str(EXAMPLE / "fit.toml"), "--out", str(foreign), "--no-plots"]) == 2
+    assert "not written by thunnus" in capsys.readouterr().err
+    assert (foreign / "notes.txt").read_text() == "keep me"
+    # a previous fit output needs --overwrite (refused before any fitting)
+    assert main(["fit", str(EXAMPLE / "fit.toml"), "--out", str(example_run), "--no-plots"]) == 2
+    assert "--overwrite" in capsys.readouterr().err

@@ -15,7 +15,7 @@ from typing import Annotated, Any
 import numpy as np
 import typer
 
-from thunnus.cli import ParamsOption, SetOption, _parameters, app
+from thunnus.cli import OverwriteOption, ParamsOption, SetOption, _parameters, app
 from thunnus.errors import InputFileError, ParameterError, ThunnusError
 from thunnus.fit import DEFAULT_NOISE, Experiment, FitProblem, FitResult, MeasuredTrajectory, Noise
 
@@ -41,17 +41,14 @@ def _pick(columns: Mapping[str, np.ndarray], options: tuple[tuple[str, ...], ...
     return out
 
 
-def _comment_units(path: Path) -> str | None:
-    try:
-        with path.open(encoding="utf-8") as handle:
-            for line in handle:
-                if not line.startswith("#"):
-                    break
-                text = line.lstrip("#").strip()
-                if text.startswith("units:"):
-                    return text.split(":", 1)[1].strip()
-    except (OSError, UnicodeDecodeError):
-        return None
+def _units(metadata: Mapping[str, Any]) -> str | None:
+    """The length unit a table's metadata states (its JSON ``units``, or a ``# units:`` comment line)."""
+    units = metadata.get("units")
+    if isinstance(units, str):
+        return units
+    for line in metadata.get("comments", ()):
+        if line.startswith("units:"):
+            return line.split(":", 1)[1].strip()
     return None
 
 
@@ -66,7 +63,7 @@ def read_measured_trajectory(path: Path, point: str | None = None) -> MeasuredTr
     InputFileError
         Missing file, no recognisable columns, a track in pixels, time not increasing.
     """
-    from thunnus.io import read_csv_columns
+    from thunnus.io import read_table
 
     path = Path(path)
     if path.is_dir():
@@ -78,8 +75,8 @@ def read_measured_trajectory(path: Path, point: str | None = None) -> MeasuredTr
             raise InputFileError(f"{path}: no track.csv or trajectory.csv in this directory")
     if not path.is_file():
         raise InputFileError(f"{path}: file not found")
-    columns = read_csv_columns(path)
-    units = _comment_units(path)
+    columns, metadata = read_table(path)
+    units = _units(metadata)
     if units == "px" or ("mid_x_px" in columns and "mid_x" not in columns and "mid_x_m" not in columns):
         raise InputFileError(f"{path}: the track is in pixels; a fit needs positions in metres (track it with "
                              "--tank-corners or --px-per-m)")
@@ -357,22 +354,27 @@ def _figure_metrics(rows):
 def fit_command(
     fit_file: Annotated[Path, typer.Argument(help="FIT.toml: [fit] free = [...], [[experiment]] scenario + track "
                                                   "or metrics (docs/fit.md).")],
-    out: Annotated[Path, typer.Option("--out", help="Output directory (created; replaced if present).")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory (created; never replaces what thunnus "
+                                                    "did not write).")],
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     plots: Annotated[bool, typer.Option(help="Write PNG plots of measured vs fitted runs.")] = True,
+    overwrite: OverwriteOption = False,
 ) -> None:
     """Estimate parameters from experiments: fitted_parameters.toml, fit.json and plots in OUT."""
     from thunnus.fit import fit
-    from thunnus.io import atomic_output_dir, write_json
+    from thunnus.io import atomic_output_dir, check_output_dir, write_json
 
+    check_output_dir(out, inputs=(fit_file, params_file), overwrite=overwrite)
     problem, described = read_fit_file(fit_file, _parameters(params_file, assignments))
+    inputs = [*described["inputs"], params_file]
+    check_output_dir(out, inputs=inputs, overwrite=overwrite)
     try:
         result = fit(problem, max_evaluations=described["max_evaluations"])
     except ThunnusError as exc:
         raise type(exc)(f"{fit_file}: {exc}") from None
     payload = {**result.to_dict(), "inputs": described}
-    with atomic_output_dir(out) as staging:
+    with atomic_output_dir(out, command="fit", inputs=inputs, overwrite=overwrite) as staging:
         write_fitted_parameters(staging / "fitted_parameters.toml", result, Path(fit_file))
         files = _plots(result, staging) if plots else []
         payload["plots"] = files
