@@ -813,7 +813,8 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
     """
     notes: list[str] = []
     names = _model_names()
-    model = problem.model or "scenario's own"
+    model = problem.model or ", ".join(sorted({str(getattr(e.scenario, "model", "paper"))
+                                                for e in problem.experiments}))
     if problem.model is not None:
         if names is None:
             notes.append(f"model {problem.model!r} requested, but this thunnus has a single model (the "
