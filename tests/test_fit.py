@@ -279,3 +279,16 @@ def test_cli_output_is_refused_unless_thunnus_wrote_it(example_run, tmp_path, ca
     # a previous fit output needs --overwrite (refused before any fitting)
     assert main(["fit", str(EXAMPLE / "fit.toml"), "--out", str(example_run), "--no-plots"]) == 2
     assert "--overwrite" in capsys.readouterr().err
+
+
+def test_roughness_check_flags_a_kink_not_curvature():
+    from thunnus.fit import _roughness
+
+    rng = np.random.default_rng(0)
+    fine = rng.normal(size=(50, 3))
+    coarse = fine.copy()
+    coarse[:, 1] *= 1.001  # smooth curvature: derivatives over two steps agree closely
+    coarse[:, 2] = rng.normal(size=50)  # a jump between the steps: they disagree
+    assert set(_roughness(fine, coarse)) == {2}
+    zero = np.zeros((50, 1))  # a parameter the data do not see is not "rough"
+    assert _roughness(np.hstack([fine, zero]), np.hstack([fine, zero])) == {}

@@ -78,8 +78,11 @@ DEFAULT_METRIC_NOISE: Mapping[str, float] = {
     "turning_radius_BL": 0.05,
     "turning_radius_circle_fit_BL": 0.05,
 }
-# relative finite-difference step of the physical parameters (the integrator's rtol is 1e-9)
+# relative finite-difference step of the physical parameters (the integrator's rtol is 1e-9), and the
+# larger step of the smoothness check at the solution, with the disagreement that fails it
 _FD_STEP = 1e-5
+_FD_CHECK_STEP = 1e-3
+_FD_CHECK_LIMIT = 0.2
 
 
 def _finite(name: str, value: Any) -> float:
@@ -719,13 +722,14 @@ class _Objective:
     def __call__(self, z: np.ndarray) -> np.ndarray:
         return np.concatenate(self.residuals_from(self.observables(z[: self.n_free]), z))
 
-    def jacobian(self, z: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    def jacobian(self, z: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                 relative_step: float = _FD_STEP) -> np.ndarray:
         n_free = self.n_free
         base_obs = self.observables(z[:n_free])
         r0 = np.concatenate(self.residuals_from(base_obs, z))
         J = np.empty((r0.size, self.n))
         # free parameters: one batch of perturbed members, forward differences into the interior
-        steps = _FD_STEP * np.maximum(np.abs(z[:n_free]), 0.01 * (upper[:n_free] - lower[:n_free]))
+        steps = relative_step * np.maximum(np.abs(z[:n_free]), 0.01 * (upper[:n_free] - lower[:n_free]))
         steps = np.where(z[:n_free] + steps > upper[:n_free], -steps, steps)
         batch = np.repeat(z[None, :n_free], n_free, axis=0) + np.diag(steps)
         members = simulate_observables(self.problem, batch)
@@ -835,8 +839,25 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
     if not solution.success:
         notes.append(f"the optimiser stopped before converging ({solution.message.strip()})")
     J = solution.jac  # our finite-difference Jacobian at the solution (no robust loss: unmodified)
+    rough = _roughness(J[:, : objective.n_free],
+                       objective.jacobian(z, lower, upper, _FD_CHECK_STEP)[:, : objective.n_free])
     residuals = objective(z)
-    return _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes)
+    return _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes, rough)
+
+
+def _roughness(fine: np.ndarray, coarse: np.ndarray) -> dict[int, float]:
+    """Free parameters whose finite-difference derivatives over relative steps of 1e-5 and 1e-3
+    disagree by more than :data:`_FD_CHECK_LIMIT` (a kink or jump in the model's response, for
+    example a metric's discrete choice): column index -> relative disagreement."""
+    norms = np.maximum(np.linalg.norm(fine, axis=0), np.linalg.norm(coarse, axis=0))
+    scale = norms.max() if norms.size else 0.0
+    out = {}
+    for j in range(fine.shape[1]):
+        if norms[j] > 1e-6 * scale and norms[j] > 0:
+            d = float(np.linalg.norm(fine[:, j] - coarse[:, j]) / norms[j])
+            if d > _FD_CHECK_LIMIT:
+                out[j] = d
+    return out
 
 
 def _covariance(J: np.ndarray, scale: np.ndarray):
@@ -868,7 +889,7 @@ def _covariance(J: np.ndarray, scale: np.ndarray):
     return cov, pinv, blind
 
 
-def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes) -> FitResult:
+def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes, rough) -> FitResult:
     n_free, n = objective.n_free, objective.n
     names = list(problem.free) + problem.nuisance_names
     m = residuals.size
@@ -919,6 +940,10 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     for i in range(n_free):
         if math.isfinite(se[i]) and z[i] != 0 and se[i] / abs(z[i]) > RELATIVE_ERROR_LIMIT:
             flagged[i].append(f"standard error {100 * se[i] / abs(z[i]):.0f} % of the value")
+        if i in rough:
+            flagged[i].append(f"the model does not respond smoothly to it here (derivatives over relative "
+                              f"steps of 1e-5 and 1e-3 differ by {100 * rough[i]:.0f} %), so its standard error "
+                              "is unreliable")
         if np.isinf(se[i]) and not flagged[i]:
             flagged[i].append("no finite standard error")
 
