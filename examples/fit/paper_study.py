@@ -1,0 +1,132 @@
+"""Fit each named model to the paper's MEASURED steady speed and coasted turn, then predict the biased
+turn at 12.5 (and 3) degrees and set the prediction beside the measurement and the unfitted model's.
+
+The paper states no uncertainty for its measurements; the noise levels below are our assumption
+(stated, so the standard errors follow from them). Run it with the paper's results where
+``thunnus.report`` finds them (``../shared/reference/paper_results.json`` or ``THUNNUS_SHARED``)::
+
+    python examples/fit/paper_study.py                      # print the table
+    python examples/fit/paper_study.py --write docs/fit.md  # and refresh the table in docs/fit.md
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+from pathlib import Path
+from typing import Any
+
+from thunnus.fit import Experiment, FitProblem, Noise, fit, simulated_metrics
+from thunnus.models import MODEL_NAMES
+from thunnus.parameters import default_parameters
+from thunnus.report import load_paper_results
+from thunnus.scenarios import biased_turn, coasted_turn, steady_swimming
+from thunnus.simulation import simulate
+
+#: What each model is fitted with: the speed is set by the swimming drag (k), the coast by the yaw
+#: damping that model has (the paper model's coast factor is its calibration; the consistent model
+#: has one cross-flow drag coefficient for every regime) and by the coast's impulse.
+FREE = {
+    "paper": ("k", "yaw_drag_factor_coast", "coast_impulse_duration"),
+    "consistent": ("k", "Cdy", "coast_impulse_duration"),
+}
+#: Bounds of keys without a defensible range in the shipped set.
+BOUNDS = {"Cdy": (0.5, 3.0)}
+#: Assumed measurement noise (one standard deviation): the paper gives none.
+NOISE = {"speed_BL_per_s": 0.02, "average_turning_rate_deg_per_s": 0.6, "turning_radius_BL": 0.1}
+#: Window of the steady speed: the last 5 s of a 20 s run from rest (steady state).
+STEADY_WINDOW_S = (15.0, 20.0)
+BIASED_ANGLES_DEG = (12.5, 3.0)
+KEYS = ("average_turning_rate_deg_per_s", "turning_radius_BL", "speed_BL_per_s")
+
+
+def experiments(paper: dict[str, Any], model: str) -> tuple[Experiment, ...]:
+    measured = paper["measured"]
+    coast = measured["coasted"]
+    steady = Experiment(steady_swimming(20.0, name="steady", model=model),
+                        metrics={"speed_BL_per_s": measured["steady_speed_max_BL_per_s"]},
+                        metrics_window_s=STEADY_WINDOW_S, noise=Noise(metrics=NOISE, stated=True))
+    coasted = Experiment(coasted_turn(coast["tail_deflection_deg"], 5.0, coast["duration_s"], name="coast",
+                                      model=model),
+                         metrics={"average_turning_rate_deg_per_s": coast["average_turning_rate_deg_per_s"],
+                                  "turning_radius_BL": coast["turning_radius_BL"]},
+                         noise=Noise(metrics=NOISE, stated=True))
+    return steady, coasted
+
+
+def predict(params, model: str) -> dict[float, dict[str, float]]:
+    """Biased turns from rest, 10 s, measured over the whole run (the reproduction's protocol)."""
+    out = {}
+    for angle in BIASED_ANGLES_DEG:
+        sc = biased_turn(angle, 10.0, model=model)
+        m = simulated_metrics(simulate(sc, params), sc.metrics_window())
+        out[angle] = {k: m[k] for k in KEYS}
+    return out
+
+
+def paper_study(paper: dict[str, Any], models: tuple[str, ...] = MODEL_NAMES) -> dict[str, Any]:
+    """Fit every model and predict; returns ``{model: {"fit": FitResult, "default": ..., "fitted": ...}}``."""
+    base = default_parameters()
+    study: dict[str, Any] = {}
+    for model in models:
+        free = FREE[model]
+        problem = FitProblem(experiments(paper, model), free, base,
+                             bounds={k: v for k, v in BOUNDS.items() if k in free}, model=model)
+        result = fit(problem)
+        study[model] = {"fit": result, "default": predict(base, model), "fitted": predict(result.parameters, model)}
+    return study
+
+
+def markdown(study: dict[str, Any], paper: dict[str, Any]) -> str:
+    b = paper["measured"]["biased"]
+    lines = ["| model | parameters | fitted to: steady speed [BL/s] | coast rate [deg/s] | coast radius [BL] | "
+             "biased 12.5 deg: rate [deg/s] | radius [BL] | speed [BL/s] | biased 3 deg: rate [deg/s] |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    measured = paper["measured"]
+    coast = measured["coasted"]
+    lines.append(f"| measured (paper) | - | {measured['steady_speed_max_BL_per_s']} | "
+                 f"{coast['average_turning_rate_deg_per_s']} | {coast['turning_radius_BL']} | "
+                 f"{b['best']['turning_rate_deg_per_s']} | {b['best']['turning_radius_BL']} | "
+                 f"{b['steady_speed_range_BL_per_s'][0]}-{b['steady_speed_range_BL_per_s'][1]} (all angles) | "
+                 f"{b['turning_rate_range_deg_per_s'][0]} |")
+    for model, entry in study.items():
+        r = entry["fit"]
+        fitted = {e.name: e.summary.get("metrics", {}) for e in r.experiments}
+        for label, pred in (("shipped defaults", entry["default"]), ("fitted", entry["fitted"])):
+            if label == "fitted":
+                s = fitted["steady"]["speed_BL_per_s"]["fitted"]
+                c = fitted["coast"]
+                fit_cols = (f"{s:.3f} | {c['average_turning_rate_deg_per_s']['fitted']:.2f} | "
+                            f"{c['turning_radius_BL']['fitted']:.3f}")
+                values = ", ".join(f"{e.name} = {e.value:.4g} +- {e.standard_error:.2g}"
+                                   + ("" if e.identifiable and not e.bound_hit else
+                                      " (not identifiable)" if not e.identifiable else f" ({e.bound_hit} bound)")
+                                   for e in r.estimates)
+            else:
+                fit_cols, values = "- | - | -", "shipped defaults"
+            p12, p3 = pred[12.5], pred[3.0]
+            lines.append(f"| {model} | {values} | {fit_cols} | {p12['average_turning_rate_deg_per_s']:.2f} | "
+                         f"{p12['turning_radius_BL']:.2f} | {p12['speed_BL_per_s']:.3f} | "
+                         f"{p3['average_turning_rate_deg_per_s']:.2f} |")
+    notes = [f"- {model}: reduced chi-square {e['fit'].reduced_chi_square:.3g} over {e['fit'].n_residuals} "
+             f"measurements; " + ("; ".join(e["fit"].notes) or "no warnings") for model, e in study.items()]
+    return "\n".join(lines + [""] + notes) + "\n"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--paper-results", type=Path, default=None)
+    ap.add_argument("--write", type=Path, default=None, help="refresh the table in this markdown file")
+    args = ap.parse_args()
+    paper = load_paper_results(args.paper_results)
+    table = markdown(paper_study(paper), paper)
+    print(table)
+    if args.write:
+        text = args.write.read_text(encoding="utf-8")
+        start, end = "<!-- paper-study:start -->", "<!-- paper-study:end -->"
+        text = re.sub(re.escape(start) + ".*?" + re.escape(end), f"{start}\n{table}{end}", text, flags=re.S)
+        args.write.write_text(text, encoding="utf-8")
+
+
+if __name__ == "__main__":
+    main()
