@@ -141,6 +141,9 @@ def test_bad_problems_name_the_key():
         fit(FitProblem((short,), ("k",), default_parameters()))
     with pytest.raises(ParameterError, match="metrics.duration_s: not a fittable metric"):
         Experiment(sc, metrics={"duration_s": 2.0})
+    straight = Experiment(sc, metrics={"turning_radius_BL": 3.0})
+    with pytest.raises(ParameterError, match="simulated turning_radius_BL is inf"):
+        fit(FitProblem((straight,), ("k",), default_parameters()))
 
 
 # ------------------------------------------------------------------------------------------------

@@ -602,7 +602,14 @@ def simulate_observables(problem: FitProblem, values: np.ndarray) -> list[list[A
         e = problem.experiments[i]
         if e.trajectory is None:
             window = e.metrics_window_s or e.scenario.metrics_window()
-            out[b][i] = simulated_metrics(run, window)
+            metrics = simulated_metrics(run, window)
+            bad = [k for k in e.metrics if not math.isfinite(metrics[k])]
+            if bad:
+                raise ParameterError(
+                    f"experiment {e.name!r}: the simulated {bad[0]} is {metrics[bad[0]]} (no net turn?) with "
+                    f"{_describe(problem.free, values[b:b + 1])}; fit a quantity the run defines (e.g. a turning "
+                    "rate or heading change)")
+            out[b][i] = metrics
         else:
             c, s = np.cos(run.psi), np.sin(run.psi)
             out[b][i] = _Run(run.t, run.x, run.y, run.psi, run.u * c - run.v * s, run.u * s + run.v * c, run.r,
@@ -902,6 +909,9 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     if not math.isfinite(factor):
         notes.append(f"{m} residuals for {n} unknowns leave no degrees of freedom to estimate the noise, and "
                      "not every noise level was stated: no standard errors (state the noise)")
+    if not stated and dof > 0 and chi2 > 25.0:
+        notes.append(f"the residuals are {math.sqrt(chi2):.2g} times the default noise levels: the model does not "
+                     "fit these data well (state the noise to weigh the experiments properly)")
     if stated and dof > 0 and chi2 > 4.0:
         notes.append(f"the reduced chi-square is {chi2:.3g}: the model does not fit within the stated noise, so "
                      "the standard errors (from the stated noise) are too small by about a factor "
