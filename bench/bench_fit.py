@@ -84,10 +84,12 @@ def main() -> None:
             f"| what ({args.repeat} repeats) | median | range |", "|---|---|---|",
             f"| wall time [s] | {wall:.2f} | {min(walls):.2f} - {max(walls):.2f} |",
             f"| CPU time of the process [s] | {cpu:.2f} | {min(cpus):.2f} - {max(cpus):.2f} |", "",
-            f"{result.n_evaluations} model evaluations (each 3 simulated runs: residuals plus the forward-"
-            "difference Jacobian, one member per free parameter); the estimates came within "
-            + ", ".join(f"{k} {100 * e:+.2f} %" for k, e in errors.items())
-            + " of the hidden values. Target: under 30 s on 2 cores.", "",
+            f"{result.n_evaluations} parameter vectors simulated per fit (3 runs each, one per experiment: the "
+            "residuals, one forward-difference member per free parameter for each Jacobian, and the smoothness "
+            "check at the solution). The estimates differ from the hidden values by "
+            + ", ".join(f"{k} {100 * e:+.2f} % ({(result.values[k] - HIDDEN[k]) / result.standard_errors[k]:+.1f} "
+                        "standard errors)" for k, e in errors.items())
+            + ". Target: under 30 s on 2 cores.", "",
         ])
         text = args.write.read_text() if args.write.exists() else "# Performance\n\n"
         if "## Fit" in text:
