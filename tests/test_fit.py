@@ -250,6 +250,7 @@ EXPERIMENT = '[[experiment]]\nscenario = "steady.toml"\ntrack = "track.csv"\n'
     ('[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "steady.toml"\nmetrics = { speed = 0.3 }\n',
      "metrics.speed: not a fittable metric"),
     ('[fit]\nfree = ["k"]\nposition_noise_m = -1\n' + EXPERIMENT, "fit.position_noise_m"),
+    ('[fit]\nfree = ["k"]\nmodel = "nonsense"\n' + EXPERIMENT, "fit.model = 'nonsense': unknown model"),
 ])
 def test_cli_bad_fit_file_exits_2_with_one_line(tmp_path, capsys, text, needle):
     code, err, out = _run(tmp_path, text, capsys)
@@ -295,3 +296,18 @@ def test_roughness_check_flags_a_kink_not_curvature():
     assert set(_roughness(fine, coarse)) == {2}
     zero = np.zeros((50, 1))  # a parameter the data do not see is not "rough"
     assert _roughness(np.hstack([fine, zero]), np.hstack([fine, zero])) == {}
+
+
+def test_wrapped_track_heading_and_the_named_model(truth):
+    """A track whose heading is wrapped to (-pi, pi] while the run's turns past pi fits as well as the
+    unwrapped one; the fit runs the model it is told to."""
+    turn = glide(InitialState(psi=2.9, u=0.1, r=0.4), 4.0, name="turn", model="consistent")
+    tr = measured(turn, truth, seed=5)
+    wrapped = MeasuredTrajectory(tr.t, tr.x, tr.y, np.angle(np.exp(1j * tr.psi)))
+    assert np.ptp(tr.psi) > 0.2 and np.max(np.abs(np.diff(wrapped.psi))) > 6  # it crosses the wrap
+    results = [fit(FitProblem((Experiment(turn, t, noise=NOISE, alignment="none"),), ("Cdx",),
+                              default_parameters(), bounds=CDX_BOUNDS, model="consistent"))
+               for t in (tr, wrapped)]
+    assert results[0].values["Cdx"] == pytest.approx(results[1].values["Cdx"], rel=1e-9)
+    assert results[0].model == "consistent"
+    assert results[0].experiments[0].summary["rms_heading_error_rad"] < 0.02

@@ -300,6 +300,9 @@ class FitProblem:
                                      f"[{lo:g}, {hi:g}]; set a start value inside them")
             bounds[key] = (lo, hi)
         object.__setattr__(self, "bounds", bounds)
+        models = _model_names()
+        if self.model is not None and models is not None and self.model not in models:
+            raise ParameterError(f"fit.model = {self.model!r}: unknown model (one of {', '.join(models)})")
         names = [e.name for e in self.experiments]
         if len(set(names)) != len(names):
             raise ParameterError("fit: two experiments have the same name; name them")
@@ -823,16 +826,12 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
         A scenario diverges at the start values or at a trial point (narrow the bounds).
     """
     notes: list[str] = []
-    names = _model_names()
     model = problem.model or ", ".join(sorted({str(getattr(e.scenario, "model", "paper"))
                                                 for e in problem.experiments}))
-    if problem.model is not None:
-        if names is None:
-            notes.append(f"model {problem.model!r} requested, but this thunnus has a single model (the "
-                         "paper's equations); that model was fitted")
-            model = "paper (the only model available)"
-        elif problem.model not in names:
-            raise ParameterError(f"fit.model = {problem.model!r}: unknown model (one of {', '.join(names)})")
+    if problem.model is not None and _model_names() is None:
+        notes.append(f"model {problem.model!r} requested, but this thunnus has a single model (the "
+                     "paper's equations); that model was fitted")
+        model = "paper (the only model available)"
     objective = _Objective(problem)
     z0 = np.zeros(objective.n)
     z0[: objective.n_free] = [getattr(problem.parameters, k) for k in problem.free]
