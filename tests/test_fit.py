@@ -311,3 +311,34 @@ def test_wrapped_track_heading_and_the_named_model(truth):
     assert results[0].values["Cdx"] == pytest.approx(results[1].values["Cdx"], rel=1e-9)
     assert results[0].model == "consistent"
     assert results[0].experiments[0].summary["rms_heading_error_rad"] < 0.02
+
+
+def test_cli_fits_a_simulate_output_directory(tmp_path, capsys):
+    """A run written by ``thunnus simulate`` (trajectory.csv, centre of mass) is a track; fitting the
+    same scenario back to it returns the values it was simulated with."""
+    (tmp_path / "glide.toml").write_text('[scenario]\nkind = "glide"\nduration_s = 3.0\n[initial]\nu = 0.1\n')
+    assert main(["simulate", str(tmp_path / "glide.toml"), "--out", str(tmp_path / "run"), "--no-plots",
+                 "--set", "Cdx=0.2"]) == 0
+    (tmp_path / "fit.toml").write_text('[fit]\nfree = ["Cdx"]\nposition_noise_m = 1e-4\nheading_noise_rad = 1e-3\n'
+                                       '[fit.bounds]\nCdx = [0.05, 0.5]\n[[experiment]]\nscenario = "glide.toml"\n'
+                                       'track = "run"\nalignment = "none"\n')
+    assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out"), "--no-plots"]) == 0
+    report = json.loads((tmp_path / "out" / "fit.json").read_text())
+    assert report["parameters"]["Cdx"]["value"] == pytest.approx(0.2, rel=1e-4)
+    assert report["experiments"]["glide"]["point"] == "cg"
+    assert "Cdx = 0.2" in capsys.readouterr().out
+
+
+def test_track_columns_with_unit_suffixes_and_pixels(tmp_path):
+    from thunnus.errors import InputFileError
+    from thunnus.fit_cli import read_measured_trajectory
+
+    (tmp_path / "a.csv").write_text("t_s,mid_x_m,mid_y_m,heading_rad\n0,1,2,0.5\n0.1,1.1,2,0.5\n")
+    tr = read_measured_trajectory(tmp_path / "a.csv")
+    assert tr.point == "mid" and tr.x.tolist() == [1.0, 1.1] and tr.psi.tolist() == [0.5, 0.5]
+    (tmp_path / "b.csv").write_text("# units: px\nt,mid_x,mid_y,heading\n0,1,2,0.5\n")
+    with pytest.raises(InputFileError, match="b.csv: the track is in pixels"):
+        read_measured_trajectory(tmp_path / "b.csv")
+    (tmp_path / "c.csv").write_text("t,x,y,psi\n0,1,2,0\n0,1,2,0\n")
+    with pytest.raises(InputFileError, match="c.csv: column t must be strictly increasing"):
+        read_measured_trajectory(tmp_path / "c.csv")
