@@ -233,7 +233,7 @@ def parameters_command(
 
 
 # Modules whose import registers further commands on ``app`` (video edge commands).
-_COMMAND_MODULES = ("thunnus.video.render_cli", "thunnus.video.track_cli")
+_COMMAND_MODULES = ("thunnus.video.render_cli", "thunnus.video.track_cli", "thunnus.sweep.cli")
 
 
 def _register_command_modules() -> None:

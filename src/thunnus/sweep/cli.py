@@ -1,0 +1,54 @@
+"""``thunnus sweep``: parse the options, call :func:`thunnus.sweep.run_sweep`, report. No physics here."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from thunnus.cli import ParamsOption, SetOption, app
+
+
+@app.command("sweep")
+def sweep_command(
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a [sweep] table.")],
+    out: Annotated[Path, typer.Option("--out", help="Output directory: results.parquet, results.csv, "
+                                      "sweep.json, plots.")],
+    params_file: ParamsOption = None,
+    assignments: SetOption = None,
+    workers: Annotated[int, typer.Option("--workers", min=1, help="Local worker processes.")] = 1,
+    scheduler: Annotated[str | None, typer.Option(
+        "--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786 (pip install 'thunnus[distributed]').",
+    )] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace a previous thunnus output in OUT.")]
+    = False,
+    restart: Annotated[bool, typer.Option(
+        "--restart", help="Discard an interrupted run's partial results instead of resuming them.")] = False,
+    plots: Annotated[bool, typer.Option(help="Draw the plots of [sweep.plot].")] = True,
+) -> None:
+    """Sweep a scenario over a grid or a sample of parameter values and scenario fields (resumable)."""
+    from thunnus.parameters import parse_assignments
+    from thunnus.progress import progress_bar
+    from thunnus.sweep import load_sweep, run_sweep
+
+    spec = load_sweep(sweep_file, params_file, parse_assignments(assignments) if assignments else None)
+    inputs = [sweep_file] + ([params_file] if params_file else [])
+    with progress_bar("sweep") as update:
+        outcome = run_sweep(spec, out, workers=workers, scheduler=scheduler, overwrite=overwrite,
+                            restart=restart, plots=plots, progress=update,
+                            command="thunnus sweep " + " ".join(_argv()), inputs=inputs)
+    if outcome.already_complete:
+        typer.echo(f"{out}: already complete ({outcome.n_points} points, same plan); nothing recomputed")
+        return
+    resumed = f", {outcome.resumed_points} resumed from an interrupted run" if outcome.resumed_points else ""
+    failed = (f"; WARNING: {outcome.n_failed} points failed (status != 0, messages in sweep.json)"
+              if outcome.n_failed else "")
+    typer.echo(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}), "
+               f"{outcome.computed_points} computed{resumed} in {outcome.seconds:.1f} s{failed}")
+
+
+def _argv() -> list[str]:
+    import sys
+
+    return sys.argv[1:]

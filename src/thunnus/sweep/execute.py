@@ -1,0 +1,224 @@
+"""Computing a sweep's chunks: the per-chunk function and the executors that run it.
+
+:func:`compute_chunk` turns a :class:`ChunkJob` (a block of consecutive points) into its rows. It is a
+plain top-level function of picklable values, so the same call runs in this process (serial), in
+local worker processes (``--workers N``) or on a Dask cluster (``--scheduler ADDRESS``); the three
+give identical rows because every point is integrated on its own (its own adaptive steps), whatever
+chunk or machine it lands on.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from thunnus.errors import ThunnusError
+from thunnus.sweep.metrics import METRIC_COLUMNS, STATUS_CODES, empty_metrics, point_metrics
+from thunnus.sweep.spec import SweepError, apply_point
+from thunnus.sweep.store import ChunkRows
+
+__all__ = ["ChunkJob", "compute_chunk", "run_jobs"]
+
+
+@dataclass(frozen=True)
+class ChunkJob:
+    """A block of consecutive sweep points, in plain picklable values.
+
+    Attributes
+    ----------
+    index, start, stop : int
+        Chunk number and the points ``start`` to ``stop - 1`` it covers.
+    scenario_json, parameters_json : str
+        The base scenario's tables (:meth:`Scenario.to_mapping`) and parameter values, as JSON.
+    keys : tuple of str
+        The swept keys.
+    values : ndarray, shape (stop - start, len(keys))
+        Each point's values of the keys.
+    """
+
+    index: int
+    start: int
+    stop: int
+    scenario_json: str
+    parameters_json: str
+    keys: tuple[str, ...]
+    values: np.ndarray
+
+
+def make_jobs(spec, chunk_size: int, indices: Sequence[int]) -> list[ChunkJob]:
+    """The jobs of the given chunk indices of a :class:`~thunnus.sweep.spec.SweepSpec`."""
+    points = spec.points()
+    matrix = np.column_stack([points[k] for k in spec.keys])
+    scenario_json = json.dumps(spec.scenario.to_mapping(), sort_keys=True)
+    parameters_json = json.dumps(spec.parameters.as_dict(), sort_keys=True)
+    n = matrix.shape[0]
+    jobs = []
+    for i in indices:
+        start, stop = i * chunk_size, min((i + 1) * chunk_size, n)
+        jobs.append(ChunkJob(i, start, stop, scenario_json, parameters_json, tuple(spec.keys),
+                             matrix[start:stop].copy()))
+    return jobs
+
+
+@functools.lru_cache(maxsize=4)
+def _base(scenario_json: str, parameters_json: str):
+    from thunnus.parameters import default_parameters, with_overrides
+    from thunnus.scenarios import scenario_from_mapping
+
+    scenario = scenario_from_mapping(json.loads(scenario_json), origin="sweep scenario")
+    params = with_overrides(default_parameters(), json.loads(parameters_json), origin="sweep parameters")
+    return scenario, params
+
+
+def simulate_points(scenarios: Sequence[Any], parameters: Sequence[Any]) -> list[Any]:
+    """Simulate each (scenario, parameters) pair: a result, or the ThunnusError that stopped it.
+
+    The one place a sweep integrates.
+    """
+    from thunnus.simulation import simulate
+
+    out: list[Any] = []
+    for sc, p in zip(scenarios, parameters):
+        try:
+            out.append(simulate(sc, p))
+        except ThunnusError as exc:
+            out.append(exc)
+    return out
+
+
+def compute_chunk(job: ChunkJob) -> ChunkRows:
+    """Simulate and measure every point of a chunk.
+
+    A point whose values are invalid for the model, whose simulation fails or whose run cannot be
+    measured gets NaN metrics, a non-zero ``status`` (:data:`~thunnus.sweep.metrics.STATUS_CODES`)
+    and its one-line message; it does not stop the sweep.
+    """
+    base_scenario, base_params = _base(job.scenario_json, job.parameters_json)
+    n = job.stop - job.start
+    status = np.zeros(n, dtype=np.int64)
+    messages: dict[int, str] = {}
+    rows = [empty_metrics() for _ in range(n)]
+    members: list[int] = []
+    scenarios, params = [], []
+    for i in range(n):
+        point = dict(zip(job.keys, (float(v) for v in job.values[i])))
+        try:
+            sc, p = apply_point(base_scenario, base_params, point, origin=f"sweep point {job.start + i}")
+            sc.phases(p)
+        except ThunnusError as exc:
+            status[i] = STATUS_CODES["invalid_point"]
+            messages[job.start + i] = str(exc)
+            continue
+        members.append(i)
+        scenarios.append(sc)
+        params.append(p)
+    for i, sc, result in zip(members, scenarios, simulate_points(scenarios, params)):
+        if isinstance(result, ThunnusError):
+            status[i] = STATUS_CODES["simulation_failed"]
+            messages[job.start + i] = str(result)
+            continue
+        try:
+            rows[i] = point_metrics(result, sc)
+        except ThunnusError as exc:
+            status[i] = STATUS_CODES["metrics_failed"]
+            messages[job.start + i] = str(exc)
+    metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in METRIC_COLUMNS}
+    return ChunkRows(job.index, job.start, job.stop, metrics, status, messages)
+
+
+# ----------------------------------------------------------------------------------------------------
+# Executors
+# ----------------------------------------------------------------------------------------------------
+
+
+def _worker_init(threads: int) -> None:
+    """A local worker process: Ctrl-C is the parent's to handle; share the cores among the workers."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.environ["NUMBA_NUM_THREADS"] = str(threads)
+    try:
+        import numba
+
+        numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+    except (ImportError, ValueError):  # pragma: no cover - numba is a dependency
+        pass
+
+
+def _run_serial(jobs, on_result):
+    for job in jobs:
+        on_result(compute_chunk(job))
+
+
+def _run_processes(jobs, workers: int, on_result):
+    import multiprocessing
+
+    threads = max(1, (os.cpu_count() or 1) // workers)
+    ctx = multiprocessing.get_context("spawn")
+    pool = ctx.Pool(workers, initializer=_worker_init, initargs=(threads,))
+    try:
+        for rows in pool.imap_unordered(compute_chunk, jobs):
+            on_result(rows)
+    except BaseException:
+        pool.terminate()
+        pool.join()
+        raise
+    pool.close()
+    pool.join()
+
+
+def connect_scheduler(address: str, timeout_s: float = 10.0):
+    """A Dask ``distributed.Client`` for ``address``, or a SweepError saying how to run locally."""
+    try:
+        from distributed import Client
+    except ImportError:
+        raise SweepError(f"--scheduler {address}: Dask distributed is not installed "
+                         "(pip install 'thunnus[distributed]'); or run locally with --workers N") from None
+    try:
+        return Client(address, timeout=f"{timeout_s}s", set_as_default=False)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        reason = " ".join(str(exc).split()) or type(exc).__name__
+        raise SweepError(f"--scheduler {address}: cannot reach the Dask scheduler ({reason[:160]}); "
+                         "check the address (tcp://HOST:8786) or run locally with --workers N") from None
+
+
+def _run_dask(jobs, client, on_result):
+    from distributed import as_completed
+
+    futures = []
+    try:
+        futures = client.map(compute_chunk, jobs, pure=False)
+        for future in as_completed(futures):
+            on_result(future.result())
+    except BaseException:
+        client.cancel(futures)
+        raise
+
+
+def run_jobs(jobs: Sequence[ChunkJob], on_result: Callable[[ChunkRows], None], *, workers: int = 1,
+             scheduler: str | None = None, client=None) -> None:
+    """Compute ``jobs``, calling ``on_result`` in this process for each finished chunk (any order).
+
+    ``scheduler`` (a Dask address, or an already connected ``client``) takes precedence over
+    ``workers``; ``workers = 1`` computes here.
+    """
+    if not jobs:
+        return
+    if scheduler or client is not None:
+        own = client is None
+        client = client if client is not None else connect_scheduler(scheduler)
+        try:
+            _run_dask(jobs, client, on_result)
+        finally:
+            if own:
+                client.close()
+    elif workers > 1:
+        _run_processes(jobs, min(workers, len(jobs)), on_result)
+    else:
+        _run_serial(jobs, on_result)

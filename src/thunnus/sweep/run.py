@@ -1,0 +1,221 @@
+"""Running a sweep end to end: store, chunks, executors, results table, plots.
+
+:func:`run_sweep` is what ``thunnus sweep`` calls. It resumes an interrupted run of the same plan from
+its store (:mod:`thunnus.sweep.store`), computes only the missing chunks, and writes the output
+directory atomically:
+
+``results.parquet``, ``results.csv``
+    one row per point, in plan order: ``point``, the swept inputs (units in the names), every metric
+    of ``metrics.json`` and ``status`` (0 = computed; see :data:`~thunnus.sweep.metrics.STATUS_CODES`).
+``sweep.json``
+    the plan hash, method, keys, base scenario and parameters, counts, the message of every failed
+    point, timings.
+``<kind>_<metric>_vs_<x>[_<y>].png``
+    the plots of ``[sweep.plot]``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from thunnus.sweep.execute import connect_scheduler, make_jobs, run_jobs
+from thunnus.sweep.metrics import METRIC_COLUMNS, STATUS_CODES
+from thunnus.sweep.spec import SweepError, SweepSpec, input_column, sweep_from_mapping
+from thunnus.sweep.store import SweepStore, store_path
+
+__all__ = ["SweepOutcome", "auto_chunk_size", "load_sweep", "read_results", "run_sweep"]
+
+RESULTS_PARQUET = "results.parquet"
+RESULTS_CSV = "results.csv"
+SWEEP_JSON = "sweep.json"
+
+#: The largest automatic chunk: big enough to keep the batch integrator busy, small enough that an
+#: interruption loses little work.
+MAX_AUTO_CHUNK = 256
+
+
+@dataclass(frozen=True)
+class SweepOutcome:
+    """What a sweep run did."""
+
+    out: Path
+    n_points: int
+    n_failed: int
+    computed_points: int
+    resumed_points: int
+    already_complete: bool
+    seconds: float
+
+
+def load_sweep(path: Path, params_file: Path | None = None,
+               assignments: Mapping[str, float] | None = None) -> SweepSpec:
+    """Read and validate a sweep file (with ``--params`` and ``--set`` applied)."""
+    from thunnus.io import read_parameters, read_toml
+    from thunnus.parameters import default_parameters
+
+    table = read_toml(path)
+    base = read_parameters(params_file) if params_file else default_parameters()
+    return sweep_from_mapping(table, base, assignments, origin=str(path))
+
+
+def auto_chunk_size(n_points: int, parallelism: int) -> int:
+    """Points per chunk when the file does not say: about 4 chunks per worker, at most 256."""
+    return max(1, min(MAX_AUTO_CHUNK, math.ceil(n_points / (4 * max(1, parallelism)))))
+
+
+def _finished(out: Path, plan_hash: str) -> bool:
+    meta = out / SWEEP_JSON
+    try:
+        info = json.loads(meta.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError):
+        return False
+    return info.get("plan_hash") == plan_hash and info.get("complete") is True
+
+
+def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray], dict[int, str]]:
+    points = spec.points()
+    n = spec.plan.size
+    metrics = {k: np.full(n, np.nan) for k in METRIC_COLUMNS}
+    status = np.full(n, -1, dtype=np.int64)
+    messages: dict[int, str] = {}
+    for rows in store.iter_chunks():
+        for k in METRIC_COLUMNS:
+            metrics[k][rows.start:rows.stop] = rows.metrics[k]
+        status[rows.start:rows.stop] = rows.status
+        messages.update(rows.messages)
+    if np.any(status < 0):  # pragma: no cover - every chunk is read above
+        raise SweepError(f"{store.path}: the store misses rows; rerun with --restart")
+    columns: dict[str, np.ndarray] = {"point": np.arange(n, dtype=np.int64)}
+    for key in spec.keys:
+        columns[input_column(key)] = np.asarray(points[key], dtype=float)
+    columns.update(metrics)
+    columns["status"] = status
+    return columns, messages
+
+
+def _write_parquet(path: Path, columns: Mapping[str, np.ndarray], metadata: Mapping) -> None:
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    table = pa.table({k: pa.array(v) for k, v in columns.items()})
+    table = table.replace_schema_metadata({"thunnus": json.dumps(metadata, default=str)})
+    pq.write_table(table, path)
+
+
+def read_results(out: Path) -> dict[str, np.ndarray]:
+    """The columns of a sweep's ``results.parquet``."""
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(Path(out) / RESULTS_PARQUET)
+    return {name: table.column(name).to_numpy() for name in table.column_names}
+
+
+def _write_output(staging: Path, spec: SweepSpec, columns, messages, meta, plots: bool) -> None:
+    from thunnus.io import write_csv_columns, write_json
+
+    _write_parquet(staging / RESULTS_PARQUET, columns, {"plan_hash": meta["plan_hash"]})
+    write_csv_columns(staging / RESULTS_CSV, columns, float_format="%.12g")
+    write_json(staging / SWEEP_JSON, {**meta, "failed_points": {str(k): v for k, v in sorted(messages.items())}})
+    if plots:
+        from thunnus.sweep.plots import draw_plot
+
+        for plot in spec.plots:
+            draw_plot(plot, columns, method=spec.plan.method, keys=spec.keys, path=staging / plot.filename)
+
+
+def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | None = None,
+              overwrite: bool = False, restart: bool = False, plots: bool = True,
+              progress: Callable[[int, int], None] | None = None, command: str = "thunnus sweep",
+              inputs: Sequence[Path] = ()) -> SweepOutcome:
+    """Run (or resume, or recognise as finished) a sweep into ``out``.
+
+    Parameters
+    ----------
+    spec : SweepSpec
+        The validated sweep.
+    out : Path
+        The output directory (written atomically; see the module docstring for its files).
+    workers : int
+        Local processes (1: compute in this process).
+    scheduler : str, optional
+        A Dask scheduler address (``tcp://HOST:8786``); overrides ``workers``.
+    overwrite : bool
+        Replace an existing thunnus output at ``out`` that is not this sweep's finished result.
+    restart : bool
+        Discard an interrupted run's partial results instead of resuming them.
+    plots : bool
+        Draw the plots of ``[sweep.plot]``.
+    progress : callable, optional
+        ``progress(done_points, total_points)`` after each chunk.
+    command, inputs
+        Recorded in the output's manifest; ``inputs`` may not lie inside ``out``.
+
+    Raises
+    ------
+    SweepError, OutputError
+        Unreachable scheduler, a store of a different plan, a refused output path.
+    """
+    from thunnus.io import atomic_output_dir
+
+    t0 = time.perf_counter()
+    out = Path(out)
+    plan_hash = spec.plan_hash()
+    n = spec.plan.size
+    work = store_path(out)
+    if _finished(out, plan_hash) and not restart:
+        if work.is_dir():
+            SweepStore.discard(work)
+        info = json.loads((out / SWEEP_JSON).read_text(encoding="utf-8"))
+        return SweepOutcome(out, n, int(info.get("n_failed", 0)), 0, 0, True, time.perf_counter() - t0)
+
+    client = connect_scheduler(scheduler) if scheduler else None
+    try:
+        with atomic_output_dir(out) as staging:
+            if restart:
+                SweepStore.discard(work)
+            parallelism = workers if not scheduler else max(1, len(client.ncores() or {}) or 1)
+            chunk = spec.chunk_size or auto_chunk_size(n, parallelism)
+            with SweepStore.open(work, plan_hash, n, chunk, spec.origin) as store:
+                missing = store.missing_chunks()
+                resumed = n - sum(store.chunk_bounds(i)[1] - store.chunk_bounds(i)[0] for i in missing)
+                done = resumed
+                if progress:
+                    progress(done, n)
+
+                def committed(rows) -> None:
+                    nonlocal done
+                    store.commit(rows)
+                    done += rows.stop - rows.start
+                    if progress:
+                        progress(done, n)
+
+                t_compute = time.perf_counter()
+                jobs = make_jobs(spec, store.chunk_size, missing)
+                run_jobs(jobs, committed, workers=workers, scheduler=scheduler, client=client)
+                compute_s = time.perf_counter() - t_compute
+                columns, messages = _columns(spec, store)
+                n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
+                meta = {
+                    "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
+                    "method": spec.plan.method, "keys": list(spec.keys),
+                    "columns": {input_column(k): k for k in spec.keys},
+                    "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
+                    "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,
+                    "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
+                    "compute_seconds": compute_s, "workers": workers, "scheduler": scheduler,
+                    "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
+                    "command": command,
+                }
+                _write_output(staging, spec, columns, messages, meta, plots)
+        SweepStore.discard(work)
+    finally:
+        if client is not None:
+            client.close()
+    return SweepOutcome(out, n, n_failed, n - resumed, resumed, False, time.perf_counter() - t0)
