@@ -21,6 +21,8 @@ def sweep_command(
     scheduler: Annotated[str | None, typer.Option(
         "--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786 (pip install 'thunnus[distributed]').",
     )] = None,
+    scheduler_timeout: Annotated[float, typer.Option(
+        "--scheduler-timeout", min=0.1, help="Seconds to wait for the Dask scheduler.")] = 10.0,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace a previous thunnus output in OUT.")]
     = False,
     restart: Annotated[bool, typer.Option(
@@ -35,7 +37,8 @@ def sweep_command(
     spec = load_sweep(sweep_file, params_file, parse_assignments(assignments) if assignments else None)
     inputs = [sweep_file] + ([params_file] if params_file else [])
     with progress_bar("sweep") as update:
-        outcome = run_sweep(spec, out, workers=workers, scheduler=scheduler, overwrite=overwrite,
+        outcome = run_sweep(spec, out, workers=workers, scheduler=scheduler,
+                            scheduler_timeout_s=scheduler_timeout, overwrite=overwrite,
                             restart=restart, plots=plots, progress=update,
                             command="thunnus sweep " + " ".join(_argv()), inputs=inputs)
     if outcome.already_complete:

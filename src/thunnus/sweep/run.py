@@ -131,6 +131,7 @@ def _write_output(staging: Path, spec: SweepSpec, columns, messages, meta, plots
 
 
 def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | None = None,
+              scheduler_timeout_s: float = 10.0,
               overwrite: bool = False, restart: bool = False, plots: bool = True,
               progress: Callable[[int, int], None] | None = None, command: str = "thunnus sweep",
               inputs: Sequence[Path] = ()) -> SweepOutcome:
@@ -146,6 +147,8 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
         Local processes (1: compute in this process).
     scheduler : str, optional
         A Dask scheduler address (``tcp://HOST:8786``); overrides ``workers``.
+    scheduler_timeout_s : float
+        How long to wait for the scheduler before giving up [s].
     overwrite : bool
         Replace an existing thunnus output at ``out`` that is not this sweep's finished result.
     restart : bool
@@ -175,7 +178,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
         info = json.loads((out / SWEEP_JSON).read_text(encoding="utf-8"))
         return SweepOutcome(out, n, int(info.get("n_failed", 0)), 0, 0, True, time.perf_counter() - t0)
 
-    client = connect_scheduler(scheduler) if scheduler else None
+    client = connect_scheduler(scheduler, scheduler_timeout_s) if scheduler else None
     try:
         with atomic_output_dir(out) as staging:
             if restart:

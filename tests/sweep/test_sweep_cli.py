@@ -1,0 +1,195 @@
+"""``thunnus sweep``: outputs, validation errors (exit 2, one line naming the file and key), resume rules."""
+
+import json
+import textwrap
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from thunnus.cli import main
+from thunnus.sweep import load_sweep, read_results, run_sweep
+from thunnus.sweep.store import store_path
+
+BASE = """\
+[scenario]
+kind = "biased"
+duration_s = 2.0
+"""
+
+GRID = BASE + """\
+[sweep]
+method = "grid"
+chunk_size = 2
+[sweep.grid]
+tail_angle_deg = { start = 0.0, stop = 10.0, num = 3 }
+k = { values = [3.0, 4.0] }
+[sweep.plot]
+metrics = ["average_turning_rate_deg_per_s", "speed_BL_per_s"]
+"""
+
+
+def write(tmp_path, text, name="sweep.toml"):
+    path = tmp_path / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def run(argv, capsys):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_grid_sweep_writes_rows_metrics_and_plots(tmp_path, capsys):
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    code, stdout, err = run(["sweep", sweep, "--out", out], capsys)
+    assert code == 0, err
+    assert "6 points" in stdout
+    table = pd.read_csv(out / "results.csv")
+    assert list(table.columns[:3]) == ["point", "tail_angle_deg", "k"]
+    assert "average_turning_rate_deg_per_s" in table.columns and "status" in table.columns
+    assert len(table) == 6 and (table["status"] == 0).all()
+    parquet = pd.read_parquet(out / "results.parquet")
+    np.testing.assert_allclose(parquet["speed_BL_per_s"], table["speed_BL_per_s"], rtol=1e-10)
+    # a larger tail angle turns faster; the straight runs do not turn at all
+    straight = table[table.tail_angle_deg == 0]
+    assert np.all(np.abs(straight["average_turning_rate_deg_per_s"]) < 1e-6)
+    for k in (3.0, 4.0):
+        rates = table[table.k == k].sort_values("tail_angle_deg")["average_turning_rate_deg_per_s"].to_numpy()
+        assert np.all(np.diff(rates) > 0)
+    assert (out / "heatmap_average_turning_rate_deg_per_s_vs_tail_angle_deg_k.png").stat().st_size > 5000
+    meta = json.loads((out / "sweep.json").read_text())
+    assert meta["n_points"] == 6 and meta["n_failed"] == 0 and meta["complete"] is True
+    assert not store_path(out).exists()
+
+
+def test_sweep_rows_equal_single_simulate_runs(tmp_path, capsys):
+    """Each row's metrics are those `thunnus simulate` writes to metrics.json for that point."""
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    assert run(["sweep", sweep, "--out", out, "--no-plots"], capsys)[0] == 0
+    table = pd.read_csv(out / "results.csv")
+    row = table[(table.tail_angle_deg == 10.0) & (table.k == 4.0)].iloc[0]
+    scenario = write(tmp_path, BASE.replace('duration_s = 2.0', 'duration_s = 2.0\ntail_angle_deg = 10.0'),
+                     "one.toml")
+    assert run(["simulate", scenario, "--out", tmp_path / "one", "--set", "k=4", "--no-plots"], capsys)[0] == 0
+    metrics = json.loads((tmp_path / "one" / "metrics.json").read_text())
+    for key in ("distance_m", "heading_change_deg", "average_turning_rate_deg_per_s", "speed_BL_per_s",
+                "turning_radius_BL"):
+        assert row[key] == pytest.approx(metrics[key], rel=1e-9), key
+
+
+def test_a_finished_sweep_is_not_recomputed(tmp_path, capsys):
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    assert run(["sweep", sweep, "--out", out, "--no-plots"], capsys)[0] == 0
+    before = (out / "results.parquet").stat().st_mtime_ns
+    code, stdout, _ = run(["sweep", sweep, "--out", out, "--no-plots"], capsys)
+    assert code == 0 and "already complete" in stdout and "nothing recomputed" in stdout
+    assert (out / "results.parquet").stat().st_mtime_ns == before
+
+
+def _one_error_line(code, err, *needles):
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err
+    for needle in needles:
+        assert needle in lines[0], (needle, lines[0])
+
+
+@pytest.mark.parametrize("sweep_table, needles", [
+    ('[sweep]\nmethod = "grid"\n[sweep.grid]\nkk = { start = 1.0, stop = 2.0, num = 3 }\n',
+     ["sweep.grid.kk", "unknown key"]),
+    ('[sweep]\nmethod = "grid"\n[sweep.grid]\nk = { start = 3.0, stop = 4.0, num = 0 }\n',
+     ["sweep.grid.k", "empty range"]),
+    ('[sweep]\nmethod = "monte_carlo"\nsamples = 10\nseed = 1\n[sweep.distributions]\n'
+     'k = { distribution = "uniform", low = 5.0, high = 3.0 }\n', ["sweep.distributions.k", "low < high"]),
+    ('[sweep]\nmethod = "latin_hypercube"\nsamples = 10\nseed = 1\n[sweep.distributions]\n'
+     'Cdx = { distribution = "truncated_normal", mean = 0.1, std = 0.01, low = 1.0, high = 2.0 }\n',
+     ["sweep.distributions.Cdx", "check the bounds"]),
+    ('[sweep]\nmethod = "monte_carlo"\nsamples = 0\nseed = 1\n[sweep.distributions]\n'
+     'k = { low = 3.0, high = 4.0 }\n', ["sweep.samples", "empty"]),
+    ('[sweep]\nmethod = "sobol"\n', ["sweep.method", "unknown"]),
+    ('[sweep]\nmethod = "grid"\nfoo = 1\n[sweep.grid]\nk = { values = [3.0] }\n', ["sweep.foo", "unknown key"]),
+    ('[sweep]\nmethod = "grid"\n[sweep.grid]\nk = { start = 0.5, stop = 4.0, num = 3 }\n', ["'k'", "point 0"]),
+    ('[sweep]\nmethod = "grid"\n[sweep.grid]\nturn_at_s = { values = [1.0] }\n', ["turn_at_s", "coasted"]),
+    ('[sweep]\nmethod = "grid"\n[sweep.grid]\nk = { values = [3.0] }\n[sweep.plot]\nmetrics = ["speed"]\n',
+     ["sweep.plot.metrics", "unknown metric"]),
+    ('[sweep]\nmethod = "grid"\n[sweep.grid]\nk = { values = [3.0] }\n[sweep.plot]\nx = "Cdx"\n',
+     ["sweep.plot.x", "not a swept key"]),
+])
+def test_bad_sweep_files_exit_2_with_one_line(tmp_path, capsys, sweep_table, needles):
+    sweep = write(tmp_path, BASE + sweep_table)
+    out = tmp_path / "out"
+    code, _, err = run(["sweep", sweep, "--out", out], capsys)
+    _one_error_line(code, err, str(sweep), *needles)
+    assert not out.exists() and not store_path(out).exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["sweep.toml"]
+
+
+def test_missing_sweep_table_and_unknown_scenario_key(tmp_path, capsys):
+    code, _, err = run(["sweep", write(tmp_path, BASE), "--out", tmp_path / "o"], capsys)
+    _one_error_line(code, err, "[sweep]")
+    code, _, err = run(["sweep", write(tmp_path, BASE + "speed = 1\n" + GRID[len(BASE):]), "--out",
+                        tmp_path / "o"], capsys)
+    _one_error_line(code, err, "scenario.speed", "unknown key")
+
+
+def _interrupted_run(spec, out, after_points):
+    """Run until ``after_points`` points are committed, then interrupt as Ctrl-C does."""
+    def progress(done, total):
+        if done >= after_points:
+            raise KeyboardInterrupt
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(spec, out, progress=progress, plots=False)
+
+
+def test_a_changed_sweep_file_is_refused_on_resume(tmp_path, capsys):
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    _interrupted_run(load_sweep(sweep), out, 2)
+    store = store_path(out)
+    assert store.is_dir() and not out.exists()
+    sweep.write_text(GRID.replace("stop = 10.0", "stop = 12.0"))
+    code, _, err = run(["sweep", sweep, "--out", out], capsys)
+    _one_error_line(code, err, str(sweep), "changed since the interrupted sweep", "--restart")
+    assert store.is_dir() and not out.exists()
+    # --restart discards the old partial results and computes the new plan
+    code, stdout, err = run(["sweep", sweep, "--out", out, "--restart", "--no-plots"], capsys)
+    assert code == 0, err
+    assert read_results(out)["tail_angle_deg"].max() == 12.0 and not store.exists()
+
+
+def test_resume_after_keyboard_interrupt_computes_only_the_missing_points(tmp_path, capsys):
+    sweep = write(tmp_path, GRID)
+    full = tmp_path / "full"
+    assert run(["sweep", sweep, "--out", full, "--no-plots"], capsys)[0] == 0
+    out = tmp_path / "out"
+    _interrupted_run(load_sweep(sweep), out, 4)
+    code, stdout, err = run(["sweep", sweep, "--out", out, "--no-plots"], capsys)
+    assert code == 0, err
+    assert "2 computed, 4 resumed" in stdout
+    assert (out / "results.csv").read_text() == (full / "results.csv").read_text()
+
+
+def test_unreachable_scheduler_exits_2_with_a_hint_to_run_locally(tmp_path, capsys):
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    code, _, err = run(["sweep", sweep, "--out", out, "--scheduler", "tcp://127.0.0.1:9",
+                        "--scheduler-timeout", "0.5"], capsys)
+    _one_error_line(code, err, "--scheduler tcp://127.0.0.1:9", "cannot reach", "--workers")
+    assert not out.exists() and not store_path(out).exists()
+
+
+def test_a_foreign_directory_in_the_store_place_is_not_touched(tmp_path, capsys):
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    foreign = store_path(out)
+    foreign.mkdir()
+    (foreign / "notes.txt").write_text("mine")
+    code, _, err = run(["sweep", sweep, "--out", out], capsys)
+    _one_error_line(code, err, "not a thunnus sweep store")
+    assert (foreign / "notes.txt").read_text() == "mine"
