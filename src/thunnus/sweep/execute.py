@@ -194,7 +194,7 @@ def _run_dask(jobs, client, on_result):
     futures = []
     try:
         futures = client.map(compute_chunk, jobs, pure=False)
-        for future in as_completed(futures):
+        for future in as_completed(futures, loop=client.loop):
             on_result(future.result())
     except BaseException:
         client.cancel(futures)
