@@ -80,7 +80,7 @@ def test_killed_sweep_resumes_row_for_row(tmp_path, reference, sig):
                            capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr
     assert f"{2 * committed} resumed" in rerun.stdout
-    meta = json.loads((out / "sweep.json").read_text())
+    meta = json.loads((out / "results.json").read_text())
     # nothing lost, nothing repeated: exactly the missing chunks were computed
     assert meta["resumed_points"] == 2 * committed
     assert meta["computed_points"] == 120 - 2 * committed

@@ -60,7 +60,7 @@ def test_grid_sweep_writes_rows_metrics_and_plots(tmp_path, capsys):
         rates = table[table.k == k].sort_values("tail_angle_deg")["average_turning_rate_deg_per_s"].to_numpy()
         assert np.all(np.diff(rates) > 0)
     assert (out / "heatmap_average_turning_rate_deg_per_s_vs_tail_angle_deg_k.png").stat().st_size > 5000
-    meta = json.loads((out / "sweep.json").read_text())
+    meta = json.loads((out / "results.json").read_text())
     assert meta["n_points"] == 6 and meta["n_failed"] == 0 and meta["complete"] is True
     assert not store_path(out).exists()
 
@@ -193,3 +193,20 @@ def test_a_foreign_directory_in_the_store_place_is_not_touched(tmp_path, capsys)
     code, _, err = run(["sweep", sweep, "--out", out], capsys)
     _one_error_line(code, err, "not a thunnus sweep store")
     assert (foreign / "notes.txt").read_text() == "mine"
+
+
+def test_an_existing_output_needs_overwrite_and_a_foreign_one_is_refused(tmp_path, capsys):
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    assert run(["sweep", sweep, "--out", out, "--no-plots"], capsys)[0] == 0
+    changed = write(tmp_path, GRID.replace("stop = 10.0", "stop = 8.0"), "changed.toml")
+    code, _, err = run(["sweep", changed, "--out", out, "--no-plots"], capsys)
+    _one_error_line(code, err, "--overwrite")
+    assert run(["sweep", changed, "--out", out, "--no-plots", "--overwrite"], capsys)[0] == 0
+    assert read_results(out)["tail_angle_deg"].max() == 8.0
+    foreign = tmp_path / "foreign"
+    foreign.mkdir()
+    (foreign / "data.txt").write_text("keep")
+    code, _, err = run(["sweep", sweep, "--out", foreign, "--overwrite"], capsys)
+    _one_error_line(code, err, "not written by thunnus")
+    assert (foreign / "data.txt").read_text() == "keep" and not store_path(foreign).exists()

@@ -14,7 +14,7 @@ from thunnus.cli import ParamsOption, SetOption, app
 def sweep_command(
     sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a [sweep] table.")],
     out: Annotated[Path, typer.Option("--out", help="Output directory: results.parquet, results.csv, "
-                                      "sweep.json, plots.")],
+                                      "results.json, plots.")],
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Local worker processes.")] = 1,
@@ -45,7 +45,7 @@ def sweep_command(
         typer.echo(f"{out}: already complete ({outcome.n_points} points, same plan); nothing recomputed")
         return
     resumed = f", {outcome.resumed_points} resumed from an interrupted run" if outcome.resumed_points else ""
-    failed = (f"; WARNING: {outcome.n_failed} points failed (status != 0, messages in sweep.json)"
+    failed = (f"; WARNING: {outcome.n_failed} points failed (status != 0, messages in results.json)"
               if outcome.n_failed else "")
     typer.echo(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}), "
                f"{outcome.computed_points} computed{resumed} in {outcome.seconds:.1f} s{failed}")

@@ -6,10 +6,11 @@ directory atomically:
 
 ``results.parquet``, ``results.csv``
     one row per point, in plan order: ``point``, the swept inputs (units in the names), every metric
-    of ``metrics.json`` and ``status`` (0 = computed; see :data:`~thunnus.sweep.metrics.STATUS_CODES`).
-``sweep.json``
-    the plan hash, method, keys, base scenario and parameters, counts, the message of every failed
-    point, timings.
+    of ``metrics.json``, ``status`` (0 = computed; see :data:`~thunnus.sweep.metrics.STATUS_CODES`) and
+    ``message`` (why a point failed; empty otherwise). The CSV writes an infinite radius (no net turn)
+    as an empty field, as ``metrics.json`` writes ``null``; the Parquet file keeps ``inf``.
+``results.json``
+    the CSV's metadata: plan hash, method, keys, base scenario and parameters, counts, timings.
 ``<kind>_<metric>_vs_<x>[_<y>].png``
     the plots of ``[sweep.plot]``.
 """
@@ -34,7 +35,7 @@ __all__ = ["SweepOutcome", "auto_chunk_size", "load_sweep", "read_results", "run
 
 RESULTS_PARQUET = "results.parquet"
 RESULTS_CSV = "results.csv"
-SWEEP_JSON = "sweep.json"
+SWEEP_JSON = "results.json"
 
 #: The largest automatic chunk: big enough to keep the batch integrator busy, small enough that an
 #: interruption loses little work.
@@ -97,6 +98,7 @@ def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray],
         columns[input_column(key)] = np.asarray(points[key], dtype=float)
     columns.update(metrics)
     columns["status"] = status
+    columns["message"] = np.array([messages.get(i, "") for i in range(n)], dtype=object)
     return columns, messages
 
 
@@ -104,7 +106,7 @@ def _write_parquet(path: Path, columns: Mapping[str, np.ndarray], metadata: Mapp
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    table = pa.table({k: pa.array(v) for k, v in columns.items()})
+    table = pa.table({k: pa.array(list(v) if v.dtype == object else v) for k, v in columns.items()})
     table = table.replace_schema_metadata({"thunnus": json.dumps(metadata, default=str)})
     pq.write_table(table, path)
 
@@ -114,15 +116,14 @@ def read_results(out: Path) -> dict[str, np.ndarray]:
     import pyarrow.parquet as pq
 
     table = pq.read_table(Path(out) / RESULTS_PARQUET)
-    return {name: table.column(name).to_numpy() for name in table.column_names}
+    return {name: table.column(name).to_numpy(zero_copy_only=False) for name in table.column_names}
 
 
-def _write_output(staging: Path, spec: SweepSpec, columns, messages, meta, plots: bool) -> None:
-    from thunnus.io import write_csv_columns, write_json
+def _write_output(staging: Path, spec: SweepSpec, columns, meta, plots: bool) -> None:
+    from thunnus.io import write_table
 
     _write_parquet(staging / RESULTS_PARQUET, columns, {"plan_hash": meta["plan_hash"]})
-    write_csv_columns(staging / RESULTS_CSV, columns, float_format="%.12g")
-    write_json(staging / SWEEP_JSON, {**meta, "failed_points": {str(k): v for k, v in sorted(messages.items())}})
+    write_table(staging / RESULTS_CSV, columns, meta, float_format="%.12g")
     if plots:
         from thunnus.sweep.plots import draw_plot
 
@@ -165,7 +166,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
     SweepError, OutputError
         Unreachable scheduler, a store of a different plan, a refused output path.
     """
-    from thunnus.io import atomic_output_dir
+    from thunnus.io import atomic_output_dir, check_output_dir
 
     t0 = time.perf_counter()
     out = Path(out)
@@ -178,9 +179,10 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
         info = json.loads((out / SWEEP_JSON).read_text(encoding="utf-8"))
         return SweepOutcome(out, n, int(info.get("n_failed", 0)), 0, 0, True, time.perf_counter() - t0)
 
+    check_output_dir(out, inputs=inputs, overwrite=overwrite)  # refuse a bad --out before any work
     client = connect_scheduler(scheduler, scheduler_timeout_s) if scheduler else None
     try:
-        with atomic_output_dir(out) as staging:
+        with atomic_output_dir(out, command="sweep", inputs=inputs, overwrite=overwrite) as staging:
             if restart:
                 SweepStore.discard(work)
             parallelism = workers if not scheduler else max(1, len(client.ncores() or {}) or 1)
@@ -203,7 +205,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
                 jobs = make_jobs(spec, store.chunk_size, missing)
                 run_jobs(jobs, committed, workers=workers, scheduler=scheduler, client=client)
                 compute_s = time.perf_counter() - t_compute
-                columns, messages = _columns(spec, store)
+                columns, _ = _columns(spec, store)
                 n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
                 meta = {
                     "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
@@ -216,7 +218,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
                     "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
                     "command": command,
                 }
-                _write_output(staging, spec, columns, messages, meta, plots)
+                _write_output(staging, spec, columns, meta, plots)
         SweepStore.discard(work)
     finally:
         if client is not None:
