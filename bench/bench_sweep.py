@@ -1,0 +1,256 @@
+"""Benchmark sweeps: `thunnus sweep` against a plain C RK4 yardstick and a loop of solve_ivp runs.
+
+Measures, on this machine, in one run:
+
+1. the C yardstick: ``bench/c/rk4_biased.c`` compiled here with ``cc -O2``, a fixed-step RK4 (dt 0.01 s)
+   of the same equations (the `paper` model of a biased swimming turn), 100 tail angles x 100 values of
+   k, 30 s each, on one core; its process start is included;
+2. the same 10,000 biased runs of 30 s through ``thunnus sweep`` (a subprocess: process start, imports,
+   plan, integration, every metric, Parquet/CSV output), with 1 and 2 workers;
+3. the same through a loop of single ``thunnus.simulation.simulate`` calls (each one SciPy ``solve_ivp``
+   run, the baseline a researcher would write) plus the same metrics: a random sample of points is
+   timed and the total extrapolated (said so in the table);
+4. points per second against workers on a 2,000-point sweep (process start included, and the compute
+   time the sweep itself records);
+5. one coasted turn through ``thunnus simulate`` (a subprocess, process start included).
+
+Prints the numbers; with ``--write PATH`` replaces the ``## Sweeps`` section of docs/performance.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import re
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import textwrap
+import time
+from datetime import date
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+THUNNUS = [sys.executable, "-c", "import sys; from thunnus.cli import main; sys.exit(main(sys.argv[1:]))"]
+MODEL_TABLE = ""  # filled in main() when the installed thunnus has named models
+
+
+def cpu_model() -> str:
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def wall(cmd, **kwargs) -> tuple[float, subprocess.CompletedProcess]:
+    t0 = time.perf_counter()
+    proc = subprocess.run(cmd, capture_output=True, text=True, **kwargs)
+    elapsed = time.perf_counter() - t0
+    if proc.returncode != 0:
+        raise SystemExit(f"{' '.join(map(str, cmd[:1] + cmd[3:]))} failed:\n{proc.stderr}")
+    return elapsed, proc
+
+
+def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0) -> Path:
+    path = root / f"sweep_{n_theta}x{n_k}.toml"
+    path.write_text(textwrap.dedent(f"""\
+        [scenario]
+        kind = "biased"
+        duration_s = {duration_s}
+        {MODEL_TABLE}
+        [sweep]
+        method = "grid"
+        [sweep.grid]
+        tail_angle_deg = {{ start = 0.0, stop = 15.0, num = {n_theta} }}
+        k = {{ start = 2.0, stop = 5.0, num = {n_k} }}
+        """))
+    return path
+
+
+def c_constants(path: Path) -> None:
+    """The derived constants of the default parameter set, for the C program."""
+    from thunnus.dynamics import ManeuveringModel
+    from thunnus.parameters import default_parameters
+    from thunnus.scenarios import InitialState
+
+    p = default_parameters()
+    model = ManeuveringModel.from_parameters(p)
+    tr = model.tail
+    ini = InitialState()
+    values = [p.rho, p.wetted_area, p.Cdx, p.presented_area, p.Cdy,
+              p.plate_D1**3 * p.plate_A1 + p.plate_D2**3 * p.plate_A2, p.yaw_drag_factor,
+              0.5 * (p.plate_A2 * p.plate_D2 - p.plate_A1 * p.plate_D1), p.l_tail, p.m, p.m11, p.m22, p.m26,
+              *model.mass_inverse.ravel(), tr.tail_added_mass, tr.amplitude, tr.slope, tr.omega, tr.wave_number,
+              ini.x, ini.y]
+    path.write_text(" ".join(repr(float(v)) for v in values) + "\n")
+
+
+def run_c(root: Path, n_theta: int, n_k: int, duration_s: float, dt: float):
+    exe = root / "rk4_biased"
+    t0 = time.perf_counter()
+    subprocess.run(["cc", "-O2", "-o", str(exe), str(HERE / "c" / "rk4_biased.c"), "-lm"], check=True)
+    compile_s = time.perf_counter() - t0
+    constants = root / "constants.txt"
+    c_constants(constants)
+    elapsed, proc = wall([str(exe), str(constants), str(n_theta), "0", "15", str(n_k), "2", "5", str(duration_s),
+                          str(dt)])
+    lines = proc.stdout.split("\n")
+    inner = float(lines[0])
+    final = np.array([[float(x) for x in ln.split()] for ln in lines[1:] if ln.strip()])
+    return compile_s, elapsed, inner, final
+
+
+def c_accuracy(final: np.ndarray, duration_s: float) -> float:
+    """Largest relative difference of the C runs' final heading from thunnus's simulate, on a sample."""
+    from thunnus.parameters import default_parameters
+    from thunnus.scenarios import biased_turn
+    from thunnus.simulation import simulate
+
+    rng = np.random.default_rng(0)
+    worst = 0.0
+    for i in rng.choice(final.shape[0], 5, replace=False):
+        theta, k = final[i, 0], final[i, 1]
+        if theta == 0:
+            continue
+        run = simulate(biased_turn(theta, duration_s=duration_s), default_parameters().replace(k=k))
+        worst = max(worst, abs(final[i, 4] - run.psi[-1]) / abs(run.psi[-1]))
+    return worst
+
+
+def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, int]:
+    """Seconds per point of a loop of single simulate() calls plus the same metrics, on a random sample."""
+    from thunnus.parameters import default_parameters
+    from thunnus.reproduce import measure
+    from thunnus.scenarios import biased_turn
+    from thunnus.simulation import simulate
+
+    rng = np.random.default_rng(1)
+    base = default_parameters()
+    simulate(biased_turn(5.0, duration_s=2.0))  # warm up
+    times = []
+    for theta, k in zip(rng.uniform(0, 15, sample), rng.uniform(2, 5, sample)):
+        t0 = time.perf_counter()
+        scenario = biased_turn(float(theta), duration_s=duration_s)
+        measure(simulate(scenario, base.replace(k=float(k))), scenario)
+        times.append(time.perf_counter() - t0)
+    return statistics.mean(times), sample
+
+
+def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, dict]:
+    out = root / name
+    if out.exists():
+        shutil.rmtree(out)
+    elapsed, _ = wall([*THUNNUS, "sweep", str(sweep), "--out", str(out), "--workers", str(workers), "--no-plots"])
+    meta = json.loads((out / "results.json").read_text())
+    return elapsed, meta
+
+
+def main() -> None:
+    global MODEL_TABLE
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write", type=Path, help="update the '## Sweeps' section of this file")
+    ap.add_argument("--loop-sample", type=int, default=20, help="points timed for the solve_ivp loop")
+    args = ap.parse_args()
+    try:
+        from thunnus.models import MODEL_NAMES  # noqa: F401
+
+        MODEL_TABLE = '[model]\nname = "paper"'
+    except ImportError:
+        MODEL_TABLE = ""
+    duration = 30.0
+    root = Path(tempfile.mkdtemp(prefix="thunnus-bench-sweep-"))
+    rows: list[tuple[str, str]] = []
+    try:
+        compile_s, c_wall, c_inner, final = run_c(root, 100, 100, duration, 0.01)
+        c_err = c_accuracy(final, duration)
+        print(f"C RK4: {c_wall:.3f} s wall ({c_inner:.3f} s integrating), compile {compile_s:.2f} s, "
+              f"final heading within {100 * c_err:.3f} % of simulate")
+
+        big = sweep_file(root, 100, 100, duration)
+        run_sweep(root, sweep_file(root, 4, 2, 2.0), 1, "warm")  # compile caches, as any second run has
+        sweeps = {}
+        for workers in (1, 2):
+            sweeps[workers] = run_sweep(root, big, workers, f"big{workers}")
+            print(f"thunnus sweep 10,000 x 30 s, {workers} worker(s): {sweeps[workers][0]:.2f} s "
+                  f"(compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
+        per_point, sample = solve_ivp_loop(args.loop_sample, duration)
+        loop_total = per_point * 10_000
+        print(f"solve_ivp loop: {per_point:.4f} s per point (sample of {sample}) -> {loop_total:.0f} s for 10,000")
+
+        medium = sweep_file(root, 50, 40, duration)
+        scaling = {}
+        for workers in (1, 2, 4):
+            elapsed, meta = run_sweep(root, medium, workers, f"medium{workers}")
+            scaling[workers] = (elapsed, meta["compute_seconds"], meta["n_points"])
+            print(f"2,000 points, {workers} worker(s): {meta['n_points'] / elapsed:.0f} points/s end to end, "
+                  f"{meta['n_points'] / meta['compute_seconds']:.0f} points/s computing")
+
+        coasted = Path(__file__).resolve().parents[1] / "src" / "thunnus" / "data" / "scenarios" / "coasted.toml"
+        sim_times = []
+        for i in range(3):
+            out = root / f"sim{i}"
+            sim_times.append(wall([*THUNNUS, "simulate", str(coasted), "--out", str(out)])[0])
+        sim_no_plots = wall([*THUNNUS, "simulate", str(coasted), "--out", str(root / "simnp"), "--no-plots"])[0]
+        print(f"thunnus simulate coasted.toml: best {min(sim_times):.2f} s, median {statistics.median(sim_times):.2f} s "
+              f"(without plots {sim_no_plots:.2f} s)")
+        load = os.getloadavg()
+    finally:
+        shutil.rmtree(root, ignore_errors=True)
+
+    best_sweep = min(s[0] for s in sweeps.values())
+    best_workers = min(sweeps, key=lambda w: sweeps[w][0])
+    rows = [
+        ("C RK4 yardstick (cc -O2, dt 0.01 s, 1 core), process included", f"{c_wall:.2f} s"),
+        *[(f"`thunnus sweep` with --workers {w} (process start included)", f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)")
+          for w, s in sweeps.items()],
+        (f"loop of `simulate` (solve_ivp) + metrics, extrapolated from {sample} random points",
+         f"{loop_total:.0f} s ({per_point * 1e3:.0f} ms per point)"),
+    ]
+    summary = [
+        f"- 10,000-point sweep: **{best_sweep:.1f} s** end to end (best with --workers {best_workers}); target < 20 s.",
+        f"- against the solve_ivp loop: **{loop_total / best_sweep:.0f} x** faster; target >= 50 x.",
+        f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its time; target <= 3 x. The C program "
+        f"integrates only (no samples kept, no metrics, no output files); its final heading agrees with "
+        f"`simulate` within {100 * c_err:.2f} % on a sample of 5 points.",
+        f"- `thunnus simulate` of one coasted turn: **{min(sim_times):.2f} s** best of 3 (median "
+        f"{statistics.median(sim_times):.2f} s) with the two PNG plots, {sim_no_plots:.2f} s with --no-plots; "
+        "target < 1.5 s.",
+    ]
+    scaling_rows = [f"| {w} | {n / e:.0f} | {n / c:.0f} |" for w, (e, c, n) in scaling.items()]
+    text = "\n".join([
+        "## Sweeps", "",
+        f"Measured with `python bench/bench_sweep.py --write docs/performance.md` on {date.today().isoformat()}: "
+        f"{os.cpu_count()} cores ({cpu_model()}), Python {platform.python_version()}, NumPy {np.__version__}; "
+        f"load average at the end {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f} (a shared machine: other jobs may "
+        "run at the same time). Every sweep is a fresh `thunnus sweep` process (imports and Numba's cached "
+        "machine code loaded, plan, integration, every metric of `metrics.json`, Parquet and CSV written); "
+        "one small sweep runs first so that the compile cache is warm, as on any run after the first.", "",
+        "10,000 biased runs of 30 s (tail angle 0-15 deg x k 2-5, 100 x 100, `paper` model):", "",
+        "| what | wall time |", "|---|---|",
+        *[f"| {a} | {b} |" for a, b in rows], "",
+        *summary, "",
+        "Points per second against workers (2,000 points of 30 s; 'end to end' includes the process start):", "",
+        "| workers | points/s end to end | points/s computing |", "|---|---|---|",
+        *scaling_rows, "",
+    ])
+    print(text)
+    if args.write:
+        doc = args.write.read_text() if args.write.exists() else "# Performance\n\n"
+        if "## Sweeps" in doc:
+            doc = re.sub(r"## Sweeps\n.*?(?=\n## |\Z)", text.rstrip() + "\n", doc, flags=re.S)
+        else:
+            doc = doc.rstrip() + "\n\n" + text
+        args.write.write_text(doc)
+
+
+if __name__ == "__main__":
+    main()
