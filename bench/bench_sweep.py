@@ -200,8 +200,8 @@ def main() -> None:
             out = root / f"sim{i}"
             sim_times.append(wall([*THUNNUS, "simulate", str(coasted), "--out", str(out)])[0])
         sim_no_plots = wall([*THUNNUS, "simulate", str(coasted), "--out", str(root / "simnp"), "--no-plots"])[0]
-        print(f"thunnus simulate coasted.toml: best {min(sim_times):.2f} s, median {statistics.median(sim_times):.2f} s "
-              f"(without plots {sim_no_plots:.2f} s)")
+        print(f"thunnus simulate coasted.toml: best {min(sim_times):.2f} s, median "
+              f"{statistics.median(sim_times):.2f} s (without plots {sim_no_plots:.2f} s)")
         load = os.getloadavg()
     finally:
         shutil.rmtree(root, ignore_errors=True)
@@ -210,8 +210,8 @@ def main() -> None:
     best_workers = min(sweeps, key=lambda w: sweeps[w][0])
     rows = [
         ("C RK4 yardstick (cc -O2, dt 0.01 s, 1 core), process included", f"{c_wall:.2f} s"),
-        *[(f"`thunnus sweep` with --workers {w} (process start included)", f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)")
-          for w, s in sweeps.items()],
+        *[(f"`thunnus sweep` with --workers {w} (process start included)",
+           f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)") for w, s in sweeps.items()],
         (f"loop of `simulate` (solve_ivp) + metrics, extrapolated from {sample} random points",
          f"{loop_total:.0f} s ({per_point * 1e3:.0f} ms per point)"),
     ]

@@ -20,7 +20,7 @@ import numpy as np
 
 from thunnus.errors import ThunnusError
 from thunnus.sweep.metrics import METRIC_COLUMNS, STATUS_CODES, empty_metrics, point_metrics
-from thunnus.sweep.spec import SweepError, apply_point
+from thunnus.sweep.spec import SCENARIO_FIELDS, SweepError, apply_point
 from thunnus.sweep.store import ChunkRows
 
 __all__ = ["ChunkJob", "compute_chunk", "run_jobs"]
@@ -79,17 +79,15 @@ def _base(scenario_json: str, parameters_json: str):
 def simulate_points(scenarios: Sequence[Any], parameters: Sequence[Any]) -> list[Any]:
     """Simulate each (scenario, parameters) pair: a result, or the ThunnusError that stopped it.
 
-    The one place a sweep integrates.
+    The one place a sweep integrates: :func:`thunnus.batch.simulate_batch` (compiled, every member with
+    its own adaptive steps; closed-loop members through ``simulate``).
     """
-    from thunnus.simulation import simulate
+    from thunnus.batch import simulate_batch
 
-    out: list[Any] = []
-    for sc, p in zip(scenarios, parameters):
-        try:
-            out.append(simulate(sc, p))
-        except ThunnusError as exc:
-            out.append(exc)
-    return out
+    if not scenarios:
+        return []
+    batch = simulate_batch(list(scenarios), list(parameters))
+    return [r if e is None else e for r, e in zip(batch.results, batch.errors)]
 
 
 def compute_chunk(job: ChunkJob) -> ChunkRows:
@@ -106,10 +104,20 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     rows = [empty_metrics() for _ in range(n)]
     members: list[int] = []
     scenarios, params = [], []
+    built: dict[tuple[float, ...], Any] = {}  # one parameter set per distinct combination of values
+    parameter_columns = [c for c, k in enumerate(job.keys) if k not in SCENARIO_FIELDS]
+    scenario_columns = [c for c, k in enumerate(job.keys) if k in SCENARIO_FIELDS]
     for i in range(n):
-        point = dict(zip(job.keys, (float(v) for v in job.values[i])))
+        row = job.values[i]
         try:
-            sc, p = apply_point(base_scenario, base_params, point, origin=f"sweep point {job.start + i}")
+            key = tuple(float(row[c]) for c in parameter_columns)
+            p = built.get(key)
+            if p is None:
+                p = built[key] = apply_point(base_scenario, base_params,
+                                             {job.keys[c]: row[c] for c in parameter_columns},
+                                             origin=f"sweep point {job.start + i}")[1]
+            sc, _ = apply_point(base_scenario, p, {job.keys[c]: row[c] for c in scenario_columns},
+                                origin=f"sweep point {job.start + i}")
             sc.phases(p)
         except ThunnusError as exc:
             status[i] = STATUS_CODES["invalid_point"]
