@@ -79,7 +79,8 @@ def main() -> None:
             "A three-parameter fit (k, Cdx, yaw_drag_factor_coast) to three tracked experiments simulated with "
             "hidden values: steady swimming 20 s, a glide from 0.1 m/s 10 s, a coasted turn 12.47 s (time "
             "offsets, and a rigid offset for the coast, estimated too); 29.97 samples/s, 1 mm and 0.01 rad "
-            "noise. One run per experiment and member with `simulate()` (the batch simulator is not used yet).",
+            "noise. Every model evaluation (the experiments of all members of a Jacobian) is one "
+            "`thunnus.batch.simulate_batch` call (compiled right-hand side, members in parallel threads).",
             "",
             f"| what ({args.repeat} repeats) | median | range |", "|---|---|---|",
             f"| wall time [s] | {wall:.2f} | {min(walls):.2f} - {max(walls):.2f} |",

@@ -270,7 +270,7 @@ def test_cli_diverging_scenario_exits_2(tmp_path, capsys):
     (tmp_path / "fast.toml").write_text('[scenario]\nkind = "glide"\nduration_s = 2.0\n[initial]\nr = 60.0\n')
     code, err, out = _run(tmp_path, '[fit]\nfree = ["k"]\n[[experiment]]\nscenario = "fast.toml"\n'
                           'metrics = { speed_BL_per_s = 0.3 }\n', capsys)
-    assert code == 2 and "divergence limit" in err and "fit.toml" in err and not out.exists()
+    assert code == 2 and "diverged" in err and "experiment 'fast'" in err and not out.exists()
 
 
 def test_cli_output_is_refused_unless_thunnus_wrote_it(example_run, tmp_path, capsys):

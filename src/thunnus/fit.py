@@ -549,12 +549,31 @@ def _simulation_duration(e: Experiment) -> float:
 def _run_simulations(jobs: Sequence[tuple[Scenario, RobotParameters]]):
     """Simulate every (scenario, parameters) job. THE call site of the simulator for fitting.
 
-    One run per job with :func:`thunnus.simulation.simulate` today; when ``thunnus.batch`` exists,
-    this is where the jobs become one ``simulate_batch`` call.
-    """
-    from thunnus.simulation import simulate
+    All jobs (every experiment of every member of a Jacobian) go to one
+    :func:`thunnus.batch.simulate_batch` call: the models' compiled right-hand side, one adaptive
+    Dormand-Prince integration per member, in parallel threads (closed-loop scenarios run through
+    :func:`thunnus.simulation.simulate` inside it).
 
-    return [simulate(scenario, params) for scenario, params in jobs]
+    Returns
+    -------
+    results : list of SimulationResult or None
+    errors : list of ThunnusError or None
+        Why a job failed (it diverged), else None.
+    """
+    from thunnus.batch import simulate_batch
+
+    batch = simulate_batch([sc for sc, _ in jobs], [p for _, p in jobs], options=_batch_options())
+    return list(batch.results), list(batch.errors)
+
+
+def _batch_options():
+    """Tolerances of the batch integrator while fitting: relative 1e-10, absolute 1e-12 per step,
+    tighter than its default (1e-8) so that forward differences over relative steps of 1e-5 carry
+    under 1e-5 of integration noise (measured: a 12.5 s coast then differs from ``simulate``'s
+    DOP853 at 1e-9 by under 1e-8 m and rad, at about 1.3 times the default's cost)."""
+    from thunnus.batch import BatchOptions
+
+    return BatchOptions(rtol=1e-10, atol=1e-12)
 
 
 def simulated_metrics(result, window: tuple[float, float]) -> dict[str, float]:
@@ -596,10 +615,11 @@ def simulate_observables(problem: FitProblem, values: np.ndarray) -> list[list[A
                 sc = sc.with_overrides(duration_s=duration)
             jobs.append((sc, params))
             keys.append((b, i))
-    try:
-        runs = _run_simulations(jobs)
-    except SimulationError as exc:
-        raise SimulationError(f"{exc} (with {_describe(problem.free, values)})") from None
+    runs, errors = _run_simulations(jobs)
+    for (b, i), error in zip(keys, errors):
+        if error is not None:
+            raise SimulationError(f"experiment {problem.experiments[i].name!r}: {error} (with "
+                                  f"{_describe(problem.free, values[b:b + 1])})")
     out: list[list[Any]] = [[None] * len(problem.experiments) for _ in range(values.shape[0])]
     for (b, i), run, (_, params) in zip(keys, runs, jobs):
         e = problem.experiments[i]
