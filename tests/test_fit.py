@@ -342,3 +342,28 @@ def test_track_columns_with_unit_suffixes_and_pixels(tmp_path):
     (tmp_path / "c.csv").write_text("t,x,y,psi\n0,1,2,0\n0,1,2,0\n")
     with pytest.raises(InputFileError, match="c.csv: column t must be strictly increasing"):
         read_measured_trajectory(tmp_path / "c.csv")
+
+
+def test_paper_study_fits_both_models_and_predicts_the_biased_turn():
+    """examples/fit/paper_study.py on the paper's measurements: every fitted metric is reproduced within
+    three of its assumed noise levels or the fit says why not; the predictions are finite numbers."""
+    from paper import paper_results
+
+    paper = paper_results()
+    sys.path.insert(0, str(EXAMPLE))
+    try:
+        import paper_study
+    finally:
+        sys.path.remove(str(EXAMPLE))
+    study = paper_study.paper_study(paper)
+    assert set(study) == {"paper", "consistent"}
+    for model, entry in study.items():
+        result = entry["fit"]
+        assert result.model == model
+        worst = max(abs(m["residual"]) / m["noise"] for e in result.experiments
+                    for m in e.summary["metrics"].values())
+        assert worst < 3 or result.notes, model
+        for angle in paper_study.BIASED_ANGLES_DEG:
+            assert all(math.isfinite(v) for v in entry["fitted"][angle].values())
+    table = paper_study.markdown(study, paper)
+    assert table.count("| paper |") == 2 and table.count("| consistent |") == 2

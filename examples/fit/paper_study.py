@@ -108,8 +108,13 @@ def markdown(study: dict[str, Any], paper: dict[str, Any]) -> str:
             lines.append(f"| {model} | {values} | {fit_cols} | {p12['average_turning_rate_deg_per_s']:.2f} | "
                          f"{p12['turning_radius_BL']:.2f} | {p12['speed_BL_per_s']:.3f} | "
                          f"{p3['average_turning_rate_deg_per_s']:.2f} |")
-    notes = [f"- {model}: reduced chi-square {e['fit'].reduced_chi_square:.3g} over {e['fit'].n_residuals} "
-             f"measurements; " + ("; ".join(e["fit"].notes) or "no warnings") for model, e in study.items()]
+    notes = []
+    for model, e in study.items():
+        r = e["fit"]
+        chi = ("no degrees of freedom left (as many measurements as free parameters)"
+               if r.n_residuals <= len(r.estimates) else f"reduced chi-square {r.reduced_chi_square:.3g}")
+        notes.append(f"- {model}: cost {r.cost:.3g} over {r.n_residuals} measurements, {chi}; "
+                     + ("; ".join(r.notes) or "no warnings"))
     return "\n".join(lines + [""] + notes) + "\n"
 
 
