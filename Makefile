@@ -27,6 +27,7 @@ test: lint
 bench: $(STAMP)
 	$(BIN)/python bench/bench_simulation.py --write docs/performance.md
 	$(BIN)/python bench/bench_tracking.py --write docs/performance.md
+	$(BIN)/python bench/bench_fit.py --write docs/performance.md
 
 clean:
 	rm -rf $(VENV) reports build src/*.egg-info .pytest_cache .ruff_cache
