@@ -286,7 +286,7 @@ def test_cli_output_is_refused_unless_thunnus_wrote_it(example_run, tmp_path, ca
 
 
 def test_roughness_check_flags_a_kink_not_curvature():
-    from thunnus.fit import _roughness
+    from thunnus.fit.results import _roughness
 
     rng = np.random.default_rng(0)
     fine = rng.normal(size=(50, 3))
