@@ -325,8 +325,15 @@ def test_cli_fits_a_simulate_output_directory(tmp_path, capsys):
     assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out"), "--no-plots"]) == 0
     report = json.loads((tmp_path / "out" / "fit.json").read_text())
     assert report["parameters"]["Cdx"]["value"] == pytest.approx(0.2, rel=1e-4)
-    assert report["experiments"]["glide"]["point"] == "cg"
+    assert report["experiments"]["glide"]["point"] == "cg" and report["model"] == "paper"
     assert "Cdx = 0.2" in capsys.readouterr().out
+    # --model overrides the scenarios' model (the run was simulated with the paper model: worse fit)
+    assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out2"), "--no-plots",
+                 "--model", "consistent"]) == 0
+    other = json.loads((tmp_path / "out2" / "fit.json").read_text())
+    assert other["model"] == "consistent"
+    assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out3"), "--model", "x"]) == 2
+    assert "--model 'x': unknown model" in capsys.readouterr().err
 
 
 def test_track_columns_with_unit_suffixes_and_pixels(tmp_path):

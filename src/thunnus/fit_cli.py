@@ -7,6 +7,7 @@ itself is :mod:`thunnus.fit`. The file format is in ``docs/fit.md``.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -359,6 +360,8 @@ def fit_command(
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     plots: Annotated[bool, typer.Option(help="Write PNG plots of measured vs fitted runs.")] = True,
+    model: Annotated[str | None, typer.Option("--model", help="Fit this named model (paper or consistent) in "
+                                                              "every experiment; overrides [fit] model.")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
     """Estimate parameters from experiments: fitted_parameters.toml, fit.json and plots in OUT."""
@@ -367,6 +370,12 @@ def fit_command(
 
     check_output_dir(out, inputs=(fit_file, params_file), overwrite=overwrite)
     problem, described = read_fit_file(fit_file, _parameters(params_file, assignments))
+    if model is not None:
+        from thunnus.models import MODEL_NAMES
+
+        if model not in MODEL_NAMES:
+            raise ParameterError(f"--model {model!r}: unknown model (one of {', '.join(MODEL_NAMES)})")
+        problem = dataclasses.replace(problem, model=model)
     inputs = [*described["inputs"], params_file]
     check_output_dir(out, inputs=inputs, overwrite=overwrite)
     try:
