@@ -47,7 +47,6 @@ from thunnus.fit.experiments import (
     FitProblem,
     MeasuredTrajectory,
     Noise,
-    _model_names,
 )
 from thunnus.fit.results import ExperimentFit, FitResult, ParameterEstimate, _result, _roughness
 
@@ -97,12 +96,7 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
         A scenario diverges at the start values or at a trial point (narrow the bounds).
     """
     notes: list[str] = []
-    model = problem.model or ", ".join(sorted({str(getattr(e.scenario, "model", "paper"))
-                                                for e in problem.experiments}))
-    if problem.model is not None and _model_names() is None:
-        notes.append(f"model {problem.model!r} requested, but this thunnus has a single model (the "
-                     "paper's equations); that model was fitted")
-        model = "paper (the only model available)"
+    model = problem.model or ", ".join(sorted({e.scenario.model for e in problem.experiments}))
     objective = _Objective(problem)
     z0 = np.zeros(objective.n)
     z0[: objective.n_free] = [getattr(problem.parameters, k) for k in problem.free]

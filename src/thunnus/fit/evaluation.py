@@ -3,7 +3,6 @@ against the measurements, and their Jacobian (``docs/fit.md``, "Method")."""
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -34,12 +33,8 @@ class _Run:
 
 
 def _with_model(scenario: Scenario, model: str | None) -> Scenario:
-    """The scenario with the fit's model, where this thunnus has named models."""
-    if model is None:
-        return scenario
-    if "model" in {f.name for f in dataclasses.fields(Scenario)}:
-        return scenario.with_overrides(model=model)
-    return scenario
+    """The scenario with the fit's model (None: the scenario's own)."""
+    return scenario if model is None else scenario.with_overrides(model=model)
 
 
 def _simulation_duration(e: Experiment) -> float:

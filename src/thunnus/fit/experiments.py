@@ -58,11 +58,9 @@ def _positive(name: str, value: Any) -> float:
     return float(value)
 
 
-def _model_names() -> tuple[str, ...] | None:
-    try:
-        from thunnus.models import MODEL_NAMES
-    except ImportError:
-        return None
+def _model_names() -> tuple[str, ...]:
+    from thunnus.models import MODEL_NAMES
+
     return tuple(MODEL_NAMES)
 
 
@@ -270,7 +268,7 @@ class FitProblem:
             bounds[key] = (lo, hi)
         object.__setattr__(self, "bounds", bounds)
         models = _model_names()
-        if self.model is not None and models is not None and self.model not in models:
+        if self.model is not None and self.model not in models:
             raise ParameterError(f"fit.model = {self.model!r}: unknown model (one of {', '.join(models)})")
         names = [e.name for e in self.experiments]
         if len(set(names)) != len(names):
