@@ -276,21 +276,22 @@ class _Objective:
 
 
 def _initial_alignment(problem: FitProblem, objective: _Objective, z: np.ndarray) -> None:
-    """Start values of the alignment unknowns: the offset guesses, and a rigid offset that puts the
-    model's first fitted sample on the track's."""
+    """Start values of the alignment unknowns: the offset guesses, and for a rigid alignment the
+    rotation and shift that best map the model's fitted samples (at the start values) onto the
+    track's: the circular mean of the heading differences, then the mean position difference."""
     observed = objective.observables(z[: objective.n_free])
     for e, obs, sl, idx in zip(problem.experiments, observed, objective.slices, objective.index):
         if e.n_nuisance == 0:
             continue
         z[sl.start] = e.time_offset_s
         if e.n_nuisance == 4:
-            tr, k = e.trajectory, idx[:1]
-            px, py, psi = _aligned(obs, e, tr.t[k], np.array([e.time_offset_s, 0.0, 0.0, 0.0]))
-            dpsi = float(wrap_angle(tr.psi[k][0] - psi[0]))
+            tr = e.trajectory
+            px, py, psi = _aligned(obs, e, tr.t[idx], np.array([e.time_offset_s, 0.0, 0.0, 0.0]))
+            dpsi = float(np.angle(np.mean(np.exp(1j * (tr.psi[idx] - psi)))))
             x0, y0 = e.scenario.initial.x, e.scenario.initial.y
             c, s = math.cos(dpsi), math.sin(dpsi)
-            z[sl.start + 1] = tr.x[k][0] - (x0 + c * (px[0] - x0) - s * (py[0] - y0))
-            z[sl.start + 2] = tr.y[k][0] - (y0 + s * (px[0] - x0) + c * (py[0] - y0))
+            z[sl.start + 1] = float(np.mean(tr.x[idx] - (x0 + c * (px - x0) - s * (py - y0))))
+            z[sl.start + 2] = float(np.mean(tr.y[idx] - (y0 + s * (px - x0) + c * (py - y0))))
             z[sl.start + 3] = dpsi
 
 
