@@ -195,7 +195,8 @@ def test_cli_fit_recovers_the_example_truth(example_run):
     assert align["coast.y_offset_m"]["value"] == pytest.approx(dy, abs=2e-3)
     assert align["coast.heading_offset_rad"]["value"] == pytest.approx(dpsi, abs=3e-3)
     names = report["correlation"]["names"]
-    assert names[:3] == ["k", "Cdx", "yaw_drag_factor_coast"] and len(report["correlation"]["matrix"]) == len(names)
+    assert names[:3] == ["k", "Cdx", "Cdy"] and len(report["correlation"]["matrix"]) == len(names)
+    assert report["model"] == "consistent"
     for name in ("steady", "glide", "coast"):
         assert report["experiments"][name]["rms_position_error_m"] < 3e-3
         assert (example_run / f"{name}_trajectory.png").is_file()
@@ -205,7 +206,7 @@ def test_cli_fit_recovers_the_example_truth(example_run):
 def test_cli_fitted_parameters_load_with_params(example_run):
     report = json.loads((example_run / "fit.json").read_text())
     params = read_parameters(example_run / "fitted_parameters.toml")
-    for key in ("k", "Cdx", "yaw_drag_factor_coast"):
+    for key in ("k", "Cdx", "Cdy"):
         assert getattr(params, key) == pytest.approx(report["parameters"][key]["value"], rel=1e-12)
     assert params.m == default_parameters().m
 
@@ -325,13 +326,13 @@ def test_cli_fits_a_simulate_output_directory(tmp_path, capsys):
     assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out"), "--no-plots"]) == 0
     report = json.loads((tmp_path / "out" / "fit.json").read_text())
     assert report["parameters"]["Cdx"]["value"] == pytest.approx(0.2, rel=1e-4)
-    assert report["experiments"]["glide"]["point"] == "cg" and report["model"] == "paper"
+    assert report["experiments"]["glide"]["point"] == "cg" and report["model"] == "consistent"
     assert "Cdx = 0.2" in capsys.readouterr().out
-    # --model overrides the scenarios' model (the run was simulated with the paper model: worse fit)
+    # --model overrides the scenarios' model
     assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out2"), "--no-plots",
-                 "--model", "consistent"]) == 0
+                 "--model", "paper"]) == 0
     other = json.loads((tmp_path / "out2" / "fit.json").read_text())
-    assert other["model"] == "consistent"
+    assert other["model"] == "paper"
     assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out3"), "--model", "x"]) == 2
     assert "--model 'x': unknown model" in capsys.readouterr().err
 

@@ -1,13 +1,15 @@
-"""From video to parameters: a coasted turn simulated with the shipped parameters is rendered as the
-overhead camera sees it (``thunnus render``), tracked (``thunnus track``, calibrated by the tank's
-corners) and fitted (``thunnus fit``) from start values far from the truth. The fit must find the
-values the video was made with: the whole measurement chain (rendering, the tracker's mid-body and
-heading, the mid-body model point, the time alignment) is consistent.
+"""From video to parameters: a coasted turn simulated with the shipped parameters (the default,
+consistent model) is rendered as the overhead camera sees it (``thunnus render``), tracked (``thunnus
+track``, calibrated by the tank's corners) and fitted (``thunnus fit``) from start values far from the
+truth. The fit must find the values the video was made with, within 5 %, and say that its residuals
+are correlated (the tracked landmarks' errors are systematic), so that only its inflated standard
+errors cover the truth.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -18,16 +20,19 @@ from thunnus.parameters import default_parameters
 COAST = """[scenario]
 kind = "coasted"
 name = "coast"
-duration_s = 5.0
+duration_s = 7.0
 tail_angle_deg = 23.0
 turn_at_s = 2.0
 """
 
 FIT = """[fit]
-free = ["yaw_drag_factor_coast", "k"]
+free = ["Cdy", "k"]
+
+[fit.bounds]
+Cdy = [0.5, 3.0]
 
 [fit.start]
-yaw_drag_factor_coast = 0.5
+Cdy = 1.0
 k = 3.2
 
 [[experiment]]
@@ -57,14 +62,21 @@ def fitted(tmp_path_factory):
 
 def test_fit_of_a_tracked_video_recovers_the_parameters_it_was_rendered_with(fitted):
     truth = default_parameters()
-    for key in ("yaw_drag_factor_coast", "k"):
+    coast = fitted["experiments"]["coast"]
+    rho = max(coast["residual_lag1_autocorrelation"].values())
+    inflation = math.sqrt((1 + rho) / (1 - rho))
+    for key in ("Cdy", "k"):
         p = fitted["parameters"][key]
+        true = getattr(truth, key)
         assert p["identifiable"] and p["bound_hit"] is None
-        assert abs(p["value"] / getattr(truth, key) - 1) < 0.02, (key, p)  # from 0.5 and 3.2 to within 2 %
+        assert abs(p["value"] / true - 1) < 0.05, (key, p)  # from 1.0 and 3.2 to within 5 %
+        # the tracked landmarks' errors are systematic (tail-beat wobble, tracker), not independent: the
+        # fit says so, and only the standard error inflated for that correlation covers the truth
+        assert abs(p["value"] - true) < 3 * inflation * p["standard_error"], (key, p, inflation)
+    assert rho > 0.5 and any("serially correlated" in n for n in fitted["notes"])
     # the noise was not stated: the covariance is scaled by the residual variance
     assert fitted["covariance_rule"] == "scaled by the residual variance"
-    coast = fitted["experiments"]["coast"]
-    assert coast["point"] == "mid"
+    assert coast["point"] == "mid" and fitted["model"] == "consistent"
     # the tracker's mid-body agrees with the model's to about a third of a pixel (3.6 mm/px)
     assert coast["rms_position_error_m"] < 2e-3
     assert abs(fitted["alignment"]["coast.time_offset_s"]["value"]) < 1 / 29.97  # within a frame

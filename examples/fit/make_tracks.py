@@ -1,4 +1,5 @@
-"""Simulate the example's measured runs: the three scenarios with hidden parameter values, sampled at
+"""Simulate the example's measured runs: the three scenarios with hidden parameter values (consistent
+model), sampled at
 29.97 frames/s as a video would be, mid-body positions with 1 mm and headings with 0.01 rad of
 Gaussian noise (seeded). Writes steady_track.csv, glide_track.csv and coast_track.csv here (or in the
 directory given as the first argument) in the columns of a thunnus track.csv."""
@@ -15,8 +16,9 @@ from thunnus.io import read_scenario, write_csv_columns
 from thunnus.parameters import default_parameters
 from thunnus.simulation import simulate
 
-#: The values the fit should find (k, Cdx, yaw_drag_factor_coast).
-HIDDEN = {"k": 3.6, "Cdx": 0.18, "yaw_drag_factor_coast": 0.3}
+#: The values the fit should find (k, Cdx, Cdy), and the model the runs are simulated with.
+HIDDEN = {"k": 3.6, "Cdx": 0.18, "Cdy": 1.5}
+MODEL = "consistent"
 #: Clock offset of each track (track time = model time - offset) [s] and rigid displacement of the coast.
 OFFSETS = {"steady": 0.2, "glide": 0.0, "coast": 0.1}
 COAST_SHIFT = (0.4, -0.1, 0.3)  # dx [m], dy [m], dpsi [rad] about the scenario's start
@@ -29,6 +31,7 @@ def make_tracks(directory: Path, seed: int = 7) -> dict[str, Path]:
     out = {}
     for name in ("steady", "glide", "coast"):
         scenario, params = read_scenario(here / f"{name}.toml", truth)
+        scenario = scenario.with_overrides(model=MODEL)
         run = simulate(scenario, params)
         t = np.arange(0.0, scenario.duration_s - OFFSETS[name], 1 / 29.97)
         tm = t + OFFSETS[name]

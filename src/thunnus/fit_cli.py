@@ -23,7 +23,7 @@ from thunnus.fit import DEFAULT_NOISE, Experiment, FitProblem, FitResult, Measur
 __all__ = ["fit_command", "read_fit_file", "read_measured_trajectory", "write_fitted_parameters"]
 
 _FIT_KEYS = {"free", "model", "bounds", "start", "position_noise_m", "heading_noise_rad", "metric_noise",
-             "max_evaluations"}
+             "max_evaluations", "metrics_method"}
 _EXPERIMENT_KEYS = {"name", "scenario", "track", "metrics", "alignment", "time_offset_s", "max_time_shift_s",
                     "point", "position_noise_m", "heading_noise_rad", "metric_noise", "metrics_window_s"}
 # column names of a measured trajectory: (time, x, y, heading) in a trajectory.csv (centre of mass) or a
@@ -189,6 +189,9 @@ def _read_fit_table(path: Path, table: Mapping[str, Any], base):
     model = fit_table.get("model")
     if model is not None and not isinstance(model, str):
         raise ParameterError("fit.model: must be a string")
+    metrics_method = fit_table.get("metrics_method", "exact")
+    if not isinstance(metrics_method, str):
+        raise ParameterError("fit.metrics_method: must be a string")
     bounds = {}
     for key, value in _table("fit.bounds", fit_table.get("bounds", {})).items():
         if not isinstance(value, list) or len(value) != 2:
@@ -256,7 +259,8 @@ def _read_fit_table(path: Path, table: Mapping[str, Any], base):
             experiment = Experiment(scenario, metrics=metrics, name=name, noise=noise, **kwargs)
             described.append({"name": name, "scenario": str(scenario_path), "metrics": metrics})
         experiments.append(experiment)
-    problem = FitProblem(tuple(experiments), tuple(free), base, bounds=bounds, model=model)
+    problem = FitProblem(tuple(experiments), tuple(free), base, bounds=bounds, model=model,
+                         metrics_method=metrics_method)
     return problem, {"fit_file": str(path), "experiments": described, "inputs": [str(p) for p in inputs],
                      "max_evaluations": max_evaluations}
 

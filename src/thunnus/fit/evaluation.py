@@ -13,7 +13,7 @@ import numpy as np
 from thunnus.control import wrap_angle
 from thunnus.errors import ParameterError, SimulationError
 from thunnus.fit.experiments import _FD_STEP, MIN_TRACK_SAMPLES, Experiment, FitProblem
-from thunnus.metrics import maneuver_metrics
+from thunnus.metrics import maneuver_metrics, simulated_run_metrics
 from thunnus.parameters import RobotParameters
 from thunnus.scenarios import Scenario
 
@@ -74,10 +74,19 @@ def _batch_options():
     return BatchOptions(rtol=1e-10, atol=1e-12)
 
 
-def simulated_metrics(result, window: tuple[float, float]) -> dict[str, float]:
-    """Metrics of a simulated run over ``window`` [s] (the polynomial method of :mod:`thunnus.metrics`)."""
-    m = maneuver_metrics(result.t, result.x, result.y, result.psi, body_length_m=result.body_length_m,
-                         t_start=window[0], t_end=window[1])
+def simulated_metrics(result, window: tuple[float, float], method: str = "exact") -> dict[str, float]:
+    """Metrics of a simulated run over ``window`` [s].
+
+    ``method="exact"``: from the run's own state (:func:`thunnus.metrics.simulated_run_metrics`: heading
+    change from psi, distance from the integrated speed, peak rate from r); ``"polyfit"``: the paper's
+    polynomial method, exactly as a tracked video is measured (:func:`thunnus.metrics.maneuver_metrics`).
+    """
+    if method == "exact":
+        m = simulated_run_metrics(result.t, result.x, result.y, result.psi, result.u, result.v, result.r,
+                                  body_length_m=result.body_length_m, t_start=window[0], t_end=window[1])
+    else:
+        m = maneuver_metrics(result.t, result.x, result.y, result.psi, body_length_m=result.body_length_m,
+                             t_start=window[0], t_end=window[1])
     return m.to_dict()
 
 
@@ -123,7 +132,7 @@ def simulate_observables(problem: FitProblem, values: np.ndarray) -> list[list[A
         e = problem.experiments[i]
         if e.trajectory is None:
             window = e.metrics_window_s or e.scenario.metrics_window()
-            metrics = simulated_metrics(run, window)
+            metrics = simulated_metrics(run, window, problem.metrics_method)
             bad = [k for k in e.metrics if not math.isfinite(metrics[k])]
             if bad:
                 raise ParameterError(

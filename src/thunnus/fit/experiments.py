@@ -19,6 +19,10 @@ from thunnus.scenarios import Scenario
 #: ``time`` (estimate a time offset) and ``rigid`` (a time offset and a rigid offset of the start:
 #: position and heading, when the track's origin is not the scenario's initial state).
 ALIGNMENTS = ("none", "time", "rigid")
+#: How a metric experiment measures the simulated run (:func:`thunnus.fit.simulated_metrics`).
+METRICS_METHODS = ("exact", "polyfit")
+#: Lag-one autocorrelation of a track's residuals above which they are reported as correlated.
+CORRELATED_RESIDUALS = 0.5
 #: A pair of estimates whose |correlation| exceeds this cannot be separated by the data.
 CORRELATION_LIMIT = 0.95
 #: An estimate whose standard error exceeds this fraction of its value is not determined.
@@ -228,6 +232,10 @@ class FitProblem:
         Bounds of the free keys; default each key's defensible range in the shipped set.
     model : str, optional
         The named model to fit (``"paper"`` or ``"consistent"``); None: each scenario's own.
+    metrics_method : str
+        How metric experiments measure the simulated run: ``"exact"`` (from its state, the default)
+        or ``"polyfit"`` (the paper's polynomial method, as a video is measured); see
+        :func:`thunnus.fit.simulated_metrics`.
     """
 
     experiments: tuple[Experiment, ...]
@@ -235,6 +243,7 @@ class FitProblem:
     parameters: RobotParameters
     bounds: Mapping[str, tuple[float, float]] = field(default_factory=dict)
     model: str | None = None
+    metrics_method: str = "exact"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "experiments", tuple(self.experiments))
@@ -267,6 +276,8 @@ class FitProblem:
                                      f"[{lo:g}, {hi:g}]; set a start value inside them")
             bounds[key] = (lo, hi)
         object.__setattr__(self, "bounds", bounds)
+        if self.metrics_method not in METRICS_METHODS:
+            raise ParameterError(f"fit.metrics_method = {self.metrics_method!r}: one of {', '.join(METRICS_METHODS)}")
         models = _model_names()
         if self.model is not None and self.model not in models:
             raise ParameterError(f"fit.model = {self.model!r}: unknown model (one of {', '.join(models)})")

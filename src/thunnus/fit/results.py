@@ -13,6 +13,7 @@ from thunnus.control import wrap_angle
 from thunnus.fit.evaluation import _aligned, _Objective
 from thunnus.fit.experiments import (
     _FD_CHECK_LIMIT,
+    CORRELATED_RESIDUALS,
     CORRELATION_LIMIT,
     RELATIVE_ERROR_LIMIT,
     SINGULAR_LIMIT,
@@ -316,6 +317,7 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
             notes.append(f"{est.name} is not identifiable from these experiments: {est.note}")
     params = problem.parameters_for(z[:n_free])
     fits = _experiment_fits(problem, objective, z)
+    notes.extend(correlated_residual_notes(fits))
     return FitResult(
         values={k: float(v) for k, v in zip(problem.free, z[:n_free])},
         standard_errors={k: float(v) for k, v in zip(problem.free, se[:n_free])},
@@ -359,6 +361,35 @@ def _blind_group(names: list[str], involved: list[int], v: np.ndarray, z: np.nda
     return out
 
 
+def _lag1(r: np.ndarray) -> float:
+    """Lag-one autocorrelation of a residual series in time order (0 for independent noise)."""
+    d = r - r.mean()
+    denom = float(d @ d)
+    return float(d[1:] @ d[:-1] / denom) if denom > 0 and d.size > 2 else 0.0
+
+
+def correlated_residual_notes(fits: tuple[ExperimentFit, ...], limit: float = CORRELATED_RESIDUALS) -> list[str]:
+    """Notes for trajectory experiments whose residuals are serially correlated.
+
+    Independent noise has a lag-one autocorrelation near 0; model error and systematic tracking error
+    (the tail beat's wobble of a tracked mid-body and heading) make neighbouring residuals alike, so the
+    samples carry less information than their number suggests and every standard error (which assumes
+    independence) is too small: for an AR(1) series by about ``sqrt((1 + rho) / (1 - rho))``.
+    """
+    notes = []
+    for e in fits:
+        rho = e.summary.get("residual_lag1_autocorrelation")
+        if not rho:
+            continue
+        worst = max(rho.values())
+        if worst > limit:
+            factor = math.sqrt((1 + worst) / (1 - worst)) if worst < 1 else math.inf
+            notes.append(f"the residuals of {e.name!r} are serially correlated (lag-one autocorrelation "
+                         f"{worst:.2f}): they are model or tracking error rather than independent noise, and the "
+                         f"standard errors may be too small by a factor of up to about {factor:.2g}")
+    return notes
+
+
 def _experiment_fits(problem: FitProblem, objective: _Objective, z: np.ndarray) -> tuple[ExperimentFit, ...]:
     observed = objective.observables(z[: objective.n_free])
     out = []
@@ -384,6 +415,9 @@ def _experiment_fits(problem: FitProblem, objective: _Objective, z: np.ndarray) 
         if e.n_nuisance == 4:
             summary.update({"x_offset_m": float(nuisance[1]), "y_offset_m": float(nuisance[2]),
                             "heading_offset_rad": float(nuisance[3])})
+        n = idx.size
+        summary["residual_lag1_autocorrelation"] = {
+            "x": _lag1(r[:n]), "y": _lag1(r[n:2 * n]), "heading": _lag1(r[2 * n:])}
         t_curve = obs.t[obs.t <= e.scenario.duration_s] - offset
         cx, cy, cpsi = _aligned(obs, e, t_curve, nuisance)
         out.append(ExperimentFit(
