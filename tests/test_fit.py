@@ -375,3 +375,20 @@ def test_paper_study_fits_both_models_and_predicts_the_biased_turn():
             assert all(math.isfinite(v) for v in entry["fitted"][angle].values())
     table = paper_study.markdown(study, paper)
     assert table.count("| paper |") == 2 and table.count("| consistent |") == 2
+
+
+def test_serially_correlated_residuals_are_noted():
+    from thunnus.fit.results import ExperimentFit, _lag1, correlated_residual_notes
+
+    rng = np.random.default_rng(1)
+    white = rng.normal(size=2000)
+    walk = np.convolve(rng.normal(size=2100), np.ones(100) / 10, mode="valid")[:2000]  # smooth: correlated
+    assert abs(_lag1(white)) < 0.1 and _lag1(walk) > 0.9
+
+    def fit_of(series):
+        rho = {"x": _lag1(series), "y": 0.0, "heading": 0.0}
+        return ExperimentFit("e", "trajectory", 0.0, 3, {"residual_lag1_autocorrelation": rho})
+
+    assert correlated_residual_notes((fit_of(white),)) == []
+    (note,) = correlated_residual_notes((fit_of(walk),))
+    assert "serially correlated" in note and "'e'" in note
