@@ -1,4 +1,4 @@
-"""Benchmark ``thunnus.fit``: a three-parameter fit (k, Cdx, yaw_drag_factor_coast) to three tracked
+"""Benchmark ``thunnus.fit``: a three-parameter fit (k, Cdx, Cdy; consistent model) to three tracked
 experiments of 10 to 20 s (steady swimming 20 s, a glide 10 s, a coasted turn 12.47 s), simulated with
 hidden values and sampled at 29.97 frames/s with 1 mm / 0.01 rad noise. Prints the median (and range)
 of wall and CPU time over the repeats; with --write PATH updates the '## Fit' section of
@@ -22,7 +22,8 @@ from thunnus.parameters import default_parameters
 from thunnus.scenarios import InitialState, coasted_turn, glide, steady_swimming
 from thunnus.simulation import simulate
 
-HIDDEN = {"k": 3.6, "Cdx": 0.18, "yaw_drag_factor_coast": 0.3}
+HIDDEN = {"k": 3.6, "Cdx": 0.18, "Cdy": 1.5}
+MODEL = "consistent"
 
 
 def cpu_model() -> str:
@@ -40,15 +41,16 @@ def problem() -> FitProblem:
     rng = np.random.default_rng(3)
     noise = Noise(position_m=1e-3, heading_rad=0.01, stated=True)
     experiments = []
-    for scenario, alignment in ((steady_swimming(20.0, name="steady"), "time"),
-                                (glide(InitialState(u=0.1), 10.0, name="glide"), "time"),
-                                (coasted_turn(23.0, 5.0, name="coast"), "rigid")):
+    for scenario, alignment in ((steady_swimming(20.0, name="steady", model=MODEL), "time"),
+                                (glide(InitialState(u=0.1), 10.0, name="glide", model=MODEL), "time"),
+                                (coasted_turn(23.0, 5.0, name="coast", model=MODEL), "rigid")):
         run = simulate(scenario, truth)
         t = np.arange(0.0, scenario.duration_s, 1 / 29.97)
         x, y, psi = (np.interp(t, run.t, a) + rng.normal(0, s, t.size)
                      for a, s in ((run.x, 1e-3), (run.y, 1e-3), (run.psi, 0.01)))
         experiments.append(Experiment(scenario, MeasuredTrajectory(t, x, y, psi), noise=noise, alignment=alignment))
-    return FitProblem(tuple(experiments), tuple(HIDDEN), default_parameters(), bounds={"Cdx": (0.05, 0.5)})
+    return FitProblem(tuple(experiments), tuple(HIDDEN), default_parameters(),
+                      bounds={"Cdx": (0.05, 0.5), "Cdy": (0.5, 3.0)}, model=MODEL)
 
 
 def main() -> None:
@@ -76,7 +78,7 @@ def main() -> None:
             f"Measured {date.today().isoformat()} with `python bench/bench_fit.py --write docs/performance.md` on "
             f"{os.cpu_count()} cores ({cpu_model()}), Python {platform.python_version()}, NumPy {np.__version__}; "
             f"load average at the end {load} (the machine is shared with other jobs).", "",
-            "A three-parameter fit (k, Cdx, yaw_drag_factor_coast) to three tracked experiments simulated with "
+            "A three-parameter fit (k, Cdx, Cdy of the consistent model) to three tracked experiments simulated with "
             "hidden values: steady swimming 20 s, a glide from 0.1 m/s 10 s, a coasted turn 12.47 s (time "
             "offsets, and a rigid offset for the coast, estimated too); 29.97 samples/s, 1 mm and 0.01 rad "
             "noise. Every model evaluation (the experiments of all members of a Jacobian) is one "

@@ -23,12 +23,13 @@ from thunnus.report import load_paper_results
 from thunnus.scenarios import biased_turn, coasted_turn, steady_swimming
 from thunnus.simulation import simulate
 
-#: What each model is fitted with: the speed is set by the swimming drag (k), the coast by the yaw
-#: damping that model has (the paper model's coast factor is its calibration; the consistent model
-#: has one cross-flow drag coefficient for every regime) and by the coast's impulse.
+#: What each model is fitted with, the same three roles in both: the thrust (servo_moment, the shipped
+#: value a calibration to the paper's *predicted* 0.43 BL/s), the yaw damping of the coast (the paper
+#: model's coast factor, its calibration; the consistent model's one cross-flow drag coefficient for
+#: every regime) and the coast's impulse (the duration of the stroke into the deflection).
 FREE = {
-    "paper": ("k", "yaw_drag_factor_coast", "coast_impulse_duration"),
-    "consistent": ("k", "Cdy", "coast_impulse_duration"),
+    "paper": ("servo_moment", "yaw_drag_factor_coast", "coast_impulse_duration"),
+    "consistent": ("servo_moment", "Cdy", "coast_impulse_duration"),
 }
 #: Bounds of keys without a defensible range in the shipped set.
 BOUNDS = {"Cdy": (0.5, 3.0)}
