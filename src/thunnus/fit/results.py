@@ -302,7 +302,7 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
         if np.isinf(se[i]) and not flagged[i]:
             flagged[i].append("no finite standard error")
 
-    tol = 1e-6 * (upper - lower)
+    tol = 1e-4 * (upper - lower)  # trf stays strictly inside: within 0.01 % of the width is "on" it
     estimates = []
     for i in range(n):
         hit = "lower" if z[i] - lower[i] <= tol[i] else "upper" if upper[i] - z[i] <= tol[i] else None
