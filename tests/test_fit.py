@@ -363,7 +363,7 @@ def test_paper_study_fits_both_models_and_predicts_the_biased_turn():
         import paper_study
     finally:
         sys.path.remove(str(EXAMPLE))
-    study = paper_study.paper_study(paper)
+    study = paper_study.paper_study(paper, starts=1)  # the docs use 8 starts; one keeps the test fast
     assert set(study) == {"paper", "consistent"}
     for model, entry in study.items():
         result = entry["fit"]
@@ -392,3 +392,16 @@ def test_serially_correlated_residuals_are_noted():
     assert correlated_residual_notes((fit_of(white),)) == []
     (note,) = correlated_residual_notes((fit_of(walk),))
     assert "serially correlated" in note and "'e'" in note
+
+
+def test_multiple_starts_expose_a_valley(steady_and_glide):
+    """From several starts, steady swimming alone ends at different (k, Cdx) with the same cost: the fit
+    records every start and says another minimum fits as well."""
+    result = fit(FitProblem(steady_and_glide[:1], ("k", "Cdx"), default_parameters(), bounds=CDX_BOUNDS),
+                 starts=3, seed=1)
+    assert len(result.starts) == 3
+    ends = [s["end"]["k"] for s in result.starts]
+    assert max(ends) - min(ends) > 0.1  # different points of the valley k * Cdx = const
+    assert any("another start ends at" in e.note for e in result.estimates)
+    with pytest.raises(ParameterError, match="fit.starts"):
+        fit(FitProblem(steady_and_glide[:1], ("k",), default_parameters()), starts=0)

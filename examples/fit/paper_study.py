@@ -38,6 +38,9 @@ NOISE = {"speed_BL_per_s": 0.02, "average_turning_rate_deg_per_s": 0.6, "turning
 #: Window of the steady speed: the last 5 s of a 20 s run from rest (steady state).
 STEADY_WINDOW_S = (15.0, 20.0)
 BIASED_ANGLES_DEG = (12.5, 3.0)
+#: Starts of each fit: the shipped values and a seeded Latin hypercube within the bounds (the consistent
+#: model's problem has more than one local minimum).
+STARTS = 8
 KEYS = ("average_turning_rate_deg_per_s", "turning_radius_BL", "speed_BL_per_s")
 
 
@@ -65,7 +68,7 @@ def predict(params, model: str) -> dict[float, dict[str, float]]:
     return out
 
 
-def paper_study(paper: dict[str, Any], models: tuple[str, ...] = MODEL_NAMES) -> dict[str, Any]:
+def paper_study(paper: dict[str, Any], models: tuple[str, ...] = MODEL_NAMES, starts: int = STARTS) -> dict[str, Any]:
     """Fit every model and predict; returns ``{model: {"fit": FitResult, "default": ..., "fitted": ...}}``."""
     base = default_parameters()
     study: dict[str, Any] = {}
@@ -73,7 +76,7 @@ def paper_study(paper: dict[str, Any], models: tuple[str, ...] = MODEL_NAMES) ->
         free = FREE[model]
         problem = FitProblem(experiments(paper, model), free, base,
                              bounds={k: v for k, v in BOUNDS.items() if k in free}, model=model)
-        result = fit(problem)
+        result = fit(problem, starts=starts)
         study[model] = {"fit": result, "default": predict(base, model), "fitted": predict(result.parameters, model)}
     return study
 
@@ -114,7 +117,9 @@ def markdown(study: dict[str, Any], paper: dict[str, Any]) -> str:
         r = e["fit"]
         chi = ("no degrees of freedom left (as many measurements as free parameters)"
                if r.n_residuals <= len(r.estimates) else f"reduced chi-square {r.reduced_chi_square:.3g}")
-        notes.append(f"- {model}: cost {r.cost:.3g} over {r.n_residuals} measurements, {chi}; "
+        costs = sorted(st["cost"] for st in r.starts)
+        notes.append(f"- {model}: cost {r.cost:.3g} over {r.n_residuals} measurements, {chi}; {len(costs)} starts "
+                     f"ended with costs {', '.join(f'{c:.3g}' for c in costs)}; "
                      + ("; ".join(r.notes) or "no warnings"))
     return "\n".join(lines + [""] + notes) + "\n"
 

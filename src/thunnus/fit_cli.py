@@ -23,7 +23,7 @@ from thunnus.fit import DEFAULT_NOISE, Experiment, FitProblem, FitResult, Measur
 __all__ = ["fit_command", "read_fit_file", "read_measured_trajectory", "write_fitted_parameters"]
 
 _FIT_KEYS = {"free", "model", "bounds", "start", "position_noise_m", "heading_noise_rad", "metric_noise",
-             "max_evaluations", "metrics_method"}
+             "max_evaluations", "metrics_method", "starts", "seed"}
 _EXPERIMENT_KEYS = {"name", "scenario", "track", "metrics", "alignment", "time_offset_s", "max_time_shift_s",
                     "point", "position_noise_m", "heading_noise_rad", "metric_noise", "metrics_window_s"}
 # column names of a measured trajectory: (time, x, y, heading) in a trajectory.csv (centre of mass) or a
@@ -203,9 +203,13 @@ def _read_fit_table(path: Path, table: Mapping[str, Any], base):
             raise ParameterError(f"fit.start.{key}: not a free parameter")
     if start:
         base = with_overrides(base, start, origin=f"{path}: fit.start")
-    max_evaluations = fit_table.get("max_evaluations", 60)
-    if isinstance(max_evaluations, bool) or not isinstance(max_evaluations, int) or max_evaluations < 1:
-        raise ParameterError("fit.max_evaluations: must be a positive integer")
+    counts = {}
+    for key, default, least in (("max_evaluations", 60, 1), ("starts", 1, 1), ("seed", 0, 0)):
+        value = fit_table.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ParameterError(f"fit.{key}: must be an integer of at least {least}")
+        counts[key] = value
+    max_evaluations = counts["max_evaluations"]
 
     entries = table.get("experiment")
     if not isinstance(entries, list) or not entries:
@@ -262,7 +266,7 @@ def _read_fit_table(path: Path, table: Mapping[str, Any], base):
     problem = FitProblem(tuple(experiments), tuple(free), base, bounds=bounds, model=model,
                          metrics_method=metrics_method)
     return problem, {"fit_file": str(path), "experiments": described, "inputs": [str(p) for p in inputs],
-                     "max_evaluations": max_evaluations}
+                     "max_evaluations": max_evaluations, "starts": counts["starts"], "seed": counts["seed"]}
 
 
 def _read_scenario(path: Path, base):
@@ -383,7 +387,8 @@ def fit_command(
     inputs = [*described["inputs"], params_file]
     check_output_dir(out, inputs=inputs, overwrite=overwrite)
     try:
-        result = fit(problem, max_evaluations=described["max_evaluations"])
+        result = fit(problem, max_evaluations=described["max_evaluations"], starts=described["starts"],
+                     seed=described["seed"])
     except ThunnusError as exc:
         raise type(exc)(f"{fit_file}: {exc}") from None
     payload = {**result.to_dict(), "inputs": described}

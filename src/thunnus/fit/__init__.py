@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import least_squares
 
+from thunnus.errors import ParameterError, SimulationError
 from thunnus.fit.evaluation import (
     _bounds,
     _initial_alignment,
@@ -49,10 +50,11 @@ from thunnus.fit.experiments import (
     MeasuredTrajectory,
     Noise,
 )
-from thunnus.fit.results import ExperimentFit, FitResult, ParameterEstimate, _result, _roughness
+from thunnus.fit.results import ALTERNATIVE_COST, ExperimentFit, FitResult, ParameterEstimate, _result, _roughness
 
 __all__ = [
     "ALIGNMENTS",
+    "ALTERNATIVE_COST",
     "CORRELATION_LIMIT",
     "DEFAULT_METRIC_NOISE",
     "DEFAULT_NOISE",
@@ -75,7 +77,7 @@ __all__ = [
 ]
 
 
-def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
+def fit(problem: FitProblem, *, max_evaluations: int = 60, starts: int = 1, seed: int = 0) -> FitResult:
     """Estimate the free parameters (and the alignments) of ``problem``.
 
     Parameters
@@ -83,8 +85,15 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
     problem : FitProblem
         Experiments, free keys, bounds, start values.
     max_evaluations : int
-        Most iterations of the optimiser (each costs one run per experiment plus one per free key for
-        the Jacobian).
+        Most iterations of the optimiser per start (each costs one run per experiment plus one per
+        free key for the Jacobian).
+    starts : int
+        Number of starts: the problem's start values, and ``starts - 1`` more drawn as a Latin
+        hypercube within the bounds (seeded by ``seed``). The lowest cost wins; another start that
+        ends elsewhere with a cost within :data:`ALTERNATIVE_COST` of it marks the parameters that
+        differ as not identifiable (more than one minimum fits as well).
+    seed : int
+        Seed of the extra starts.
 
     Returns
     -------
@@ -93,26 +102,58 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60) -> FitResult:
     Raises
     ------
     ParameterError
-        A track with too few samples in its scenario's window.
+        A track with too few samples in its scenario's window; ``starts`` below 1.
     SimulationError
         A scenario diverges at the start values or at a trial point (narrow the bounds).
     """
+    if isinstance(starts, bool) or not isinstance(starts, int) or starts < 1:
+        raise ParameterError(f"fit.starts = {starts!r}: must be a positive integer")
     notes: list[str] = []
     model = problem.model or ", ".join(sorted({e.scenario.model for e in problem.experiments}))
     objective = _Objective(problem)
+    n_free = objective.n_free
     z0 = np.zeros(objective.n)
-    z0[: objective.n_free] = [getattr(problem.parameters, k) for k in problem.free]
+    z0[:n_free] = [getattr(problem.parameters, k) for k in problem.free]
     _initial_alignment(problem, objective, z0)
     lower, upper, scale = _bounds(problem, z0)
     z0 = np.clip(z0, lower, upper)
-    solution = least_squares(objective, z0, jac=lambda z: objective.jacobian(z, lower, upper),
-                             bounds=(lower, upper), x_scale=scale, method="trf", max_nfev=max_evaluations,
-                             xtol=1e-10, ftol=1e-10, gtol=1e-10)
+    candidates = [z0]
+    if starts > 1:
+        rng = np.random.default_rng(seed)
+        m = starts - 1
+        strata = np.stack([rng.permutation(m) for _ in range(n_free)], axis=1)
+        unit = (strata + rng.random((m, n_free))) / m
+        for row in lower[:n_free] + unit * (upper[:n_free] - lower[:n_free]):
+            z = z0.copy()
+            z[:n_free] = row
+            _initial_alignment(problem, objective, z)
+            candidates.append(np.clip(z, lower, upper))
+    runs = []
+    for k, zs in enumerate(candidates):
+        try:
+            sol = least_squares(objective, zs, jac=lambda z: objective.jacobian(z, lower, upper),
+                                bounds=(lower, upper), x_scale=scale, method="trf", max_nfev=max_evaluations,
+                                xtol=1e-10, ftol=1e-10, gtol=1e-10)
+        except SimulationError as exc:
+            if k == 0:
+                raise
+            notes.append(f"start {k + 1} ({_values(problem.free, zs)}) was abandoned: {exc}")
+            continue
+        runs.append((zs, sol))
+    best_start, solution = min(runs, key=lambda run: run[1].cost)
     z = solution.x
     if not solution.success:
         notes.append(f"the optimiser stopped before converging ({solution.message.strip()})")
+    alternatives = [sol.x for _, sol in runs if sol is not solution and sol.cost <= solution.cost + ALTERNATIVE_COST]
     J = solution.jac  # our finite-difference Jacobian at the solution (no robust loss: unmodified)
-    rough = _roughness(J[:, : objective.n_free],
-                       objective.jacobian(z, lower, upper, _FD_CHECK_STEP)[:, : objective.n_free])
+    rough = _roughness(J[:, :n_free], objective.jacobian(z, lower, upper, _FD_CHECK_STEP)[:, :n_free])
     residuals = objective(z)
-    return _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes, rough)
+    record = tuple({"start": dict(zip(problem.free, map(float, zs[:n_free]))),
+                    "end": dict(zip(problem.free, map(float, sol.x[:n_free]))), "cost": float(sol.cost),
+                    "success": bool(sol.success)} for zs, sol in runs)
+    return _result(problem, objective, z, best_start, lower, upper, residuals, J, solution, model, notes, rough,
+                   alternatives, record)
+
+
+def _values(names, z) -> str:
+    return ", ".join(f"{n} = {v:.4g}" for n, v in zip(names, z))

@@ -134,6 +134,8 @@ class FitResult:
         The model fitted.
     success : bool, message : str, n_evaluations : int
         From the optimiser.
+    starts : tuple of dict
+        Every start's start and end values of the free keys and final cost.
     """
 
     values: dict[str, float]
@@ -155,6 +157,7 @@ class FitResult:
     success: bool
     message: str
     n_evaluations: int
+    starts: tuple[dict[str, Any], ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """``fit.json``: every estimate, the correlation matrix, the residuals per experiment."""
@@ -173,7 +176,7 @@ class FitResult:
             "experiments": {e.name: {"kind": e.kind, "cost": e.cost, "n_residuals": e.n_residuals, **e.summary}
                             for e in self.experiments},
             "optimizer": {"success": self.success, "message": self.message,
-                          "function_evaluations": self.n_evaluations},
+                          "function_evaluations": self.n_evaluations, "starts": list(self.starts)},
         }
 
     def summary_line(self) -> str:
@@ -241,7 +244,12 @@ def _covariance(J: np.ndarray, scale: np.ndarray):
     return cov, pinv, blind
 
 
-def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes, rough) -> FitResult:
+#: Another start whose cost ends within this of the best (a chi-square within 2) fits as well.
+ALTERNATIVE_COST = 1.0
+
+
+def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, model, notes, rough,
+            alternatives=(), starts=()) -> FitResult:
     n_free, n = objective.n_free, objective.n
     names = list(problem.free) + problem.nuisance_names
     m = residuals.size
@@ -295,6 +303,10 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     for i in range(n_free):
         if math.isfinite(se[i]) and z[i] != 0 and se[i] / abs(z[i]) > RELATIVE_ERROR_LIMIT:
             flagged[i].append(f"standard error {100 * se[i] / abs(z[i]):.0f} % of the value")
+        for alt in alternatives:
+            if abs(alt[i] - z[i]) > max(3 * se[i] if math.isfinite(se[i]) else 0.0, 0.01 * (upper[i] - lower[i])):
+                flagged[i].append(f"another start ends at {alt[i]:.4g}, fitting as well (more than one minimum)")
+                break
         if i in rough:
             flagged[i].append(f"the model does not respond smoothly to it here (derivatives over relative "
                               f"steps of 1e-5 and 1e-3 differ by {100 * rough[i]:.0f} %), so its standard error "
@@ -326,6 +338,7 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
         covariance_rule=rule, identifiable=all(e.identifiable for e in estimates[:n_free]),
         groups=tuple(groups), notes=tuple(notes), experiments=fits, parameters=params, model=model,
         success=bool(solution.success), message=str(solution.message), n_evaluations=objective.evaluations,
+        starts=tuple(starts),
     )
 
 
