@@ -89,10 +89,10 @@ def render_command(
     codec: Annotated[
         str | None, typer.Option("--codec", help="FourCC, e.g. FFV1 (lossless) for .avi.")
     ] = None,
+    model: ModelOption = None,
     overwrite: Annotated[
         bool, typer.Option("--overwrite", help="Replace existing output files.")
     ] = False,
-    model: ModelOption = None,
 ) -> None:
     """Render a run as overhead tank video, with its truth (nose, mid-body, tail, heading) per frame."""
     from thunnus.video.camera import CameraSpec
@@ -120,6 +120,9 @@ def render_command(
         )
     except ParameterError as exc:
         raise ParameterError(_option_message(str(exc))) from None
+    from thunnus.limits import check_render_work
+
+    check_render_work(spec.width_px, spec.height_px)  # the image size, before simulating
     from thunnus.io import atomic_output_files
     from thunnus.progress import progress_bar
 
