@@ -15,6 +15,7 @@ from pathlib import Path
 import pytest
 
 from thunnus.cli import main
+from thunnus.io import read_table
 from thunnus.parameters import default_parameters
 
 COAST = """[scenario]
@@ -42,10 +43,9 @@ track = "track/track.csv"
 
 
 def _corners(truth: Path) -> str:
-    for line in truth.read_text().splitlines():
-        if "tank_corners_px" in line:
-            return line.split("tank_corners_px", 1)[1].strip().replace(";", ",")
-    raise AssertionError("the truth file states no tank corners")
+    """The tank's pixel corners the renderer states beside its truth table (``truth.json``)."""
+    _, metadata = read_table(truth)
+    return ",".join(f"{v:g}" for corner in metadata["camera"]["tank_corners_px"] for v in corner)
 
 
 @pytest.fixture(scope="module")

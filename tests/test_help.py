@@ -19,6 +19,8 @@ UNITS = {
     "track": ["frames/s", "in metres", "px per metre", "body lengths"],
     "analyze": ["m; px"],
     "compare": ["Seconds", "in metres"],
+    "fit": ["[s]", "[m]", "[rad]", "[BL/s]", "[deg/s]", "[BL]"],
+    "sweep": ["Seconds"],
 }
 
 

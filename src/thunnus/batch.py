@@ -302,8 +302,9 @@ def _failure_message(scenario, phases, code: int, nfev: int) -> str:
     return f"{scenario.name}: the simulation diverged ({reason}); check the parameters"
 
 
-def _sample_tables(phases, t_out, amplitude: float, packed: np.ndarray):
-    """Phase index, tail angle in force and beat amplitude per sample, as ``simulate`` records them."""
+def _sample_tables(phases, t_out, amplitude: float, packed: np.ndarray, model: str = "paper"):
+    """Phase index, tail angle in force and beat amplitude per sample, as ``simulate`` records them
+    (the consistent model's coast impulse is one stroke, not a beat: no amplitude)."""
     from thunnus.models import MODE_COAST_IMPULSE, tail_angle_in_force
 
     phase_index = np.zeros(t_out.size, dtype=int)
@@ -315,7 +316,8 @@ def _sample_tables(phases, t_out, amplitude: float, packed: np.ndarray):
         sel = (t_out >= ph.start_s - 1e-12) & upper
         phase_index[sel] = k
         theta[sel] = ph.command.tail_angle
-        if ph.command.mode.thrust:
+        stroke = model == "consistent" and ph.command.mode.code == MODE_COAST_IMPULSE
+        if ph.command.mode.thrust and not stroke:
             amp[sel] = amplitude
         if ph.command.mode.code == MODE_COAST_IMPULSE:
             for i in np.flatnonzero(sel):
@@ -442,7 +444,7 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
         t = grids[row]
         state = out[row, :, :t.size]
         packed = P[row]
-        phase_index, theta, amp = _sample_tables(phases, t, float(packed[P_H]), packed)
+        phase_index, theta, amp = _sample_tables(phases, t, float(packed[P_H]), packed, sc.model)
         meta = {
             "scenario": sc.to_mapping(),
             "parameters": params.as_dict(),

@@ -372,7 +372,12 @@ def fit_command(
                                                               "every experiment; overrides [fit] model.")] = None,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """Estimate parameters from experiments: fitted_parameters.toml, fit.json and plots in OUT."""
+    """Estimate parameters from experiments: fitted_parameters.toml, fit.json and plots in OUT.
+
+    Estimates are in the parameter set's units (thunnus parameters); a track's time offset in seconds
+    [s], its rigid offset in metres [m] and radians [rad]; noise levels: position_noise_m [m],
+    heading_noise_rad [rad], metric noise in each metric's unit (speed [BL/s], rates [deg/s], radii [BL]).
+    """
     from thunnus.fit import fit
     from thunnus.io import atomic_output_dir, check_output_dir, write_json
 
