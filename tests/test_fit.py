@@ -21,7 +21,7 @@ from thunnus.errors import ParameterError
 from thunnus.fit import Experiment, FitProblem, MeasuredTrajectory, Noise, fit, model_point
 from thunnus.io import read_parameters
 from thunnus.parameters import default_parameters
-from thunnus.scenarios import InitialState, glide, steady_swimming
+from thunnus.scenarios import InitialState, coasted_turn, glide, steady_swimming
 from thunnus.simulation import simulate
 
 EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "fit"
@@ -387,7 +387,7 @@ def test_serially_correlated_residuals_are_noted():
 
     def fit_of(series):
         rho = {"x": _lag1(series), "y": 0.0, "heading": 0.0}
-        return ExperimentFit("e", "trajectory", 0.0, 3, {"residual_lag1_autocorrelation": rho})
+        return ExperimentFit("e", "trajectory", 1.5, 3, {"residual_lag1_autocorrelation": rho})
 
     assert correlated_residual_notes((fit_of(white),)) == []
     (note,) = correlated_residual_notes((fit_of(walk),))
@@ -405,3 +405,18 @@ def test_multiple_starts_expose_a_valley(steady_and_glide):
     assert any("another start ends at" in e.note for e in result.estimates)
     with pytest.raises(ParameterError, match="fit.starts"):
         fit(FitProblem(steady_and_glide[:1], ("k",), default_parameters()), starts=0)
+
+
+def test_a_key_the_model_does_not_read_gets_no_value():
+    """yaw_drag_factor_coast is a calibration of the paper model only: fitted with the consistent model it
+    is a direction the data do not see (infinite standard error), and the other key is still estimated."""
+    sc = coasted_turn(23.0, 1.0, 2.0, model="consistent")
+    run = simulate(sc)
+    tr = MeasuredTrajectory(run.t[::5], run.x[::5], run.y[::5], run.psi[::5])
+    result = fit(FitProblem((Experiment(sc, tr, alignment="none"),), ("yaw_drag_factor_coast", "Cdx"),
+                            default_parameters(), bounds=CDX_BOUNDS))
+    ydf, cdx = result.estimates
+    assert not ydf.identifiable and math.isinf(ydf.standard_error)
+    assert cdx.identifiable and cdx.value == pytest.approx(default_parameters().Cdx, rel=1e-6)
+    assert "yaw_drag_factor_coast has no effect on these data" in result.summary_line()
+    assert not any("serially correlated" in n for n in result.notes)  # exact data: residuals ~ 0

@@ -191,7 +191,10 @@ class FitResult:
             parts.append(text)
         line = "; ".join(parts)
         for g in self.groups:
-            line += f"; cannot separate {' and '.join(g['names'])}"
+            if len(g["names"]) == 1:
+                line += f"; {g['names'][0]} has no effect on these data"
+            else:
+                line += f"; cannot separate {' and '.join(g['names'])}"
         return line
 
 
@@ -395,7 +398,8 @@ def correlated_residual_notes(fits: tuple[ExperimentFit, ...], limit: float = CO
         if not rho:
             continue
         worst = max(rho.values())
-        if worst > limit:
+        rms = math.sqrt(2 * e.cost / e.n_residuals) if e.n_residuals else 0.0
+        if worst > limit and rms > 1e-3:  # residuals far below the noise say nothing about it
             factor = math.sqrt((1 + worst) / (1 - worst)) if worst < 1 else math.inf
             notes.append(f"the residuals of {e.name!r} are serially correlated (lag-one autocorrelation "
                          f"{worst:.2f}): they are model or tracking error rather than independent noise, and the "
