@@ -59,9 +59,6 @@ def test_random_points_agree_with_simulate_on_every_metric(model):
         np.testing.assert_allclose(got.psi, want.psi, rtol=0, atol=1e-6)
         mg, mw = measure(got, sc).to_dict(), measure(want, sc).to_dict()
         for key, value in mw.items():
-            if isinstance(value, str):  # the metrics' method (models-m2): the same for both
-                assert mg[key] == value, (sc.name, key)
-                continue
             assert _close(mg[key], value, 5e-3, floors.get(key, 1e-6)), (sc.name, key, mg[key], value)
             if np.isfinite(value) and abs(value) > floors.get(key, 1e-6):
                 worst = max(worst, abs(mg[key] - value) / abs(value))
