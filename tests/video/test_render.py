@@ -130,11 +130,12 @@ def test_truth_csv_columns_units_and_consistency(tmp_path: Path) -> None:
     result = _circle(1.0)
     spec = CameraSpec()
     table = render_video(result, tmp_path / "v.mp4", spec, truth_path=tmp_path / "truth.csv")
-    assert tuple(table) == TRUTH_COLUMNS
+    assert tuple(table) == (*TRUTH_COLUMNS, "mid_beat_x_m", "mid_beat_y_m", "mid_beat_x_px", "mid_beat_y_px")
     text = (tmp_path / "truth.csv").read_text()
     assert text.splitlines()[0] == (
         "frame,t_s,nose_x_px,nose_y_px,mid_x_px,mid_y_px,tail_x_px,tail_y_px,"
-        "nose_x_m,nose_y_m,mid_x_m,mid_y_m,tail_x_m,tail_y_m,heading_rad,tail_angle_rad"
+        "nose_x_m,nose_y_m,mid_x_m,mid_y_m,tail_x_m,tail_y_m,heading_rad,tail_angle_rad,"
+        "mid_beat_x_m,mid_beat_y_m,mid_beat_x_px,mid_beat_y_px"
     )
     assert json.loads((tmp_path / "truth.json").read_text())["camera"]["fps"] == spec.fps
     cols = read_truth(tmp_path / "truth.csv")

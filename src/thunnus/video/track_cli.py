@@ -3,19 +3,20 @@
 Usage::
 
     thunnus track INPUT --out DIR [--fps F] [--tank-corners x1,y1,...,x4,y4 [--tank-size 2.5,0.6] |
-        --px-per-m P] [--polarity auto|dark|light] [--mask M.png] [--ignore-rect x0,y0,x1,y1 ...]
-        [--max-jump BL] [--body-length L] [--overlay mp4|png|none]
-    thunnus analyze TRACK.csv --out DIR [--body-length L]
-    thunnus compare RUN_DIR TRACK_DIR --out DIR [--time-offset S] [--reference mid|cg]
+        --px-per-m P] [--segmentation auto|background|threshold] [--background EMPTY.png] [--animals N]
+        [--polarity auto|dark|light] [--mask M.png] [--ignore-rect x0,y0,x1,y1 ...]
+        [--max-jump BL] [--body-length L] [--overlay mp4|png|none] [--overwrite]
+    thunnus analyze TRACK.csv --out DIR [--body-length L] [--overwrite]
+    thunnus compare RUN_DIR TRACK_DIR --out DIR [--time-offset S] [--reference mid|cg] [--window A,B]
+        [--origin X,Y] [--overwrite]
 
-Every output goes to a temporary sibling of DIR renamed into place at the end, so a failure leaves no
-partial DIR. ``docs/tracking.md`` describes the files and every column.
+This module parses and reports: tracking is :mod:`thunnus.video.tracking`, the metrics of a track and
+its tables are its ``summary`` and ``table`` modules, model-versus-measurement is :mod:`thunnus.compare`.
+Outputs go through :func:`thunnus.io.atomic_output_dir`; ``docs/tracking.md`` describes every file.
 """
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import sys
 from pathlib import Path
@@ -25,82 +26,30 @@ import numpy as np
 import typer
 
 from thunnus.cli import app
-from thunnus.errors import InputFileError, ParameterError
-from thunnus.metrics import METRIC_KEYS
+from thunnus.errors import ParameterError
 from thunnus.progress import progress_bar
 
-__all__ = [
-    "METRIC_KEYS",
-    "analyze_command",
-    "compare_command",
-    "compare_runs",
-    "read_track_csv",
-    "track_command",
-    "track_comments",
-]
-
-#: Paper's body length [m] (the default of ``--body-length`` for calibrated tracks).
-PAPER_BODY_LENGTH_M = 0.267
+__all__ = ["analyze_command", "compare_command", "track_command"]
 
 _OVERLAYS = ("mp4", "png", "none")
 
 
-def track_comments(track: Any, calibration: Any, input_path: Path) -> list[str]:
-    """Comment lines of ``track.csv``: units, frame conventions, column definitions."""
-    u = calibration.units
-    src = track.info["source"]
-    return [
-        f"thunnus track of {input_path} (docs/tracking.md); one row per frame",
-        f"units: {u}",
-        *(
-            [f"tank_size_m: {calibration.tank_size_m[0]:g},{calibration.tank_size_m[1]:g}"]
-            if calibration.tank_size_m
-            else []
-        ),
-        f"coordinates: {calibration.describe()}",
-        f"t [s] = frame / fps; fps = {src['fps']:g} frames/s ({src['fps_source']})",
-        f"nose_x,nose_y / mid_x,mid_y / tail_x,tail_y [{u}]: nose tip, mid-body (half the centreline's arc "
-        "length), tail tip",
-        "heading [rad]: angle of mid->nose from the +x axis towards +y, unwrapped over found frames; "
-        "tail_angle [rad]: body line minus the reversed tail line (0.75 arc -> tail tip), positive to "
-        "starboard",
-        "found: 1 = fish measured, 0 = gap (empty fields, never interpolated); orientation_confidence: 0..1 "
-        "that "
-        "nose and tail are not swapped",
-        "mid_x_px,mid_y_px [px]: mid-body in image pixels (OpenCV: x = column, y = row down, centre of the "
-        "top-left "
-        "pixel at 0,0); length_px [px]: centreline arc length; area_px [px^2]: weighted silhouette area",
-    ]
+def _write_problems(path: Path, tracks: list[Any], with_animal: bool) -> None:
+    """``problems.csv``: one row per problem of a frame (``animal`` numbered from 1 with several)."""
+    from thunnus.io import write_table
 
-
-def _write_problems(path: Path, problems: list[dict[str, Any]]) -> None:
-    from thunnus.io import atomic_write_text
-
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(["frame", "t", "problem", "detail"])
-    for p in problems:
-        writer.writerow([p["frame"], f"{p['t']:.6g}", p["problem"], p["detail"]])
-    atomic_write_text(path, buf.getvalue())
-
-
-def _metrics(
-    t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, body_length: float
-) -> tuple[dict[str, Any], str | None]:
-    """maneuver_metrics as a dict; on too few samples all keys None and the reason."""
-    from thunnus.metrics import maneuver_metrics
-
-    try:
-        return maneuver_metrics(t, x, y, heading, body_length_m=body_length).to_dict(), None
-    except ParameterError as exc:
-        return {key: None for key in METRIC_KEYS}, str(exc)
-
-
-def _problem_summary(problems: list[dict[str, Any]]) -> dict[str, Any]:
-    kinds: dict[str, int] = {}
-    for p in problems:
-        kinds[p["problem"]] = kinds.get(p["problem"], 0) + 1
-    return {"count": len(problems), "by_kind": kinds, "file": "problems.csv"}
+    rows = sorted(
+        ((p.frame, k, p) for k, track in enumerate(tracks) for p in track.problems), key=lambda r: (r[0], r[1])
+    )
+    columns: dict[str, Any] = {
+        "frame": np.array([r[0] for r in rows], dtype=np.int64),
+        "t_s": np.array([r[2].t for r in rows], dtype=float),
+    }
+    if with_animal:
+        columns["animal"] = np.array([r[1] + 1 for r in rows], dtype=np.int64)
+    columns["problem"] = np.array([r[2].kind.value for r in rows], dtype=object)
+    columns["detail"] = np.array([r[2].detail for r in rows], dtype=object)
+    write_table(path, columns, float_format="%.6g")
 
 
 @app.command("track")
@@ -151,152 +100,106 @@ def track_command(
     background_samples: Annotated[
         int, typer.Option("--background-samples", help="Frames sampled for the median background.")
     ] = 7,
+    segmentation: Annotated[
+        str,
+        typer.Option(
+            "--segmentation",
+            help="auto (the median background unless it holds the fish, then a threshold against the "
+            "field), background or threshold.",
+        ),
+    ] = "auto",
+    background: Annotated[
+        Path | None,
+        typer.Option("--background", help="Image of the empty tank (same size as the frames) as the background."),
+    ] = None,
+    animals: Annotated[
+        int,
+        typer.Option("--animals", help="Animals to follow, each as its own track (track_<i>.csv when more than 1)."),
+    ] = 1,
     overwrite: Annotated[
         bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
     ] = False,
 ) -> None:
     """Track a fish in a video: track.csv, metrics.json, problems.csv and an overlay in OUT."""
-    from thunnus.io import atomic_output_dir, check_output_dir, write_csv_columns, write_json
+    from thunnus.io import atomic_output_dir, check_output_dir, write_json, write_table
     from thunnus.video.calibration import calibration_from_options
     from thunnus.video.source import open_source
-    from thunnus.video.track import TrackerOptions, load_mask, track_source
+    from thunnus.video.tracking import TrackerOptions, load_mask, track_animals, track_source
+    from thunnus.video.tracking.options import load_background_image
+    from thunnus.video.tracking.summary import track_metrics
+    from thunnus.video.tracking.table import track_metadata
 
-    check_output_dir(out, inputs=(input_path, mask), overwrite=overwrite)
+    inputs = tuple(p for p in (input_path, mask, background) if p is not None)
+    check_output_dir(out, inputs=inputs, overwrite=overwrite)
     if overlay not in _OVERLAYS:
         raise ParameterError(f"--overlay: must be one of {', '.join(_OVERLAYS)}, got {overlay!r}")
     if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
         raise ParameterError(f"--body-length: must be a positive length, got {body_length!r}")
     calibration = calibration_from_options(tank_corners, tank_size, px_per_m)
-    TrackerOptions(polarity=polarity, max_jump_bl=max_jump, background_samples=background_samples)  # validate
+    settings = {
+        "polarity": polarity,
+        "max_jump_bl": max_jump,
+        "background_samples": background_samples,
+        "segmentation": segmentation,
+        "animals": animals,
+    }
+    TrackerOptions(**settings)  # validate the options before opening the input
     source = open_source(input_path, fps)
     info = source.info
-    ignore = load_mask(str(mask) if mask else None, ignore_rect, (info.height_px, info.width_px))
-    options = TrackerOptions(
-        polarity=polarity, max_jump_bl=max_jump, mask=ignore, background_samples=background_samples
-    )
+    shape = (info.height_px, info.width_px)
+    ignore = load_mask(str(mask) if mask else None, ignore_rect, shape)
+    empty = load_background_image(str(background) if background else None, shape)
+    options = TrackerOptions(**settings, mask=ignore, background_image=empty)
+    from thunnus.video.overlay import overlay_scale
+    from thunnus.video.source import FrameStore
+
+    keep = FrameStore(overlay_scale(info.width_px)) if overlay == "mp4" else None
     with progress_bar("tracking") as update:
-        track = track_source(source, options, update, calibration)
-    columns = track.columns(calibration)
-    if calibration.calibrated:
-        length = PAPER_BODY_LENGTH_M if body_length is None else float(body_length)
-        length_source = "--body-length" if body_length is not None else "default (the paper's 0.267 m)"
-        measured = track.body_length(calibration)
-    else:
-        length = track.body_length_px if body_length is None else float(body_length)
-        length_source = (
-            "measured (median centreline length)"
-            if body_length is None
-            else "--body-length (taken in pixels: the track is uncalibrated)"
-        )
-        measured = track.body_length_px
-    metrics, note = _metrics(columns["t"], columns["mid_x"], columns["mid_y"], columns["heading"], length)
-    payload: dict[str, Any] = {
-        **metrics,
-        "units": calibration.units,
-        "body_length": length,
-        "body_length_unit": calibration.units,
-        "body_length_source": length_source,
-        "measured_body_length": measured,
-        "metrics_of": "mid-body position (mid_x, mid_y) and heading, all frames, gaps skipped",
-        "tracking": {
-            key: track.info[key]
-            for key in (
-                "frames",
-                "frames_found",
-                "found_fraction",
-                "body_length_px",
-                "contrast_grey_levels",
-                "threshold_grey_levels",
-                "frames_per_second",
+        if animals == 1:
+            tracks = [track_source(source, options, update, calibration, keep)]
+        else:
+            tracks = track_animals(source, options, update, calibration, keep)
+    names = ["track"] if animals == 1 else [f"track_{k + 1}" for k in range(animals)]
+    with atomic_output_dir(out, command="track", inputs=inputs, overwrite=overwrite) as staging:
+        for name, track in zip(names, tracks):
+            animal = None if animals == 1 else int(name.rsplit("_", 1)[1])
+            write_table(
+                staging / f"{name}.csv",
+                track.columns(calibration),
+                track_metadata(track, calibration, input_path, animal),
             )
-        },
-        "source": track.info["source"],
-        "background": track.info["background"],
-        "options": track.info["options"],
-        "calibration": calibration.to_dict(),
-        "problems": _problem_summary(track.problems),
-    }
-    if note:
-        payload["metrics_note"] = note
-    with atomic_output_dir(out, command="track", inputs=(input_path, mask), overwrite=overwrite) as staging:
-        write_csv_columns(
-            staging / "track.csv", columns, comments=track_comments(track, calibration, input_path)
-        )
-        write_json(staging / "metrics.json", payload)
-        _write_problems(staging / "problems.csv", track.problems)
+            metrics_name = "metrics.json" if animals == 1 else f"metrics_{animal}.json"
+            write_json(staging / metrics_name, track_metrics(track, calibration, body_length))
+        if animals > 1:
+            write_json(
+                staging / "metrics.json",
+                {
+                    "animals": animals,
+                    "tracks": [f"{name}.csv" for name in names],
+                    "metrics": [f"metrics_{k + 1}.json" for k in range(animals)],
+                    "segmentation": tracks[0].info.get("segmentation"),
+                    "problems": [t.problem_summary() for t in tracks],
+                    "warnings": list(tracks[0].info.get("warnings", [])),
+                },
+            )
+        _write_problems(staging / "problems.csv", tracks, animals > 1)
         if overlay == "mp4":
             from thunnus.video.overlay import write_overlay_video
 
             with progress_bar("overlay") as update:
-                write_overlay_video(source, track, staging / "overlay.mp4", progress=update)
+                write_overlay_video(source, tracks, staging / "overlay.mp4", frames=keep, progress=update)
         elif overlay == "png":
             from thunnus.video.overlay import write_overlay_strips
 
-            write_overlay_strips(source, track, staging)
-    f = track.info
-    print(
-        f"wrote {out}: {f['frames_found']} of {f['frames']} frames tracked ({100 * f['found_fraction']:.1f} "
-        "%), "
-        f"{len(track.problems)} problem frames; units {calibration.units}",
-        file=sys.stdout,
-    )
+            write_overlay_strips(source, tracks, staging)
+    for name, track in zip(names, tracks):
+        label = "" if animals == 1 else f" {name}:"
+        print(f"wrote {out}:{label} {track.summary_line()}; units {calibration.units}", file=sys.stdout)
 
 
 # ------------------------------------------------------------------------------------------------
 # analyze
 # ------------------------------------------------------------------------------------------------
-def read_track_csv(path: Path) -> tuple[dict[str, np.ndarray], str]:
-    """Read a ``track.csv``: its columns and its units (``m`` or ``px``, from the ``# units:`` line).
-
-    The tank size (``# tank_size_m:`` line, written with ``--tank-corners``) is read by
-    :func:`read_tank_size`.
-
-    Raises
-    ------
-    InputFileError
-        Missing file or required column (t, mid_x, mid_y, heading).
-    """
-    from thunnus.io import read_csv_columns
-
-    path = Path(path)
-    if path.is_dir():
-        path = path / "track.csv"
-    columns = read_csv_columns(path, required=("t", "mid_x", "mid_y", "heading"))
-    units = "m"
-    try:
-        with path.open(encoding="utf-8") as handle:
-            for line in handle:
-                if not line.startswith("#"):
-                    break
-                text = line.lstrip("#").strip()
-                if text.startswith("units:"):
-                    units = text.split(":", 1)[1].strip() or "m"
-    except OSError as exc:
-        raise InputFileError(f"{path}: cannot read: {exc}") from None
-    if units not in ("m", "px"):
-        raise InputFileError(f"{path}: unknown units {units!r} in the '# units:' line (expected m or px)")
-    return columns, units
-
-
-def read_tank_size(path: Path) -> tuple[float, float] | None:
-    """The ``# tank_size_m: L,W`` comment of a ``track.csv`` [m], or None."""
-    path = Path(path)
-    if path.is_dir():
-        path = path / "track.csv"
-    try:
-        with path.open(encoding="utf-8") as handle:
-            for line in handle:
-                if not line.startswith("#"):
-                    break
-                text = line.lstrip("#").strip()
-                if text.startswith("tank_size_m:"):
-                    parts = text.split(":", 1)[1].split(",")
-                    return float(parts[0]), float(parts[1])
-    except (OSError, ValueError, IndexError):
-        return None
-    return None
-
-
 def _series(label: str, t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, style: str = "-"):
     from thunnus.plotting import TrackSeries
 
@@ -332,45 +235,36 @@ def analyze_command(
     """Metrics and paper-style figures (trajectory in the tank, heading against time) of a track."""
     from thunnus.io import atomic_output_dir, check_output_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
+    from thunnus.video.tracking.summary import body_length_policy, metrics_payload
+    from thunnus.video.tracking.table import read_track_table
 
     check_output_dir(out, inputs=(track_csv,), overwrite=overwrite)
-    if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
-        raise ParameterError(f"--body-length: must be a positive length, got {body_length!r}")
-    columns, units = read_track_csv(track_csv)
-    if body_length is not None:
-        length, source = float(body_length), "--body-length"
-    elif units == "m":
-        length, source = PAPER_BODY_LENGTH_M, "default (the paper's 0.267 m)"
-    else:
-        lengths = columns.get("length_px")
-        if lengths is None or not np.isfinite(lengths).any():
-            raise ParameterError(
-                f"--body-length: {track_csv} is in pixels and has no length_px column; "
-                "give the body length in pixels"
-            )
-        length, source = float(np.nanmedian(lengths)), "measured (median length_px)"
-    t, x, y, heading = columns["t"], columns["mid_x"], columns["mid_y"], columns["heading"]
-    metrics, note = _metrics(t, x, y, heading, length)
-    found = columns.get("found")
+
+    table = read_track_table(track_csv)
+    lengths = table.columns.get("length_px")
+    measured = None
+    if table.units == "px" and lengths is not None and np.isfinite(lengths).any():
+        measured = float(np.nanmedian(lengths))
+    length = body_length_policy(table.units, body_length, measured)
+    t, x, y, heading = table.t, table.x, table.y, table.heading
+    found = table.columns.get("found")
     payload: dict[str, Any] = {
-        **metrics,
-        "units": units,
-        "body_length": length,
-        "body_length_unit": units,
-        "body_length_source": source,
+        **metrics_payload(t, x, y, heading, length, measured),
         "track": str(track_csv),
         "frames": int(t.size),
         "frames_found": int(np.nansum(found)) if found is not None else int(np.isfinite(x).sum()),
     }
-    if note:
-        payload["metrics_note"] = note
     series = [_series("tracked mid-body", t, x, y, heading)]
+    tank = table.tank_size_m if table.calibration_kind == "tank-corners" else None
     with atomic_output_dir(out, command="analyze", inputs=(track_csv,), overwrite=overwrite) as staging:
         write_json(staging / "metrics.json", payload)
-        tank = read_tank_size(track_csv) or (None, None)  # drawn only for a tank-corners calibration
         save_figure(
             figure_trajectories(
-                series, tank_length_m=tank[0], tank_width_m=tank[1], units=units, title=title
+                series,
+                tank_length_m=tank[0] if tank else None,
+                tank_width_m=tank[1] if tank else None,
+                units=table.units,
+                title=title,
             ),
             staging / "trajectory.png",
         )
@@ -381,25 +275,6 @@ def analyze_command(
 # ------------------------------------------------------------------------------------------------
 # compare
 # ------------------------------------------------------------------------------------------------
-def compare_runs(model: dict[str, Any], measured: dict[str, Any]) -> dict[str, dict[str, Any]]:
-    """Each metric of ``model`` and ``measured`` with its error (measured - model) and relative error.
-
-    Returns
-    -------
-    dict
-        ``{key: {"model": v, "measured": w, "error": w - v, "relative_error": (w - v) / |v|}}``; None
-        where a value is missing or not finite (an infinite radius).
-    """
-    table: dict[str, dict[str, Any]] = {}
-    for key in METRIC_KEYS:
-        a, b = model.get(key), measured.get(key)
-        ok = a is not None and b is not None and math.isfinite(a) and math.isfinite(b)
-        err = (b - a) if ok else None
-        rel = (err / abs(a)) if ok and a != 0 else None
-        table[key] = {"model": a, "measured": b, "error": err, "relative_error": rel}
-    return table
-
-
 def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
     def fmt(v: Any, pct: bool = False) -> str:
         if v is None or (isinstance(v, float) and not math.isfinite(v)):
@@ -413,6 +288,26 @@ def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
             f"{fmt(row['relative_error'], pct=True)} |"
         )
     return "\n".join(lines) + "\n"
+
+
+def _run_metrics_window(run_dir: Path) -> tuple[float, float] | None:
+    """``window_s`` of the run's ``metrics.json`` (as ``thunnus simulate`` writes it), or None."""
+    import json
+
+    try:
+        window = json.loads((Path(run_dir) / "metrics.json").read_text(encoding="utf-8")).get("window_s")
+        return (float(window[0]), float(window[1])) if window else None
+    except (OSError, ValueError, TypeError, IndexError, AttributeError):
+        return None
+
+
+def _pair(text: str | None, option: str) -> tuple[float, float] | None:
+    if text is None:
+        return None
+    from thunnus.video.calibration import parse_numbers
+
+    a, b = parse_numbers(text, 2, option)
+    return float(a), float(b)
 
 
 @app.command("compare")
@@ -440,93 +335,125 @@ def compare_command(
             "--body-length", help="Body length for the track's metrics in metres (default: the run's)."
         ),
     ] = None,
+    window: Annotated[
+        str | None,
+        typer.Option(
+            "--window",
+            help="START,END in seconds of run time to measure both over (default: the scenario's metrics "
+            "window, the coast for a coasted turn).",
+        ),
+    ] = None,
+    origin: Annotated[
+        str | None,
+        typer.Option(
+            "--origin",
+            help="X,Y pixel (column, row) of the tank origin in a --px-per-m track (default: a stated rigid "
+            "fit to the model's path).",
+        ),
+    ] = None,
     overwrite: Annotated[
         bool, typer.Option("--overwrite", help="Replace OUT if it holds a previous thunnus output.")
     ] = False,
 ) -> None:
-    """Compare a simulated run with a tracked one: figures, metrics and each metric's error."""
+    """Compare a simulated run with a tracked one in the same frame and window: figures, each metric's error."""
+    from thunnus.compare import (
+        align_track,
+        common_window,
+        compare_metrics,
+        measure_window,
+        model_reference_point,
+        position_error,
+    )
     from thunnus.io import atomic_output_dir, atomic_write_text, check_output_dir, read_run_dir, write_json
     from thunnus.plotting import figure_headings, figure_trajectories, save_figure
+    from thunnus.video.tracking.table import read_track_table
 
     check_output_dir(out, inputs=(run_dir, track_dir), overwrite=overwrite)
+
     if reference not in ("mid", "cg"):
         raise ParameterError(f"--reference: must be mid or cg, got {reference!r}")
     if not math.isfinite(time_offset):
         raise ParameterError(f"--time-offset: must be a finite number of seconds, got {time_offset!r}")
     if body_length is not None and not (math.isfinite(body_length) and body_length > 0):
         raise ParameterError(f"--body-length: must be a positive length in metres, got {body_length!r}")
+    window_opt = _pair(window, "--window")
+    if window_opt is not None and not window_opt[1] > window_opt[0]:
+        raise ParameterError(f"--window: START must be before END, got {window!r}")
+    origin_px = _pair(origin, "--origin")
     run = read_run_dir(run_dir)
-    columns, units = read_track_csv(track_dir)
-    if units != "m":
+    table = read_track_table(track_dir)
+    if table.units != "m":
         raise ParameterError(
             f"{track_dir}: the track is in pixels; compare needs a calibrated track "
             "(track it with --tank-corners or --px-per-m)"
         )
+    origin_m = None
+    if origin_px is not None:
+        if table.calibration_kind != "px-per-m" or not table.px_per_m:
+            raise ParameterError(f"--origin: only for a --px-per-m track; {track_dir} is {table.calibration_kind}")
+        origin_m = (origin_px[0] / table.px_per_m, origin_px[1] / table.px_per_m)
     length = float(run.body_length_m)
     psi = np.asarray(run.psi, float)
-    mx, my = np.asarray(run.x, float), np.asarray(run.y, float)
-    if reference == "mid":
-        back = 0.5 * length - float(run.cg_from_nose_m)
-        mx = mx - back * np.cos(psi)
-        my = my - back * np.sin(psi)
-    t_track = columns["t"] + time_offset
-    t0 = max(float(run.t[0]), float(np.nanmin(t_track)))
-    t1 = min(float(run.t[-1]), float(np.nanmax(t_track)))
-    if not t1 > t0:
-        raise ParameterError(
-            f"{track_dir}: the track's times ({np.nanmin(t_track):g}..{np.nanmax(t_track):g} s) "
-            f"do not overlap the run's ({run.t[0]:g}..{run.t[-1]:g} s); use --time-offset"
-        )
-    from thunnus.metrics import maneuver_metrics
-
-    model = maneuver_metrics(run.t, mx, my, psi, body_length_m=length, t_start=t0, t_end=t1).to_dict()
-    track_length = length if body_length is None else float(body_length)
-    measured, note = _metrics_window(
-        t_track, columns["mid_x"], columns["mid_y"], columns["heading"], track_length, t0, t1
+    mx, my = model_reference_point(run.x, run.y, psi, length, float(run.cg_from_nose_m), reference)
+    if window_opt is not None:
+        scenario_window, window_source = window_opt, "--window"
+    elif run.metadata.get("metrics_window_s"):
+        scenario_window = tuple(float(v) for v in run.metadata["metrics_window_s"][:2])
+        window_source = "the scenario's metrics window"
+    elif _run_metrics_window(run_dir) is not None:
+        scenario_window, window_source = _run_metrics_window(run_dir), "the run's metrics.json window_s"
+    else:
+        scenario_window, window_source = None, "the common time span"
+    t_track = table.t + time_offset
+    t0, t1 = common_window(run.t, t_track, scenario_window, str(track_dir))
+    alignment = align_track(
+        table.calibration_kind, t_track, table.x, table.y, run.t, mx, my, (t0, t1), origin_m
     )
-    table = compare_runs(model, measured)
+    tx, ty, th = alignment.apply(table.x, table.y, table.heading)
+    model, model_note = measure_window(run.t, mx, my, psi, length, (t0, t1))
+    track_length = length if body_length is None else float(body_length)
+    measured, note = measure_window(t_track, tx, ty, th, track_length, (t0, t1))
+    metrics_table = compare_metrics(model, measured)
+    position = position_error(run.t, mx, my, t_track, tx, ty, (t0, t1))
     payload = {
         "run": str(run_dir),
         "track": str(track_dir),
         "reference": reference,
         "window_s": [t0, t1],
+        "window_source": window_source,
         "time_offset_s": time_offset,
+        "alignment": alignment.to_dict(),
         "body_length_m": {"model": length, "track": track_length},
-        "metrics": table,
+        "position_error": position,
+        "metrics": metrics_table,
     }
-    if note:
-        payload["metrics_note"] = note
+    for key, text in (("metrics_note", note), ("model_metrics_note", model_note)):
+        if text:
+            payload[key] = text
+    rms = position["rms_m"]
     header = [
         "# Model versus measurement",
         "",
         f"- run: `{run_dir}`",
         f"- track: `{track_dir}` (time offset {time_offset:g} s)",
-        f"- window: {t0:.3f} s to {t1:.3f} s; model point: {reference}; body length {length:g} m",
+        f"- window: {t0:.3f} s to {t1:.3f} s ({window_source}); model point: {reference}; "
+        f"body length {length:g} m",
+        f"- frame: {alignment.describe()}",
+        f"- mid-body distance model - track: RMS {rms:.4g} m" if rms is not None else "- no tracked positions",
         "- error = measured - model; relative error = error / |model|",
     ]
     series = [
         _series("model", run.t, mx, my, psi, "-"),
-        _series("measured", t_track, columns["mid_x"], columns["mid_y"], columns["heading"], "--"),
+        _series("measured", t_track, tx, ty, th, "--"),
     ]
     with atomic_output_dir(out, command="compare", inputs=(run_dir, track_dir), overwrite=overwrite) as staging:
         write_json(staging / "comparison.json", payload)
-        atomic_write_text(staging / "comparison.md", _markdown(table, header))
+        atomic_write_text(staging / "comparison.md", _markdown(metrics_table, header))
         save_figure(figure_trajectories(series, title="model vs measured"), staging / "trajectories.png")
         save_figure(figure_headings(series, title="model vs measured"), staging / "heading.png")
-    rel = table["turning_radius_BL"]["relative_error"]
+    rel = metrics_table["turning_radius_BL"]["relative_error"]
     print(
-        f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png"
+        f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png; window {t0:g}-{t1:g} s"
         + (f"; turning radius error {100 * rel:+.2f} %" if rel is not None else ""),
         file=sys.stdout,
     )
-
-
-def _metrics_window(
-    t: np.ndarray, x: np.ndarray, y: np.ndarray, heading: np.ndarray, length: float, t0: float, t1: float
-) -> tuple[dict[str, Any], str | None]:
-    from thunnus.metrics import maneuver_metrics
-
-    try:
-        return maneuver_metrics(t, x, y, heading, body_length_m=length, t_start=t0, t_end=t1).to_dict(), None
-    except ParameterError as exc:
-        return {key: None for key in METRIC_KEYS}, str(exc)
