@@ -347,6 +347,9 @@ def test_track_columns_with_unit_suffixes_and_pixels(tmp_path):
     (tmp_path / "b.csv").write_text("# units: px\nt,mid_x,mid_y,heading\n0,1,2,0.5\n")
     with pytest.raises(InputFileError, match="b.csv: the track is in pixels"):
         read_measured_trajectory(tmp_path / "b.csv")
+    (tmp_path / "d.csv").write_text("t_s,mid_x_m,mid_y_m,heading_rad,truncated\n0,1,2,0.5,0\n0.1,1.1,2,0.5,1\n")
+    tr = read_measured_trajectory(tmp_path / "d.csv")  # a truncated silhouette's landmarks are left out
+    assert np.isnan(tr.x[1]) and tr.x[0] == 1.0 and "1 truncated samples left out" in tr.source
     (tmp_path / "c.csv").write_text("t,x,y,psi\n0,1,2,0\n0,1,2,0\n")
     with pytest.raises(InputFileError, match="c.csv: column t must be strictly increasing"):
         read_measured_trajectory(tmp_path / "c.csv")

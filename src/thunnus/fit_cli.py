@@ -88,11 +88,17 @@ def read_measured_trajectory(path: Path, point: str | None = None) -> MeasuredTr
         raise InputFileError(f"{path}: expected columns t, mid_x, mid_y, heading (a track.csv) or t, x, y, psi "
                              f"(a trajectory.csv); has {', '.join(columns)}")
     t, x, y, psi = picked
+    dropped = 0
+    if "truncated" in columns:  # a silhouette cut by the frame's edge: its landmarks are not measured
+        bad = np.nan_to_num(columns["truncated"]) > 0
+        dropped = int(np.count_nonzero(bad & np.isfinite(x)))
+        x, y, psi = (np.where(bad, np.nan, a) for a in (x, y, psi))
     finite_t = t[np.isfinite(t)]
     if finite_t.size > 1 and not np.all(np.diff(finite_t) > 0):
         raise InputFileError(f"{path}: column t must be strictly increasing")
+    source = str(path) + (f" ({dropped} truncated samples left out)" if dropped else "")
     try:
-        return MeasuredTrajectory(t, x, y, psi, point=point or found_point, source=str(path))
+        return MeasuredTrajectory(t, x, y, psi, point=point or found_point, source=source)
     except ParameterError as exc:
         raise InputFileError(str(exc)) from None
 

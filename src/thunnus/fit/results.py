@@ -424,7 +424,7 @@ def _experiment_fits(problem: FitProblem, objective: _Objective, z: np.ndarray) 
         err = np.hypot(px - tr.x[idx], py - tr.y[idx])
         herr = np.asarray(wrap_angle(psi - tr.psi[idx]))
         offset = float(nuisance[0]) if e.n_nuisance else e.time_offset_s
-        summary = {"samples": int(idx.size), "point": tr.point, "alignment": e.alignment,
+        summary = {"source": tr.source, "samples": int(idx.size), "point": tr.point, "alignment": e.alignment,
                    "time_offset_s": offset, "rms_position_error_m": float(np.sqrt(np.mean(err**2))),
                    "max_position_error_m": float(np.max(err)),
                    "rms_heading_error_rad": float(np.sqrt(np.mean(herr**2))),
