@@ -100,17 +100,26 @@ def test_consistent_model_has_no_regime_specific_coefficient():
     # the keys the consistent model reads: none is a per-regime value of a shared coefficient
     read = set(P.as_dict()) - set(models.PAPER_ONLY_PARAMETERS)
     assert not [k for k in read if k.endswith(("_coast", "_swim"))]
-    # k: the only difference between swimming and coasting with no cross-flow and the tail straight is
-    # the thrust and k on the skin friction
+    # k: the only differences between swimming and coasting with no cross-flow and the tail straight
+    # are what the tail does (the thrust, the beating sections' own cross-flow drag: the same
+    # integral, tested against the geometry in tests/hydro) and k on the skin friction
     nu = (0.11, 0.0, 0.0)
     swim, coast = _forces(p, nu, models.MODE_SWIM, 0.0), _forces(p, nu, models.MODE_COAST, 0.0)
+    from thunnus.hydro.drag import crossflow_drag
     from thunnus.hydro.tail import tail_response
 
     tr = tail_response(P)
     thrust = tr.tail_added_mass / 4 * (tr.amplitude**2 * (tr.omega**2 - tr.wave_number**2 * nu[0]**2)
                                        - nu[0]**2 * tr.slope**2)
     friction = -0.5 * P.rho * P.Cdx * P.wetted_area * nu[0]**2
-    np.testing.assert_allclose(swim - coast, [thrust + (P.k - 1) * friction, 0.0, 0.0], rtol=1e-12, atol=1e-15)
+    nq = models.QUADRATURE_NODES
+    hinge = P.cg_from_nose - P.actuation_from_nose
+    beating = crossflow_drag(*nu, 0.0, hinge, p[models.P_Q0:models.P_Q0 + nq], p[models.P_Q0 + nq:models.P_Q0 + 2 * nq],
+                             0.0, tr.amplitude, P.body_length - P.actuation_from_nose, P.tail_slope_factor, tr.omega,
+                             tr.wave_number)
+    assert abs(beating[0]) < 1e-3 * thrust and beating[1:] == (0.0, 0.0)
+    np.testing.assert_allclose(swim - coast, [thrust + (P.k - 1) * friction + beating[0], 0.0, 0.0], rtol=1e-12,
+                               atol=1e-15)
     p_k = models.pack_parameters(P.replace(k=3.0), "consistent")
     nu = (0.1, 0.02, 0.3)
     for mode in MODES:
@@ -183,7 +192,7 @@ def test_time_resolved_thrust_averages_to_the_mean_model_over_a_beat():
                 def force(t, k=k, nu=nu, th=th, p=resolved):
                     return models.body_forces(t, *nu, models.MODE_SWIM, th, 0.0, p)[k]
 
-                avg = quad(force, 0.0, period, limit=200)[0] / period
+                avg = quad(force, 0.0, period, limit=2000, epsabs=1e-14, epsrel=1e-11)[0] / period
                 assert avg == pytest.approx(target[k], rel=0.02, abs=1e-9 if k else 0.0)
                 assert avg == pytest.approx(target[k], rel=1e-6, abs=1e-12)
 

@@ -140,8 +140,9 @@ def test_posture_of_a_biased_beat_in_straight_swimming_by_hand():
     deflected by theta, against a hand computation of the body's mean posture: the beat's thrust
     (eq. 7) along the deflected tail, the slender wing's induced drag 1/2 m(l) w0^2 of the trailing
     edge at incidence (w0 = u sin theta, U_t = u cos theta), whose lateral force is -m(l) U_t w0 along
-    the tail's normal, and the cross-flow drag of the deflected rear body (a flat plate at incidence
-    theta from the actuation point to the fin root: normal force 1/2 rho Cdy A (u sin theta)^2)."""
+    the tail's normal, and the cross-flow drag of the deflected rear body, whose sections beat: the
+    brute-force geometry of the beating sections averaged over the beat (with the beat stopped, a flat
+    plate at incidence theta from the actuation point to the fin root: 1/2 rho Cdy A (u sin theta)^2)."""
     from thunnus import models
     from thunnus.hydro.outline import default_body_outline
     from thunnus.hydro.strip_theory import side_area_between
@@ -150,7 +151,12 @@ def test_posture_of_a_biased_beat_in_straight_swimming_by_hand():
 
     P = default_parameters()
     p = models.pack_parameters(P, "consistent")
+    nq = models.QUADRATURE_NODES
+    x, w = p[models.P_Q0:models.P_Q0 + nq], p[models.P_Q0 + nq:models.P_Q0 + 2 * nq]
     tr = tail_response(P)
+    hinge = P.cg_from_nose - P.actuation_from_nose
+    beat = {"H": tr.amplitude, "lt": P.body_length - P.actuation_from_nose, "n": P.tail_slope_factor,
+            "omega": tr.omega, "kappa": tr.wave_number, "hinge": hinge}
     u = 0.115
     outline = default_body_outline()
     scale = outline.length_m / P.body_length
@@ -158,20 +164,170 @@ def test_posture_of_a_biased_beat_in_straight_swimming_by_hand():
     T7 = tr.tail_added_mass / 4 * (tr.amplitude**2 * (tr.omega**2 - tr.wave_number**2 * u**2) - u**2 * tr.slope**2)
     friction = -0.5 * P.rho * P.k * P.Cdx * P.wetted_area * u * u
     m_l = tr.tail_added_mass
+    phases = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
     for deg in (3.0, 12.5):
         th = math.radians(deg)
         c, s = math.cos(th), math.sin(th)
         w0, u_t = u * s, u * c
         plate = 0.5 * P.rho * P.Cdy * area * w0**2
-        X = friction + (T7 + 0.5 * m_l * w0**2) * c - m_l * u_t * w0 * s - plate * s
-        Y = -(T7 + 0.5 * m_l * w0**2) * s - m_l * u_t * w0 * c - plate * c
+        # the still plate: the quadrature's 48 strips integrate the side area to 0.5 %
+        still = crossflow_drag(u, 0.0, 0.0, th, hinge, x, w)
+        assert math.hypot(still[0], still[1]) == pytest.approx(plate, rel=5e-3)
+        sections = np.mean([_brute_force_section_forces(u, 0.0, 0.0, th, 0.0, x, w, ph, beat)[0] for ph in phases],
+                           axis=0)
+        X = friction + (T7 + 0.5 * m_l * w0**2) * c - m_l * u_t * w0 * s + sections[0]
+        Y = -(T7 + 0.5 * m_l * w0**2) * s - m_l * u_t * w0 * c + sections[1]
         got = models.body_forces(0.0, u, 0.0, 0.0, models.MODE_SWIM, th, 0.0, p)
-        # the quadrature's 48 strips integrate the side area to 0.5 %; the plate is under 1 % of Y
         # (thrust and friction nearly cancel in X: compare to 1e-5 of the thrust)
         assert got[0] == pytest.approx(X, abs=1e-5 * T7)
-        assert got[1] == pytest.approx(Y, rel=2e-3)
-        # the posture's surge drag: the induced drag along the tail plus the plate's share
+        assert got[1] == pytest.approx(Y, rel=1e-4)
+        # the posture's surge drag: the induced drag along the tail plus the beating sections' share
         posture = T7 * c + friction - got[0]
-        assert posture == pytest.approx(0.5 * m_l * w0**2 * c + plate * s, rel=5e-3)
-    # at 12.5 deg it is 1.5 % of the thrust: the posture by itself cannot slow a biased turn much
-    assert 0.01 < posture / T7 < 0.02
+        assert posture == pytest.approx(0.5 * m_l * w0**2 * c - sections[0], rel=1e-3)
+    # at 12.5 deg it is 1.9 % of the thrust (1.5 % with the sections still): the posture by itself
+    # cannot slow a biased turn much
+    assert 0.015 < posture / T7 < 0.025
+
+
+# ---------------------------------------------------------------------------------------------------
+# The beating tail's own cross-flow drag (resistive force theory within the cross-flow integral)
+# ---------------------------------------------------------------------------------------------------
+
+def test_closed_form_beat_average_of_the_signed_square_against_brute_force():
+    """<|w| w> and <|w| w cos chi> / b for w = a + b cos(chi), against a dense numeric average over the
+    phase, on both sides of |a| = b, at a = 0 (4 b^2 / (3 pi) for the second) and at b = 0 (|a| a)."""
+    from thunnus.hydro.drag import beat_average_signed_square
+
+    chi = np.linspace(0.0, 2.0 * np.pi, 400_001)[:-1]
+    rng = np.random.default_rng(5)
+    cases = [(0.0, 0.3), (0.3, 0.3), (-0.3, 0.3), (0.1, 0.0), (-0.2, 0.0), (0.05, 0.30001)]
+    cases += [(float(a), float(abs(b))) for a, b in rng.normal(scale=0.2, size=(20, 2))]
+    for a, b in cases:
+        w = a + b * np.cos(chi)
+        g, g1 = beat_average_signed_square(a, b)
+        assert g == pytest.approx(np.mean(np.abs(w) * w), rel=1e-8, abs=1e-14)
+        if b > 0:
+            assert g1 == pytest.approx(np.mean(np.abs(w) * w * np.cos(chi)) / b, rel=1e-8, abs=1e-14)
+    assert beat_average_signed_square(0.0, 0.3)[1] == pytest.approx(4 * 0.3 / (3 * math.pi), rel=1e-12)
+    assert beat_average_signed_square(-0.2, 0.0) == (-0.04000000000000001, 0.2)
+    # for |a| << b the averaged drag is linear in a: 4 a b / pi
+    assert beat_average_signed_square(1e-6, 0.2)[0] == pytest.approx(4e-6 * 0.2 / math.pi, rel=1e-6)
+
+
+BEAT = {"H": 0.026, "lt": 0.147, "n": 2.0, "omega": 4 * math.pi, "kappa": 5.93, "hinge": -0.032}
+
+
+def _beating_outline():
+    from thunnus.hydro.outline import default_body_outline
+
+    return crossflow_quadrature(default_body_outline(), 0.267, 0.088, 0.227, 1000.0, 1.9, 48, 0.12)
+
+
+def _brute_force_section_forces(u, v, r, theta, theta_dot, x, w, psi_te, beat=BEAT, step=1e-6):
+    """The tail sections' force, moment and total power (with the sections' own velocity) at one beat
+    phase, from the geometry by hand: each section's lateral deflection h(d, tau) of eq. (6) with the
+    envelope H (d / l_t)^n, its velocity and slope by central differences, its normal n + h_d t, its
+    velocity through the water from the body's motion, the stroke and the beat."""
+    H, lt, n, om, ka, xh = beat["H"], beat["lt"], beat["n"], beat["omega"], beat["kappa"], beat["hinge"]
+    c, s = math.cos(theta), math.sin(theta)
+    normal, tangent = np.array([s, c]), np.array([c, -s])
+
+    def h(d, tau):
+        return H * (d / lt) ** n * math.sin(om * tau + psi_te + ka * (lt - d))
+
+    X = Y = N = power = 0.0
+    for xi, wi in zip(x, w):
+        if xi >= xh:
+            continue
+        d = xh - xi
+        p = np.array([xh - d * c, d * s])
+        h_t = (h(d, step) - h(d, -step)) / (2 * step)
+        h_d = (h(d + step, 0.0) - h(d - step, 0.0)) / (2 * step)
+        velocity = np.array([u - r * p[1], v + r * p[0]]) + (d * theta_dot + h_t) * normal
+        section_normal = normal + h_d * tangent
+        wn = velocity @ section_normal
+        force = -wi * abs(wn) * wn * section_normal
+        X += force[0]
+        Y += force[1]
+        N += p[0] * force[1] - p[1] * force[0]
+        power += force @ velocity
+    return np.array([X, Y, N]), power
+
+
+STATES = [(0.115, 0.0, 0.0, 0.0, 0.0), (0.115, 0.0, 0.0, math.radians(12.5), 0.0),
+          (0.1, -0.03, 0.08, math.radians(9), 0.0), (0.2, 0.05, -0.6, -0.3, 0.0), (0.04, 0.0, 1.1, 0.35, 2.0)]
+
+
+def test_beating_sections_drag_against_the_geometry_by_hand():
+    """The cross-flow integral with the beat: at a phase (resolved) and averaged over the beat (closed
+    form) against the brute-force geometry of every section, averaged over 720 phases."""
+    x, w = _beating_outline()
+    b = BEAT
+    args = (b["H"], b["lt"], b["n"], b["omega"], b["kappa"])
+    phases = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)
+    for u, v, r, th, th_dot in STATES:
+        brute = np.array([_brute_force_section_forces(u, v, r, th, th_dot, x, w, ph)[0] for ph in phases])
+        still = np.array(crossflow_drag(u, v, r, th, b["hinge"], x, w))
+        front = still - np.array(crossflow_drag(u, v, r, th, b["hinge"], x[x < b["hinge"]], w[x < b["hinge"]]))
+        for k in (0, 100, 555):
+            got = crossflow_drag(u, v, r, th, b["hinge"], x, w, th_dot, *args, phases[k], True)
+            np.testing.assert_allclose(np.array(got) - front, brute[k], rtol=1e-6, atol=1e-12)
+        mean = crossflow_drag(u, v, r, th, b["hinge"], x, w, th_dot, *args, 0.0, False)
+        np.testing.assert_allclose(np.array(mean) - front, brute.mean(axis=0), rtol=2e-4, atol=1e-9)
+
+
+def test_beating_sections_drag_vanishes_without_a_beat_and_is_then_the_still_integral():
+    x, w = _beating_outline()
+    b = BEAT
+    for u, v, r, th, _ in STATES:
+        still = crossflow_drag(u, v, r, th, b["hinge"], x, w)
+        for resolved in (False, True):
+            # no beat (H = 0): literally the still outline's integral, whatever the beat's other numbers
+            assert crossflow_drag(u, v, r, th, b["hinge"], x, w, 0.0, 0.0, b["lt"], b["n"], b["omega"],
+                                  b["kappa"], 1.3, resolved) == still
+    # the stroke without a beat: the swept sections' velocity d theta_dot adds to their cross-flow
+    got = crossflow_drag(0.1, 0.0, 0.0, 0.2, b["hinge"], x, w, 1.5)
+    brute, _ = _brute_force_section_forces(0.1, 0.0, 0.0, 0.2, 1.5, x, w, 0.0, beat=dict(BEAT, H=0.0))
+    front = np.array(crossflow_drag(0.1, 0.0, 0.0, 0.2, b["hinge"], x[x >= b["hinge"]], w[x >= b["hinge"]]))
+    np.testing.assert_allclose(np.array(got) - front, brute, rtol=1e-9)
+
+
+def test_beating_sections_drag_mirror_symmetry_and_straight_swimming():
+    """+theta and -theta (with v, r mirrored) give mirrored forces, averaged and at mirrored phases
+    (the beat half a period on); swimming straight the averaged drag has no sway force or yaw moment."""
+    x, w = _beating_outline()
+    b = BEAT
+    args = (b["H"], b["lt"], b["n"], b["omega"], b["kappa"])
+    mirror = np.array([1.0, -1.0, -1.0])
+    rng = np.random.default_rng(3)
+    for u, v, r, th, th_dot in rng.normal(scale=[0.08, 0.04, 0.5, 0.3, 1.0], size=(40, 5)):
+        a = np.array(crossflow_drag(u, v, r, th, b["hinge"], x, w, th_dot, *args, 0.4, False))
+        m = np.array(crossflow_drag(u, -v, -r, -th, b["hinge"], x, w, -th_dot, *args, 0.4, False))
+        np.testing.assert_allclose(m, a * mirror, rtol=1e-12, atol=1e-16)
+        a = np.array(crossflow_drag(u, v, r, th, b["hinge"], x, w, th_dot, *args, 0.4, True))
+        m = np.array(crossflow_drag(u, -v, -r, -th, b["hinge"], x, w, -th_dot, *args, 0.4 + math.pi, True))
+        np.testing.assert_allclose(m, a * mirror, rtol=1e-9, atol=1e-16)
+    X, Y, N = crossflow_drag(0.115, 0.0, 0.0, 0.0, b["hinge"], x, w, 0.0, *args, 0.0, False)
+    assert Y == 0.0 and N == 0.0 and X != 0.0
+
+
+def test_beating_sections_drag_only_dissipates():
+    """Energy: the power of the section forces with the sections' own velocity (the body's motion, the
+    stroke and the beat) is -1/2 rho Cd h |w|^3 <= 0 at every phase, so its beat average is too. The
+    body alone may gain power from it (a wave running backwards pushes, Taylor 1952), as from eq. (7)."""
+    x, w = _beating_outline()
+    b = BEAT
+    args = (b["H"], b["lt"], b["n"], b["omega"], b["kappa"])
+    rng = np.random.default_rng(8)
+    phases = np.linspace(0.0, 2 * np.pi, 90, endpoint=False)
+    for u, v, r, th, th_dot in rng.normal(scale=[0.1, 0.05, 0.6, 0.3, 1.0], size=(12, 5)):
+        total = 0.0
+        for ph in phases:
+            force, power = _brute_force_section_forces(u, v, r, th, th_dot, x, w, ph)
+            assert power <= 0.0
+            total += power / phases.size
+            np.testing.assert_allclose(force, np.array(crossflow_drag(u, v, r, th, b["hinge"], x, w, th_dot,
+                                                                      *args, ph, True))
+                                       - np.array(crossflow_drag(u, v, r, th, b["hinge"], x[x >= b["hinge"]],
+                                                                 w[x >= b["hinge"]])), rtol=1e-6, atol=1e-12)
+        assert total < 0.0

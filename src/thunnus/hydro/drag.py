@@ -15,6 +15,7 @@ import numpy as np
 from numba import njit
 
 __all__ = [
+    "beat_average_signed_square",
     "crossflow_drag",
     "crossflow_quadrature",
     "quadratic_drag",
@@ -102,7 +103,42 @@ def sway_drag_yaw_moment(sway_velocity, rho, drag_coefficient, k, D1, A1, D2, A2
 
 
 @njit(cache=True)
-def crossflow_drag(u, v, r, tail_angle, x_hinge, nodes_x, nodes_w):
+def beat_average_signed_square(a, b):
+    """Beat averages of ``|w| w`` for a normal velocity ``w = a + b cos(chi)`` that oscillates.
+
+    Over a uniform phase ``chi``: ``G = <|w| w>`` and ``G1 = <|w| w cos(chi)> / b``. Closed form:
+    for ``|a| >= b`` the sign of ``w`` never changes and ``G = sign(a) (a^2 + b^2 / 2)``,
+    ``G1 = |a|``; otherwise ``w > 0`` for ``|chi| < chi0 = arccos(-a / b)`` and, with
+    ``F(chi) = Int_0^chi w^2`` and ``F1(chi) = Int_0^chi w^2 cos``,
+    ``G = (2 F(chi0) - F(pi)) / pi``, ``G1 = (2 F1(chi0) - F1(pi)) / (pi b)``. For ``b = 0`` it is
+    ``(|a| a, |a|)``; for ``|a| << b`` the mean drag is linear in ``a``, ``G ~ 4 a b / pi``.
+
+    Parameters
+    ----------
+    a : float
+        Mean normal velocity [m/s].
+    b : float
+        Amplitude of its oscillation, ``b >= 0`` [m/s].
+
+    Returns
+    -------
+    (G, G1) : tuple of float
+        [m^2/s^2], [m/s].
+    """
+    if abs(a) >= b:
+        return abs(a) * a + math.copysign(0.5 * b * b, a), abs(a)
+    c0 = math.acos(-a / b)
+    s0 = math.sin(c0)
+    s20 = math.sin(2.0 * c0)
+    big_f = a * a * c0 + 2.0 * a * b * s0 + b * b * (0.5 * c0 + 0.25 * s20)
+    f1_over_b = a * a / b * s0 + a * (c0 + 0.5 * s20) + b * (s0 - s0**3 / 3.0)
+    return (2.0 * big_f - math.pi * (a * a + 0.5 * b * b)) / math.pi, (2.0 * f1_over_b - a * math.pi) / math.pi
+
+
+@njit(cache=True)
+def crossflow_drag(u, v, r, tail_angle, x_hinge, nodes_x, nodes_w, tail_rate=0.0, beat_amplitude=0.0,
+                   tail_length=1.0, envelope_exponent=2.0, omega=0.0, kappa=0.0, beat_phase=0.0,
+                   resolved=False):
     """Cross-flow drag of the whole body outline, sway and yaw together (consistent model).
 
     ``Y = -1/2 rho Int Cd h(x) |w_n| w_n dx`` and ``N = -1/2 rho Int Cd h(x) x |w_n| w_n dx`` with the
@@ -111,6 +147,29 @@ def crossflow_drag(u, v, r, tail_angle, x_hinge, nodes_x, nodes_w):
     sections aft of the actuation point ``x_hinge`` lie on the tail, deflected by ``tail_angle``
     about the hinge: their position and normal turn with it, so the same integral is the deflected
     tail's drag of a coasted turn and the body's yaw and sway damping in every regime.
+
+    The tail's own motion (resistive force theory: Taylor, Proc. R. Soc. A 214, 1952; the sectional
+    normal force of Lighthill's large-amplitude theory, Proc. R. Soc. B 179, 1971, as added to it by
+    Porez, Boyer and Ijspeert, Int. J. Robot. Res. 33, 2014). A tail section at ``d = x_hinge - x``
+    behind the hinge, at ``p = (x_hinge - d cos theta, d sin theta)`` on the tail's mean line with
+    normal ``n = (sin theta, cos theta)`` and forward tangent ``t = (cos theta, -sin theta)``, moves
+    through the water with the body, ``V = (u - r p_y, v + r p_x)``, with the stroke ``d theta_dot n``
+    and with the beat of eq. (6), ``h(d, tau) = A(d) sin(psi)`` along ``n``,
+    ``psi = psi_te + kappa (l_t - d)`` (``psi_te = omega tau - phi`` at the trailing edge, as
+    :func:`thunnus.hydro.thrust.beat_kinematics`), ``A(d) = H (d / l_t)^n`` (``l_t = l - a``; the
+    exponent ``n`` makes ``A'(l_t) = n H / l_t = H'(l)``). To first order in the section's slope
+    ``h_d = A' sin psi - kappa A cos psi`` its normal is ``n + h_d t`` and its normal velocity
+
+        w = V.n + d theta_dot + h_t + h_d V.t,     h_t = omega A cos psi,
+
+    the cross-flow ``a = V.n + d theta_dot`` plus ``P_c cos psi + P_s sin psi`` with
+    ``P_c = (omega - kappa V.t) A``, ``P_s = V.t A'``. The section's force is
+    ``-1/2 rho Cd h |w| w (n + h_d t)``: its inclination gives it a component along the tail
+    (thrust where the wave runs backwards, drag where the section meets the flow at incidence). Its
+    power with the section's own velocity is ``-1/2 rho Cd h |w|^3 <= 0``. Averaged over the beat
+    (``resolved=False``), with ``w = a + b cos(psi - eps)``: normal ``<|w| w> = G(a, b)``, along the
+    tail ``<|w| w h_d> = G1(a, b) (A' P_s - kappa A P_c)`` (:func:`beat_average_signed_square`). With
+    ``beat_amplitude = 0`` and ``tail_rate = 0`` it is the still outline's integral, term for term.
 
     Parameters
     ----------
@@ -124,6 +183,20 @@ def crossflow_drag(u, v, r, tail_angle, x_hinge, nodes_x, nodes_w):
         Body-frame x of the quadrature nodes on the straight body [m].
     nodes_w : 1-D float64 array
         ``1/2 rho Cd h(x) dx`` of each node [kg/m] (:func:`crossflow_quadrature`).
+    tail_rate : float, default 0
+        ``theta_dot``, the rate at which the tail swings as a whole (the coast's stroke) [rad/s].
+    beat_amplitude : float, default 0
+        Tail-tip amplitude ``H(l)`` of the beat, eq. (9); 0 when the tail does not beat [m].
+    tail_length : float, default 1
+        ``l - a``, hinge to the trailing edge [m].
+    envelope_exponent : float, default 2
+        ``n`` of the envelope ``A(d) = H (d / (l - a))^n`` (``tail_slope_factor``) [-].
+    omega, kappa : float, default 0
+        Beat frequency [rad/s] and wave number, eq. (8) [rad/m].
+    beat_phase : float, default 0
+        ``psi_te``, the beat's phase at the trailing edge [rad] (``resolved=True`` only).
+    resolved : bool, default False
+        ``True``: the force at the phase ``beat_phase``; ``False``: its beat average (closed form).
 
     Returns
     -------
@@ -145,10 +218,28 @@ def crossflow_drag(u, v, r, tail_angle, x_hinge, nodes_x, nodes_w):
             d = x_hinge - xi
             px = x_hinge - d * c
             py = d * s
-            # velocity of the section through the water, and the deflected section's normal (s, c)
-            wn = (u - r * py) * s + (v + r * px) * c
-            f = -nodes_w[i] * abs(wn) * wn
-            fx, fy = f * s, f * c
+            # velocity of the section through the water: normal (s, c) and along the tail (c, -s)
+            vx, vy = u - r * py, v + r * px
+            wn = vx * s + vy * c + d * tail_rate
+            ft = 0.0
+            if beat_amplitude == 0.0:
+                f = -nodes_w[i] * abs(wn) * wn
+            else:
+                ut = vx * c - vy * s
+                amp = beat_amplitude * (d / tail_length) ** envelope_exponent
+                amp_d = envelope_exponent * amp / d
+                pc, ps = (omega - kappa * ut) * amp, ut * amp_d
+                if resolved:
+                    phase = beat_phase + kappa * (tail_length - d)
+                    cp, sp = math.cos(phase), math.sin(phase)
+                    w = wn + pc * cp + ps * sp
+                    f = -nodes_w[i] * abs(w) * w
+                    ft = f * (amp_d * sp - kappa * amp * cp)
+                else:
+                    g, g1 = beat_average_signed_square(wn, math.hypot(pc, ps))
+                    f = -nodes_w[i] * g
+                    ft = -nodes_w[i] * g1 * (amp_d * ps - kappa * amp * pc)
+            fx, fy = f * s + ft * c, f * c - ft * s
             X += fx
             Y += fy
             N += px * fy - py * fx

@@ -54,7 +54,8 @@ units in ``thunnus.models.layout``) address it. ``p[P_MODEL]`` is ``MODEL_PAPER`
 ``MODEL_CONSISTENT`` (1), ``p[P_THRUST_MODEL]`` is ``THRUST_MEAN`` (0) or ``THRUST_TIME_RESOLVED``
 (1); masses ``P_M .. P_M66`` and the row-major inverse mass matrix at ``P_MINV .. P_MINV + 8``;
 drag, geometry and the tail's beat (``P_H``, ``P_HP``, ``P_OMEGA``, ``P_KAPPA``, ``P_PHI`` from
-eq. 8-10, computed once here); and at ``P_Q0`` the cross-flow quadrature of the body outline,
+eq. 8-10, computed once here; ``P_ENVELOPE``, the exponent of the beat's amplitude envelope along the
+tail, ``tail_slope_factor``); and at ``P_Q0`` the cross-flow quadrature of the body outline,
 ``QUADRATURE_NODES`` node positions then as many weights (packed for both models so that every
 vector has the same length). Entries a model does not use are NaN (for the consistent model:
 ``P_CLIFT``, ``P_PRESENTED_AREA``, the eq. (5) plates, both yaw-drag factors, ``P_TAIL_SIDE_AREA``,
@@ -85,6 +86,7 @@ from thunnus.models.layout import (
     P_CLIFT,
     P_D1,
     P_D2,
+    P_ENVELOPE,
     P_FIN_AREA,
     P_FIN_CN90,
     P_FIN_REACH,
@@ -154,6 +156,7 @@ __all__ = [
     "P_CLIFT",
     "P_D1",
     "P_D2",
+    "P_ENVELOPE",
     "P_FIN_AREA",
     "P_FIN_CN90",
     "P_FIN_REACH",
@@ -262,6 +265,7 @@ def pack_parameters(parameters, model_name: str = DEFAULT_MODEL, thrust_model: s
     p[P_OMEGA], p[P_KAPPA], p[P_PHI] = tr.omega, tr.wave_number, tr.phase
     p[P_SWING_START] = math.asin(min(1.0, tr.amplitude / tail_length))
     p[P_IMPULSE_DURATION] = q.coast_impulse_duration
+    p[P_ENVELOPE] = q.tail_slope_factor
     if code == MODEL_PAPER:
         p[P_CLIFT], p[P_PRESENTED_AREA] = q.Clift, q.presented_area
         p[P_D1], p[P_A1], p[P_D2], p[P_A2] = q.plate_D1, q.plate_A1, q.plate_D2, q.plate_A2

@@ -59,7 +59,8 @@ P_FIN_SLOPE = 45           # Helmbold lift slope of the fin [1/rad] (consistent 
 P_FIN_STALL = 46           # fin stall angle [rad]              (consistent model only)
 P_FIN_CN90 = 47            # flat-plate normal-force coefficient [-] (consistent model only)
 P_NQ = 48                  # number of cross-flow quadrature nodes (QUADRATURE_NODES)
-P_Q0 = 49                  # nodes_x = p[P_Q0 : P_Q0 + NQ], weights = p[P_Q0 + NQ : P_Q0 + 2 NQ]
+P_ENVELOPE = 49            # exponent n of the beat's envelope A(d) = H (d / (l - a))^n, tail_slope_factor [-]
+P_Q0 = 50                  # nodes_x = p[P_Q0 : P_Q0 + NQ], weights = p[P_Q0 + NQ : P_Q0 + 2 NQ]
 
 #: Cross-flow quadrature nodes packed for every model (so every packed vector has the same length).
 QUADRATURE_NODES = 48

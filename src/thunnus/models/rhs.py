@@ -35,6 +35,7 @@ from thunnus.models.layout import (
     P_CLIFT,
     P_D1,
     P_D2,
+    P_ENVELOPE,
     P_FIN_AREA,
     P_FIN_CN90,
     P_FIN_REACH,
@@ -141,7 +142,13 @@ def _consistent_forces(t, u, v, r, mode, theta, t0, p):
     X = quadratic_drag(u, rho, p[P_WETTED_AREA], p[P_CDX], k)
     nq = int(p[P_NQ])
     xh = p[P_X_HINGE]
-    cx, cy, cn = crossflow_drag(u, v, r, theta, xh, p[P_Q0:P_Q0 + nq], p[P_Q0 + nq:P_Q0 + 2 * nq])
+    # the same integral in every regime; the tail sections' own velocity is what the tail does: the
+    # beat (eq. 6, beat-averaged or, time-resolved, at its phase), the stroke, or nothing
+    beat = p[P_H] if mode == MODE_SWIM else 0.0
+    resolved = p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED
+    cx, cy, cn = crossflow_drag(u, v, r, theta, xh, p[P_Q0:P_Q0 + nq], p[P_Q0 + nq:P_Q0 + 2 * nq], theta_dot,
+                                beat, p[P_TAIL_LENGTH], p[P_ENVELOPE], p[P_OMEGA], p[P_KAPPA],
+                                p[P_OMEGA] * (t - t0) - p[P_PHI], resolved)
     X += cx
     Y = cy
     N = cn
