@@ -108,7 +108,9 @@ def test_metrics_of_the_track_match_the_truth(rendered, name: str) -> None:
     errors = metric_errors(track, truth, _calibration(CameraSpec()))
     assert abs(errors["speed_BL_per_s"]) < 3.0, errors
     if name != "steady":  # a straight run has no turn: its radius is infinite and its rate zero
-        assert abs(errors["heading_change_deg"]) > 45.0, errors
+        # a real turn, so that the relative errors mean something (the consistent model turns the biased
+        # run by 44 degrees since the beating tail sections damp it; 46 before)
+        assert abs(errors["heading_change_deg"]) > 40.0, errors
         assert abs(errors["average_turning_rate_deg_per_s"]) < 3.0, errors
         assert abs(errors["turning_radius_BL"]) < 3.0, errors
 
