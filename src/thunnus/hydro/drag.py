@@ -1,5 +1,6 @@
 """Drag of the body: surge and sway (eq. 4), the two-plate yaw moment (eq. 5), the yaw moment of the
-sway drag (``M_dragY`` of eq. 13), and the cross-flow drag integral over the body outline.
+sway drag (``M_dragY`` of eq. 13), and the cross-flow drag integral over the body outline, whose
+tail sections carry their own motion (the beat, averaged in closed form, or the coast's stroke).
 
 Every function is a Numba ``njit`` kernel over plain floats (and, for the cross-flow integral, 1-D
 float64 arrays of quadrature nodes), callable from Python and from the compiled right-hand side of
