@@ -90,6 +90,43 @@ def simulate_points(scenarios: Sequence[Any], parameters: Sequence[Any]) -> list
     return [r if e is None else e for r, e in zip(batch.results, batch.errors)]
 
 
+_BLAS_SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads", "openblas_set_num_threads",
+                 "openblas_set_num_threads64_", "MKL_Set_Num_Threads")
+
+
+@functools.lru_cache(maxsize=1)
+def _blas_setters() -> tuple:
+    """The thread-count setters of the BLAS libraries loaded in this process (Linux; none elsewhere)."""
+    import ctypes
+
+    try:
+        with open("/proc/self/maps", encoding="utf-8") as maps:
+            paths = {line.split()[-1] for line in maps if "blas" in line.lower() or "mkl_rt" in line.lower()}
+    except OSError:
+        return ()
+    setters = []
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for name in _BLAS_SETTERS:
+            if hasattr(lib, name):
+                setters.append(getattr(lib, name))
+    return tuple(setters)
+
+
+def single_threaded_blas() -> None:
+    """Run BLAS on one thread in this process.
+
+    The metrics fit small least-squares problems (a few thousand rows, a dozen columns) per point:
+    threads only cost there, and on a busy machine OpenBLAS's threads waiting on each other made each
+    point's metrics 20 times slower (measured). Points run in parallel across workers instead.
+    """
+    for setter in _blas_setters():
+        setter(1)
+
+
 def compute_chunk(job: ChunkJob) -> ChunkRows:
     """Simulate and measure every point of a chunk.
 
@@ -97,6 +134,7 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     measured gets NaN metrics, a non-zero ``status`` (:data:`~thunnus.sweep.metrics.STATUS_CODES`)
     and its one-line message; it does not stop the sweep.
     """
+    single_threaded_blas()
     base_scenario, base_params = _base(job.scenario_json, job.parameters_json)
     n = job.stop - job.start
     status = np.zeros(n, dtype=np.int64)
