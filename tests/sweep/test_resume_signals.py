@@ -57,33 +57,44 @@ def _start(sweep, out):
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGKILL, signal.SIGINT])
-def test_killed_sweep_resumes_row_for_row(tmp_path, reference, sig):
-    sweep = tmp_path / "sweep.toml"
-    sweep.write_text(SWEEP)
-    out = tmp_path / "out"
+def _interrupt(sweep, out, sig, at_least):
+    """Start a real sweep process, send it ``sig`` once ``at_least`` chunks are committed; return their count."""
     store = store_path(out)
     proc = _start(sweep, out)
     deadline = time.monotonic() + 60
-    while _committed(store) < 3 and proc.poll() is None and time.monotonic() < deadline:
+    while _committed(store) < at_least and proc.poll() is None and time.monotonic() < deadline:
         time.sleep(0.002)
     proc.send_signal(sig)
     proc.communicate(timeout=60)
     committed = _committed(store)
     assert proc.returncode != 0, "the sweep finished before it could be interrupted"
-    assert 3 <= committed < N_CHUNKS, committed
+    assert at_least <= committed < N_CHUNKS, committed
     assert not out.exists()
-    if sig == signal.SIGINT:  # an orderly interrupt leaves no staging directory behind
-        assert sorted(p.name for p in tmp_path.iterdir()) == [store.name, "sweep.toml"]
+    return committed
+
+
+def test_sweep_killed_by_sigint_then_sigkill_resumes_row_for_row(tmp_path, reference):
+    """Ctrl-C (SIGINT) part-way, resume, kill -9 (SIGKILL) part-way, resume to the end: the rows equal
+    an uninterrupted run's, and each resume computed exactly the chunks that were missing."""
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    out = tmp_path / "out"
+    store = store_path(out)
+    first = _interrupt(sweep, out, signal.SIGINT, 3)
+    # an orderly interrupt leaves only the store behind (no staging directory)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [store.name, "sweep.toml"]
+    second = _interrupt(sweep, out, signal.SIGKILL, first + 3)
+    # kill -9 while computing leaves nothing but the store either
+    assert sorted(p.name for p in tmp_path.iterdir()) == [store.name, "sweep.toml"]
 
     rerun = subprocess.run([*THUNNUS, "sweep", str(sweep), "--out", str(out), "--no-plots"],
                            capture_output=True, text=True, timeout=120)
     assert rerun.returncode == 0, rerun.stderr
-    assert f"{2 * committed} resumed" in rerun.stdout
+    assert f"{2 * second} resumed" in rerun.stdout
     meta = json.loads((out / "results.json").read_text())
     # nothing lost, nothing repeated: exactly the missing chunks were computed
-    assert meta["resumed_points"] == 2 * committed
-    assert meta["computed_points"] == 120 - 2 * committed
+    assert meta["resumed_points"] == 2 * second
+    assert meta["computed_points"] == 120 - 2 * second
     assert not store.exists()
 
     assert (out / "results.csv").read_text() == (reference / "results.csv").read_text()

@@ -182,42 +182,44 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
     check_output_dir(out, inputs=inputs, overwrite=overwrite)  # refuse a bad --out before any work
     client = connect_scheduler(scheduler, scheduler_timeout_s) if scheduler else None
     try:
-        with atomic_output_dir(out, command="sweep", inputs=inputs, overwrite=overwrite) as staging:
-            if restart:
-                SweepStore.discard(work)
-            parallelism = workers if not scheduler else max(1, len(client.ncores() or {}) or 1)
-            chunk = spec.chunk_size or auto_chunk_size(n, parallelism)
-            with SweepStore.open(work, plan_hash, n, chunk, spec.origin) as store:
-                missing = store.missing_chunks()
-                resumed = n - sum(store.chunk_bounds(i)[1] - store.chunk_bounds(i)[0] for i in missing)
-                done = resumed
+        if restart:
+            SweepStore.discard(work)
+        parallelism = workers if not scheduler else max(1, len(client.ncores() or {}) or 1)
+        chunk = spec.chunk_size or auto_chunk_size(n, parallelism)
+        with SweepStore.open(work, plan_hash, n, chunk, spec.origin) as store:
+            missing = store.missing_chunks()
+            resumed = n - sum(store.chunk_bounds(i)[1] - store.chunk_bounds(i)[0] for i in missing)
+            done = resumed
+            if progress:
+                progress(done, n)
+
+            def committed(rows) -> None:
+                nonlocal done
+                store.commit(rows)
+                done += rows.stop - rows.start
                 if progress:
                     progress(done, n)
 
-                def committed(rows) -> None:
-                    nonlocal done
-                    store.commit(rows)
-                    done += rows.stop - rows.start
-                    if progress:
-                        progress(done, n)
-
-                t_compute = time.perf_counter()
-                jobs = make_jobs(spec, store.chunk_size, missing)
-                run_jobs(jobs, committed, workers=workers, scheduler=scheduler, client=client)
-                compute_s = time.perf_counter() - t_compute
-                columns, _ = _columns(spec, store)
-                n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
-                meta = {
-                    "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
-                    "method": spec.plan.method, "keys": list(spec.keys),
-                    "columns": {input_column(k): k for k in spec.keys},
-                    "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
-                    "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,
-                    "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
-                    "compute_seconds": compute_s, "workers": workers, "scheduler": scheduler,
-                    "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
-                    "command": command,
-                }
+            t_compute = time.perf_counter()
+            jobs = make_jobs(spec, store.chunk_size, missing)
+            run_jobs(jobs, committed, workers=workers, scheduler=scheduler, client=client)
+            compute_s = time.perf_counter() - t_compute
+            columns, _ = _columns(spec, store)
+            n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
+            meta = {
+                "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
+                "method": spec.plan.method, "keys": list(spec.keys),
+                "columns": {input_column(k): k for k in spec.keys},
+                "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
+                "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,
+                "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
+                "compute_seconds": compute_s, "workers": workers, "scheduler": scheduler,
+                "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
+                "command": command,
+            }
+            # the output's staging exists only while the finished rows are written (seconds), so an
+            # interruption while computing leaves nothing behind but the store
+            with atomic_output_dir(out, command="sweep", inputs=inputs, overwrite=overwrite) as staging:
                 _write_output(staging, spec, columns, meta, plots)
         SweepStore.discard(work)
     finally:
