@@ -12,14 +12,14 @@ from thunnus.cli import ParamsOption, SetOption, app
 
 @app.command("sweep")
 def sweep_command(
-    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a [sweep] table.")],
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a sweep table (docs/sweeps.md).")],
     out: Annotated[Path, typer.Option("--out", help="Output directory: results.parquet, results.csv, "
                                       "results.json, plots.")],
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Local worker processes.")] = 1,
     scheduler: Annotated[str | None, typer.Option(
-        "--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786 (pip install 'thunnus[distributed]').",
+        "--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786 (needs the 'distributed' extra of thunnus).",
     )] = None,
     scheduler_timeout: Annotated[float, typer.Option(
         "--scheduler-timeout", min=0.1, help="Seconds to wait for the Dask scheduler.")] = 10.0,
@@ -27,7 +27,7 @@ def sweep_command(
     = False,
     restart: Annotated[bool, typer.Option(
         "--restart", help="Discard an interrupted run's partial results instead of resuming them.")] = False,
-    plots: Annotated[bool, typer.Option(help="Draw the plots of [sweep.plot].")] = True,
+    plots: Annotated[bool, typer.Option(help="Draw the plots of the sweep.plot table.")] = True,
 ) -> None:
     """Sweep a scenario over a grid or a sample of parameter values and scenario fields (resumable)."""
     from thunnus.parameters import parse_assignments

@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -134,6 +135,7 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     measured gets NaN metrics, a non-zero ``status`` (:data:`~thunnus.sweep.metrics.STATUS_CODES`)
     and its one-line message; it does not stop the sweep.
     """
+    t_start = time.perf_counter()
     single_threaded_blas()
     base_scenario, base_params = _base(job.scenario_json, job.parameters_json)
     n = job.stop - job.start
@@ -164,7 +166,10 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
         members.append(i)
         scenarios.append(sc)
         params.append(p)
-    for i, sc, result in zip(members, scenarios, simulate_points(scenarios, params)):
+    t_setup = time.perf_counter()
+    runs = simulate_points(scenarios, params)
+    t_integrated = time.perf_counter()
+    for i, sc, result in zip(members, scenarios, runs):
         if isinstance(result, ThunnusError):
             status[i] = STATUS_CODES["simulation_failed"]
             messages[job.start + i] = str(result)
@@ -175,7 +180,9 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
             status[i] = STATUS_CODES["metrics_failed"]
             messages[job.start + i] = str(exc)
     metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in METRIC_COLUMNS}
-    return ChunkRows(job.index, job.start, job.stop, metrics, status, messages)
+    t_done = time.perf_counter()
+    seconds = {"setup": t_setup - t_start, "integrating": t_integrated - t_setup, "measuring": t_done - t_integrated}
+    return ChunkRows(job.index, job.start, job.stop, metrics, status, messages, seconds)
 
 
 # ----------------------------------------------------------------------------------------------------

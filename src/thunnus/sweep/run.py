@@ -86,7 +86,10 @@ def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray],
     metrics = {k: np.full(n, np.nan) for k in METRIC_COLUMNS}
     status = np.full(n, -1, dtype=np.int64)
     messages: dict[int, str] = {}
+    seconds: dict[str, float] = {}
     for rows in store.iter_chunks():
+        for k, v in rows.seconds.items():
+            seconds[k] = seconds.get(k, 0.0) + v
         for k in METRIC_COLUMNS:
             metrics[k][rows.start:rows.stop] = rows.metrics[k]
         status[rows.start:rows.stop] = rows.status
@@ -99,7 +102,7 @@ def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray],
     columns.update(metrics)
     columns["status"] = status
     columns["message"] = np.array([messages.get(i, "") for i in range(n)], dtype=object)
-    return columns, messages
+    return columns, seconds
 
 
 def _write_parquet(path: Path, columns: Mapping[str, np.ndarray], metadata: Mapping) -> None:
@@ -204,7 +207,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
             jobs = make_jobs(spec, store.chunk_size, missing)
             run_jobs(jobs, committed, workers=workers, scheduler=scheduler, client=client)
             compute_s = time.perf_counter() - t_compute
-            columns, _ = _columns(spec, store)
+            columns, worker_seconds = _columns(spec, store)
             n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
             meta = {
                 "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
@@ -213,7 +216,10 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
                 "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
                 "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,
                 "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
-                "compute_seconds": compute_s, "workers": workers, "scheduler": scheduler,
+                "compute_seconds": compute_s,
+                # per-chunk wall time in the workers (setup, integrating, measuring), summed over all chunks
+                "worker_seconds": {k: round(v, 6) for k, v in worker_seconds.items()},
+                "workers": workers, "scheduler": scheduler,
                 "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
                 "command": command,
             }

@@ -28,7 +28,7 @@ import math
 import os
 import shutil
 from collections.abc import Iterator
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -57,19 +57,22 @@ class ChunkRows:
     metrics: dict[str, np.ndarray]
     status: np.ndarray
     messages: dict[int, str]
+    seconds: dict[str, float] = field(default_factory=dict)
 
     def to_json(self) -> dict:
         return {"chunk": self.index, "start": self.start, "stop": self.stop,
                 "metrics": {k: [float(x) for x in v] for k, v in self.metrics.items()},
                 "status": [int(s) for s in self.status],
-                "messages": {str(k): v for k, v in self.messages.items()}}
+                "messages": {str(k): v for k, v in self.messages.items()},
+                "seconds": dict(self.seconds)}
 
     @classmethod
     def from_json(cls, data: dict) -> ChunkRows:
         return cls(index=int(data["chunk"]), start=int(data["start"]), stop=int(data["stop"]),
                    metrics={k: np.asarray(v, dtype=float) for k, v in data["metrics"].items()},
                    status=np.asarray(data["status"], dtype=np.int64),
-                   messages={int(k): str(v) for k, v in data["messages"].items()})
+                   messages={int(k): str(v) for k, v in data["messages"].items()},
+                   seconds={str(k): float(v) for k, v in data.get("seconds", {}).items()})
 
 
 def _fsync_dir(path: Path) -> None:
