@@ -1,4 +1,5 @@
-"""The same sweep on a local Dask cluster (started in-process) and locally gives the same rows, point for point."""
+"""The same sweep on a local Dask cluster (started in-process), in local worker processes and serially gives the
+same rows, point for point."""
 
 import textwrap
 
@@ -42,3 +43,15 @@ def test_dask_cluster_matches_local_run_point_for_point(tmp_path):
     for name in want:
         np.testing.assert_array_equal(got[name], want[name], err_msg=name)
     assert (tmp_path / "dask" / "results.csv").read_text() == (tmp_path / "local" / "results.csv").read_text()
+
+
+def test_local_worker_processes_match_the_serial_run_point_for_point(tmp_path):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(SWEEP)
+    spec = load_sweep(sweep)
+    run_sweep(spec, tmp_path / "serial", plots=False)
+    parallel = run_sweep(spec, tmp_path / "workers", workers=2, plots=False)
+    assert parallel.computed_points == 12
+    want, got = read_results(tmp_path / "serial"), read_results(tmp_path / "workers")
+    for name in want:
+        np.testing.assert_array_equal(got[name], want[name], err_msg=name)

@@ -213,7 +213,13 @@ def _run_processes(jobs, workers: int, on_result):
     import multiprocessing
 
     threads = max(1, (os.cpu_count() or 1) // workers)
-    ctx = multiprocessing.get_context("spawn")
+    # a fork server imports thunnus (and loads Numba's cached machine code) once, before any thread
+    # exists, and forks the workers from it: each starts in milliseconds, and none inherits the threads
+    # of this process (the progress bar, Numba's thread pool), which fork alone would not make safe
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        ctx.set_forkserver_preload(["thunnus.sweep.execute", "thunnus.batch"])
     pool = ctx.Pool(workers, initializer=_worker_init, initargs=(threads,))
     try:
         for rows in pool.imap_unordered(compute_chunk, jobs):
