@@ -126,23 +126,32 @@ def c_accuracy(final: np.ndarray, duration_s: float) -> float:
     return worst
 
 
-def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, int]:
-    """Seconds per point of a loop of single simulate() calls plus the same metrics, on a random sample."""
+def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, float, int]:
+    """Seconds per point of a loop of single simulate() calls plus the same metrics, on a random sample.
+
+    Returns (seconds per point in all, of which integrating, sample size). BLAS runs on one thread, as
+    in the sweep, so that the comparison is of the integration path only.
+    """
     from thunnus.parameters import default_parameters
     from thunnus.reproduce import measure
     from thunnus.scenarios import biased_turn
     from thunnus.simulation import simulate
+    from thunnus.sweep.execute import single_threaded_blas
 
+    single_threaded_blas()
     rng = np.random.default_rng(1)
     base = default_parameters()
     simulate(biased_turn(5.0, duration_s=2.0))  # warm up
-    times = []
+    total, integrating = [], []
     for theta, k in zip(rng.uniform(0, 15, sample), rng.uniform(2, 5, sample)):
         t0 = time.perf_counter()
         scenario = biased_turn(float(theta), duration_s=duration_s)
-        measure(simulate(scenario, base.replace(k=float(k))), scenario)
-        times.append(time.perf_counter() - t0)
-    return statistics.mean(times), sample
+        run = simulate(scenario, base.replace(k=float(k)))
+        t1 = time.perf_counter()
+        measure(run, scenario)
+        total.append(time.perf_counter() - t0)
+        integrating.append(t1 - t0)
+    return statistics.mean(total), statistics.mean(integrating), sample
 
 
 def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, dict]:
@@ -182,9 +191,12 @@ def main() -> None:
             sweeps[workers] = run_sweep(root, big, workers, f"big{workers}")
             print(f"thunnus sweep 10,000 x 30 s, {workers} worker(s): {sweeps[workers][0]:.2f} s "
                   f"(compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
-        per_point, sample = solve_ivp_loop(args.loop_sample, duration)
+        per_point, per_point_ivp, sample = solve_ivp_loop(args.loop_sample, duration)
         loop_total = per_point * 10_000
-        print(f"solve_ivp loop: {per_point:.4f} s per point (sample of {sample}) -> {loop_total:.0f} s for 10,000")
+        print(f"solve_ivp loop: {per_point:.4f} s per point ({per_point_ivp:.4f} s integrating; sample of {sample}) "
+              f"-> {loop_total:.0f} s for 10,000")
+        start_s = min(run_sweep(root, sweep_file(root, 1, 1, 2.0), 1, f"one{i}")[0] for i in range(3))
+        print(f"thunnus sweep of one 2-s point (process start, imports, output): {start_s:.2f} s")
 
         medium = sweep_file(root, 50, 40, duration)
         scaling = {}
@@ -213,14 +225,24 @@ def main() -> None:
         *[(f"`thunnus sweep` with --workers {w} (process start included)",
            f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)") for w, s in sweeps.items()],
         (f"loop of `simulate` (solve_ivp) + metrics, extrapolated from {sample} random points",
-         f"{loop_total:.0f} s ({per_point * 1e3:.0f} ms per point)"),
+         f"{loop_total:.0f} s ({per_point * 1e3:.1f} ms per point, of which {per_point_ivp * 1e3:.1f} ms solve_ivp)"),
+        ("`thunnus sweep` of a single 2-s point (the fixed cost: process start, imports, output), best of 3",
+         f"{start_s:.2f} s"),
     ]
+    best = sweeps[min(sweeps, key=lambda w: sweeps[w][0])][1]
+    ws = best.get("worker_seconds", {})
+    breakdown = (f"- where the sweep's time goes (summed over its chunks, wall time in the workers): integrating "
+                 f"{ws.get('integrating', float('nan')):.2f} s, measuring (the metrics of `metrics.json`) "
+                 f"{ws.get('measuring', float('nan')):.2f} s, building the points' parameter sets and phases "
+                 f"{ws.get('setup', float('nan')):.2f} s; the integration alone is "
+                 f"{ws.get('integrating', float('nan')) / c_wall:.2f} x the C yardstick's time.")
     summary = [
         f"- 10,000-point sweep: **{best_sweep:.1f} s** end to end (best with --workers {best_workers}); target < 20 s.",
         f"- against the solve_ivp loop: **{loop_total / best_sweep:.0f} x** faster; target >= 50 x.",
         f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its time; target <= 3 x. The C program "
         f"integrates only (no samples kept, no metrics, no output files); its final heading agrees with "
         f"`simulate` within {100 * c_err:.2f} % on a sample of 5 points.",
+        breakdown,
         f"- `thunnus simulate` of one coasted turn: **{min(sim_times):.2f} s** best of 3 (median "
         f"{statistics.median(sim_times):.2f} s) with the two PNG plots, {sim_no_plots:.2f} s with --no-plots; "
         "target < 1.5 s.",
