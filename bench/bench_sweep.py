@@ -24,6 +24,7 @@ import json
 import os
 import platform
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -51,10 +52,17 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+CPU: dict[str, float] = {}  # CPU seconds (user + system) of the last subprocess and its children
+
+
 def wall(cmd, **kwargs) -> tuple[float, subprocess.CompletedProcess]:
+    """Run ``cmd``; its wall time, and its CPU time (all its processes) in ``CPU['last']``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, **kwargs)
     elapsed = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU["last"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(map(str, cmd[:1] + cmd[3:]))} failed:\n{proc.stderr}")
     return elapsed, proc
@@ -103,6 +111,7 @@ def run_c(root: Path, n_theta: int, n_k: int, duration_s: float, dt: float):
     c_constants(constants)
     elapsed, proc = wall([str(exe), str(constants), str(n_theta), "0", "15", str(n_k), "2", "5", str(duration_s),
                           str(dt)])
+    CPU["c"] = CPU["last"]
     lines = proc.stdout.split("\n")
     inner = float(lines[0])
     final = np.array([[float(x) for x in ln.split()] for ln in lines[1:] if ln.strip()])
@@ -160,6 +169,7 @@ def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, 
         shutil.rmtree(out)
     elapsed, _ = wall([*THUNNUS, "sweep", str(sweep), "--out", str(out), "--workers", str(workers), "--no-plots"])
     meta = json.loads((out / "results.json").read_text())
+    meta["cpu_seconds"] = CPU["last"]
     return elapsed, meta
 
 
@@ -221,13 +231,15 @@ def main() -> None:
     best_sweep = min(s[0] for s in sweeps.values())
     best_workers = min(sweeps, key=lambda w: sweeps[w][0])
     rows = [
-        ("C RK4 yardstick (cc -O2, dt 0.01 s, 1 core), process included", f"{c_wall:.2f} s"),
+        ("C RK4 yardstick (cc -O2, dt 0.01 s, 1 core), process included", f"{c_wall:.2f} s", f"{CPU['c']:.2f} s"),
         *[(f"`thunnus sweep` with --workers {w} (process start included)",
-           f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)") for w, s in sweeps.items()],
+           f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)", f"{s[1]['cpu_seconds']:.2f} s")
+          for w, s in sweeps.items()],
         (f"loop of `simulate` (solve_ivp) + metrics, extrapolated from {sample} random points",
-         f"{loop_total:.0f} s ({per_point * 1e3:.1f} ms per point, of which {per_point_ivp * 1e3:.1f} ms solve_ivp)"),
+         f"{loop_total:.0f} s ({per_point * 1e3:.1f} ms per point, of which {per_point_ivp * 1e3:.1f} ms solve_ivp)",
+         "-"),
         ("`thunnus sweep` of a single 2-s point (the fixed cost: process start, imports, output), best of 3",
-         f"{start_s:.2f} s"),
+         f"{start_s:.2f} s", "-"),
     ]
     best = sweeps[min(sweeps, key=lambda w: sweeps[w][0])][1]
     ws = best.get("worker_seconds", {})
@@ -239,7 +251,9 @@ def main() -> None:
     summary = [
         f"- 10,000-point sweep: **{best_sweep:.1f} s** end to end (best with --workers {best_workers}); target < 20 s.",
         f"- against the solve_ivp loop: **{loop_total / best_sweep:.0f} x** faster; target >= 50 x.",
-        f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its time; target <= 3 x. The C program "
+        f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its wall time "
+        f"({min(s[1]['cpu_seconds'] for s in sweeps.values()) / CPU['c']:.1f} x its CPU time); target <= 3 x. "
+        "The C program "
         f"integrates only (no samples kept, no metrics, no output files); its final heading agrees with "
         f"`simulate` within {100 * c_err:.2f} % on a sample of 5 points.",
         breakdown,
@@ -257,8 +271,8 @@ def main() -> None:
         "machine code loaded, plan, integration, every metric of `metrics.json`, Parquet and CSV written); "
         "one small sweep runs first so that the compile cache is warm, as on any run after the first.", "",
         "10,000 biased runs of 30 s (tail angle 0-15 deg x k 2-5, 100 x 100, `paper` model):", "",
-        "| what | wall time |", "|---|---|",
-        *[f"| {a} | {b} |" for a, b in rows], "",
+        "| what | wall time | CPU time (all processes) |", "|---|---|---|",
+        *[f"| {a} | {b} | {c} |" for a, b, c in rows], "",
         *summary, "",
         "Points per second against workers (2,000 points of 30 s; 'end to end' includes the process start):", "",
         "| workers | points/s end to end | points/s computing |", "|---|---|---|",
