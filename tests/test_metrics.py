@@ -452,6 +452,7 @@ def test_to_dict_keys_and_types() -> None:
         assert type(d[key]) is float
     assert type(d["n_samples"]) is int and type(d["polynomial_degree"]) is int
     assert math.isinf(d["turning_radius_BL"]) and math.isinf(d["turning_radius_circle_fit_BL"])
+    assert m.method == "polyfit"
     json.dumps({k: v for k, v in d.items() if math.isfinite(v)})
     with pytest.raises(AttributeError):
         m.distance_m = 1.0  # type: ignore[misc]
