@@ -65,8 +65,10 @@ def test_random_points_agree_with_simulate_on_every_metric(model):
     assert worst < 1e-4  # far inside the 0.5 % the issue asks for
 
 
-def test_sample_tables_equal_simulate():
-    sc, params = coasted_turn(tail_angle_deg=15.0, turn_at_s=2.0, coast_duration_s=3.0), default_parameters()
+@pytest.mark.parametrize("model", MODEL_NAMES)
+def test_sample_tables_equal_simulate(model):
+    sc = coasted_turn(tail_angle_deg=15.0, turn_at_s=2.0, coast_duration_s=3.0, model=model)
+    params = default_parameters()
     got = simulate_batch(sc, params).results[0]
     want = simulate(sc, params)
     np.testing.assert_array_equal(got.t, want.t)

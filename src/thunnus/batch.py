@@ -220,6 +220,49 @@ def _integrate(Y0, P, starts, ends, modes, thetas, n_phases, T_out, n_out, rtol,
         steps[i] = n
 
 
+def _dependency_fingerprint() -> str:
+    """A hash of the sources the compiled integrator inlines: the models' right-hand side and the hydro terms."""
+    import hashlib
+    from pathlib import Path
+
+    import numba
+
+    root = Path(__file__).resolve().parent
+    h = hashlib.sha256(numba.__version__.encode())
+    for folder in ("models", "hydro"):
+        for path in sorted((root / folder).glob("*.py")):
+            h.update(path.name.encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
+def _refresh_stale_cache() -> None:
+    """Drop the integrator's cached machine code when a source it inlines has changed.
+
+    Numba's cache checks only the time stamp of the file that defines a function, not of the
+    functions it calls: after an edit of ``thunnus/models/rhs.py`` or ``thunnus/hydro/*.py`` the
+    cached integrator would still run the old right-hand side (seen once, 0.3 % off ``simulate``).
+    A fingerprint of those sources is kept beside the cache; when it differs the cache is flushed
+    and the integrator compiles afresh on its first call.
+    """
+    from pathlib import Path
+
+    try:
+        stamp = Path(_integrate._cache._cache_path) / "thunnus_batch.dependencies"
+        current = _dependency_fingerprint()
+        if stamp.is_file() and stamp.read_text(encoding="utf-8") == current:
+            return
+        for dispatcher in (_initial_step, _member, _integrate):
+            dispatcher._cache.flush()
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(current, encoding="utf-8")
+    except (OSError, AttributeError):  # no cache directory we may write: Numba compiles in memory
+        pass
+
+
+_refresh_stale_cache()
+
+
 @dataclass(frozen=True)
 class BatchOptions:
     """Settings of the compiled batch integrator.
@@ -302,8 +345,12 @@ def _failure_message(scenario, phases, code: int, nfev: int) -> str:
     return f"{scenario.name}: the simulation diverged ({reason}); check the parameters"
 
 
-def _sample_tables(phases, t_out, amplitude: float, packed: np.ndarray):
-    """Phase index, tail angle in force and beat amplitude per sample, as ``simulate`` records them."""
+def _sample_tables(phases, t_out, amplitude: float, packed: np.ndarray, model: str):
+    """Phase index, tail angle in force and beat amplitude per sample, as ``simulate`` records them.
+
+    The tail beats while swimming and during the paper model's coast thrust input; the consistent
+    model's coast impulse is one stroke (no beat amplitude; its angle is the stroke's).
+    """
     from thunnus.models import MODE_COAST_IMPULSE, tail_angle_in_force
 
     phase_index = np.zeros(t_out.size, dtype=int)
@@ -315,7 +362,8 @@ def _sample_tables(phases, t_out, amplitude: float, packed: np.ndarray):
         sel = (t_out >= ph.start_s - 1e-12) & upper
         phase_index[sel] = k
         theta[sel] = ph.command.tail_angle
-        if ph.command.mode.thrust:
+        stroke = model == "consistent" and ph.command.mode.code == MODE_COAST_IMPULSE
+        if ph.command.mode.thrust and not stroke:
             amp[sel] = amplitude
         if ph.command.mode.code == MODE_COAST_IMPULSE:
             for i in np.flatnonzero(sel):
@@ -442,7 +490,7 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
         t = grids[row]
         state = out[row, :, :t.size]
         packed = P[row]
-        phase_index, theta, amp = _sample_tables(phases, t, float(packed[P_H]), packed)
+        phase_index, theta, amp = _sample_tables(phases, t, float(packed[P_H]), packed, sc.model)
         meta = {
             "scenario": sc.to_mapping(),
             "parameters": params.as_dict(),

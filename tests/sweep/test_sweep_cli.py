@@ -210,3 +210,25 @@ def test_an_existing_output_needs_overwrite_and_a_foreign_one_is_refused(tmp_pat
     code, _, err = run(["sweep", sweep, "--out", foreign, "--overwrite"], capsys)
     _one_error_line(code, err, "not written by thunnus")
     assert (foreign / "data.txt").read_text() == "keep" and not store_path(foreign).exists()
+
+
+def test_metric_sets_all_and_exact(tmp_path, capsys):
+    """By default a row has every numeric key of metrics.json (exact and *_polyfit); "exact" drops the polyfit."""
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    assert run(["sweep", sweep, "--out", out, "--no-plots"], capsys)[0] == 0
+    scenario = write(tmp_path, BASE.replace('duration_s = 2.0', 'duration_s = 2.0\ntail_angle_deg = 10.0'),
+                     "one.toml")
+    assert run(["simulate", scenario, "--out", tmp_path / "one", "--set", "k=4", "--no-plots"], capsys)[0] == 0
+    metrics = json.loads((tmp_path / "one" / "metrics.json").read_text())
+    table = pd.read_csv(out / "results.csv")
+    numeric = [k for k, v in metrics.items() if isinstance(v, int | float) and not isinstance(v, bool)
+               and k not in ("body_length_m",)]
+    assert "heading_change_deg_polyfit" in numeric
+    for key in numeric:
+        assert key in table.columns, key
+    exact = write(tmp_path, GRID.replace('method = "grid"', 'method = "grid"\nmetrics = "exact"'), "exact.toml")
+    assert run(["sweep", exact, "--out", tmp_path / "exact", "--no-plots"], capsys)[0] == 0
+    table_exact = pd.read_csv(tmp_path / "exact" / "results.csv")
+    assert not [c for c in table_exact.columns if c.endswith("_polyfit")]
+    np.testing.assert_array_equal(table_exact["heading_change_deg"], table["heading_change_deg"])

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from thunnus.errors import ThunnusError
-from thunnus.sweep.metrics import METRIC_COLUMNS, STATUS_CODES, empty_metrics, point_metrics
+from thunnus.sweep.metrics import STATUS_CODES, empty_metrics, metric_columns, point_metrics
 from thunnus.sweep.spec import SCENARIO_FIELDS, SweepError, apply_point
 from thunnus.sweep.store import ChunkRows
 
@@ -41,6 +41,8 @@ class ChunkJob:
         The swept keys.
     values : ndarray, shape (stop - start, len(keys))
         Each point's values of the keys.
+    metrics : str
+        The metric set (:data:`~thunnus.sweep.metrics.METRIC_SETS`).
     """
 
     index: int
@@ -50,6 +52,7 @@ class ChunkJob:
     parameters_json: str
     keys: tuple[str, ...]
     values: np.ndarray
+    metrics: str = "all"
 
 
 def make_jobs(spec, chunk_size: int, indices: Sequence[int]) -> list[ChunkJob]:
@@ -63,7 +66,7 @@ def make_jobs(spec, chunk_size: int, indices: Sequence[int]) -> list[ChunkJob]:
     for i in indices:
         start, stop = i * chunk_size, min((i + 1) * chunk_size, n)
         jobs.append(ChunkJob(i, start, stop, scenario_json, parameters_json, tuple(spec.keys),
-                             matrix[start:stop].copy()))
+                             matrix[start:stop].copy(), spec.metrics))
     return jobs
 
 
@@ -141,7 +144,7 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     n = job.stop - job.start
     status = np.zeros(n, dtype=np.int64)
     messages: dict[int, str] = {}
-    rows = [empty_metrics() for _ in range(n)]
+    rows = [empty_metrics(job.metrics) for _ in range(n)]
     members: list[int] = []
     scenarios, params = [], []
     built: dict[tuple[float, ...], Any] = {}  # one parameter set per distinct combination of values
@@ -175,11 +178,11 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
             messages[job.start + i] = str(result)
             continue
         try:
-            rows[i] = point_metrics(result, sc)
+            rows[i] = point_metrics(result, sc, job.metrics)
         except ThunnusError as exc:
             status[i] = STATUS_CODES["metrics_failed"]
             messages[job.start + i] = str(exc)
-    metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in METRIC_COLUMNS}
+    metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in metric_columns(job.metrics)}
     t_done = time.perf_counter()
     seconds = {"setup": t_setup - t_start, "integrating": t_integrated - t_setup, "measuring": t_done - t_integrated}
     return ChunkRows(job.index, job.start, job.stop, metrics, status, messages, seconds)

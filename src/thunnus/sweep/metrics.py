@@ -1,33 +1,53 @@
 """The metrics of one sweep point: exactly those ``thunnus simulate`` writes to ``metrics.json``.
 
 One function, :func:`point_metrics`, maps a simulated run to its metric columns by calling the
-single-run path's measurement (:func:`thunnus.reproduce.measure`); nothing is re-derived here.
+single-run path's measurements (:func:`thunnus.reproduce.measure`, the exact metrics of a simulated
+run from its own state, and :func:`thunnus.reproduce.measure_polyfit`, the paper's polynomial method,
+combined by :func:`thunnus.reproduce.with_polyfit` as ``metrics.json`` combines them); nothing is
+re-derived here.
+
+``[sweep] metrics`` chooses the set: ``"all"`` (the default: every numeric key of ``metrics.json``)
+or ``"exact"`` (only the exact metrics, without the ``*_polyfit`` keys: the paper's polynomial method is
+for noisy video, and it is most of the cost of a point).
 """
 
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
-from thunnus.metrics import METRIC_KEYS
+__all__ = ["METRIC_SETS", "STATUS_CODES", "empty_metrics", "metric_columns", "point_metrics"]
 
-__all__ = ["METRIC_COLUMNS", "STATUS_CODES", "point_metrics"]
-
-#: Metric columns of a results table, in order: the keys of ``metrics.json``.
-METRIC_COLUMNS: tuple[str, ...] = (*METRIC_KEYS, "n_samples", "polynomial_degree")
+#: The metric sets a sweep may compute.
+METRIC_SETS: tuple[str, ...] = ("all", "exact")
 
 #: ``status`` column values: 0 computed, 1 the simulation failed (diverged), 2 the point's values are
 #: invalid for the model (for example a tail angle beyond ``max_tail_deflection``), 3 measuring failed.
 STATUS_CODES = {"ok": 0, "simulation_failed": 1, "invalid_point": 2, "metrics_failed": 3}
 
 
-def point_metrics(result, scenario) -> dict[str, float]:
+@lru_cache(maxsize=2)
+def metric_columns(which: str = "all") -> tuple[str, ...]:
+    """The metric columns of a results table, in ``metrics.json``'s order (numeric keys only)."""
+    from thunnus.metrics import METRIC_KEYS, ManeuverMetrics
+    from thunnus.reproduce import with_polyfit
+
+    probe = ManeuverMetrics(**dict.fromkeys(METRIC_KEYS, 0.0), n_samples=0, polynomial_degree=0, method="exact")
+    keys = [k for k, v in with_polyfit(probe, probe).items() if not isinstance(v, str)]
+    if which == "exact":
+        keys = [k for k in keys if k in probe.to_dict()]
+    return tuple(keys)
+
+
+def point_metrics(result, scenario, which: str = "all") -> dict[str, float]:
     """The metric columns of one simulated run (``metrics.json``'s values, as floats)."""
-    from thunnus.reproduce import measure
+    from thunnus.reproduce import measure, measure_polyfit, with_polyfit
 
-    values = measure(result, scenario).to_dict()
-    return {key: float(values[key]) for key in METRIC_COLUMNS}
+    exact = measure(result, scenario)
+    values = exact.to_dict() if which == "exact" else with_polyfit(exact, measure_polyfit(result, scenario))
+    return {key: float(values[key]) for key in metric_columns(which)}
 
 
-def empty_metrics() -> dict[str, float]:
+def empty_metrics(which: str = "all") -> dict[str, float]:
     """NaN in every metric column (a point that could not be computed)."""
-    return dict.fromkeys(METRIC_COLUMNS, math.nan)
+    return dict.fromkeys(metric_columns(which), math.nan)

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from thunnus.sweep.execute import connect_scheduler, make_jobs, run_jobs
-from thunnus.sweep.metrics import METRIC_COLUMNS, STATUS_CODES
+from thunnus.sweep.metrics import STATUS_CODES, metric_columns
 from thunnus.sweep.spec import SweepError, SweepSpec, input_column, sweep_from_mapping
 from thunnus.sweep.store import SweepStore, store_path
 
@@ -83,14 +83,14 @@ def _finished(out: Path, plan_hash: str) -> bool:
 def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray], dict[int, str]]:
     points = spec.points()
     n = spec.plan.size
-    metrics = {k: np.full(n, np.nan) for k in METRIC_COLUMNS}
+    metrics = {k: np.full(n, np.nan) for k in metric_columns(spec.metrics)}
     status = np.full(n, -1, dtype=np.int64)
     messages: dict[int, str] = {}
     seconds: dict[str, float] = {}
     for rows in store.iter_chunks():
         for k, v in rows.seconds.items():
             seconds[k] = seconds.get(k, 0.0) + v
-        for k in METRIC_COLUMNS:
+        for k in metrics:
             metrics[k][rows.start:rows.stop] = rows.metrics[k]
         status[rows.start:rows.stop] = rows.status
         messages.update(rows.messages)
@@ -211,7 +211,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
             n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
             meta = {
                 "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
-                "method": spec.plan.method, "keys": list(spec.keys),
+                "method": spec.plan.method, "keys": list(spec.keys), "metrics": spec.metrics,
                 "columns": {input_column(k): k for k in spec.keys},
                 "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
                 "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,

@@ -32,6 +32,7 @@ import numpy as np
 from thunnus.errors import ParameterError, ScenarioError, ThunnusError
 from thunnus.parameters import RobotParameters, parameter_info, with_overrides
 from thunnus.scenarios import Scenario, scenario_from_mapping
+from thunnus.sweep.metrics import METRIC_SETS
 from thunnus.sweep.plan import METHODS, Distribution, GridAxis, PlanError, SweepPlan
 
 __all__ = [
@@ -63,7 +64,7 @@ SCENARIO_FIELDS: dict[str, tuple[str, str]] = {
     "initial_r_rad_per_s": ("initial", "r"),
 }
 
-_SWEEP_KEYS = {"method", "samples", "seed", "chunk_size", "grid", "distributions", "plot"}
+_SWEEP_KEYS = {"method", "samples", "seed", "chunk_size", "metrics", "grid", "distributions", "plot"}
 _PLOT_KINDS = ("heatmap", "line")
 
 #: Largest number of points a sweep may have (a typing error in ``num`` should not fill the disk).
@@ -134,6 +135,8 @@ class SweepSpec:
         The plots to draw from the results.
     origin : str
         The file name, for messages.
+    metrics : str
+        ``"all"`` (every numeric key of ``metrics.json``) or ``"exact"`` (without the ``*_polyfit`` keys).
     """
 
     scenario: Scenario
@@ -142,6 +145,7 @@ class SweepSpec:
     chunk_size: int | None = None
     plots: tuple[PlotSpec, ...] = ()
     origin: str = "sweep"
+    metrics: str = "all"
     _points: dict[str, np.ndarray] = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -157,8 +161,8 @@ class SweepSpec:
     def plan_hash(self) -> str:
         """SHA-256 of everything that determines the computed rows.
 
-        The base scenario, the base parameter values, the method, every point's inputs (as exact
-        float64 bytes) and the thunnus version. Plots and the chunk size do not enter: changing them
+        The base scenario, the base parameter values, the method, the metric set, every point's inputs
+        (as exact float64 bytes) and the thunnus version. Plots and the chunk size do not enter: changing them
         between a run and its resume is allowed.
         """
         from importlib.metadata import PackageNotFoundError, version
@@ -169,7 +173,8 @@ class SweepSpec:
             thunnus_version = "unknown"
         h = hashlib.sha256()
         header = {"scenario": self.scenario.to_mapping(), "parameters": self.parameters.as_dict(),
-                  "method": self.plan.method, "keys": list(self.keys), "thunnus": thunnus_version}
+                  "method": self.plan.method, "keys": list(self.keys), "metrics": self.metrics,
+                  "thunnus": thunnus_version}
         h.update(json.dumps(header, sort_keys=True, default=str).encode())
         for key, values in self.points().items():
             h.update(key.encode())
@@ -213,8 +218,10 @@ def _check_key(key: str, where: str) -> None:
                     f"scenario fields: {', '.join(SCENARIO_FIELDS)})")
 
 
-def _parse_plots(table: Any, keys: tuple[str, ...], method: str) -> tuple[PlotSpec, ...]:
-    from thunnus.sweep.metrics import METRIC_COLUMNS
+def _parse_plots(table: Any, keys: tuple[str, ...], metric_set: str) -> tuple[PlotSpec, ...]:
+    from thunnus.sweep.metrics import metric_columns
+
+    columns = metric_columns(metric_set)
 
     if not isinstance(table, Mapping):
         raise PlanError("sweep.plot: must be a table (metrics = [...], x = ..., y = ..., kind = ...)")
@@ -227,8 +234,8 @@ def _parse_plots(table: Any, keys: tuple[str, ...], method: str) -> tuple[PlotSp
     if not isinstance(metrics, list) or not metrics:
         raise PlanError("sweep.plot.metrics: must be a non-empty list of metric names")
     for m in metrics:
-        if m not in METRIC_COLUMNS:
-            raise PlanError(f"sweep.plot.metrics: unknown metric {m!r} (one of {', '.join(METRIC_COLUMNS)})")
+        if m not in columns:
+            raise PlanError(f"sweep.plot.metrics: unknown metric {m!r} (one of {', '.join(columns)})")
     x = table.get("x", keys[0])
     y = table.get("y", keys[1] if len(keys) > 1 else None)
     for name, value in (("x", x), ("y", y)):
@@ -341,9 +348,12 @@ def _sweep_from_mapping(table, base_parameters, assignments, origin) -> SweepSpe
                 raise PlanError(f"sweep.distributions.{exc}") from None
         plan = SweepPlan(method, distributions=tuple(dists), samples=samples, seed=seed)
 
-    plots = _parse_plots(sweep["plot"], plan.keys, method) if "plot" in sweep else ()
+    metric_set = sweep.get("metrics", "all")
+    if metric_set not in METRIC_SETS:
+        raise PlanError(f"sweep.metrics = {metric_set!r}: unknown (one of {', '.join(METRIC_SETS)})")
+    plots = _parse_plots(sweep["plot"], plan.keys, metric_set) if "plot" in sweep else ()
     spec = SweepSpec(scenario=scenario, parameters=params, plan=plan, chunk_size=chunk_size, plots=plots,
-                     origin=origin)
+                     origin=origin, metrics=metric_set)
     _validate_points(spec)
     return spec
 
