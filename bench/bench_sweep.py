@@ -68,8 +68,8 @@ def wall(cmd, **kwargs) -> tuple[float, subprocess.CompletedProcess]:
     return elapsed, proc
 
 
-def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0) -> Path:
-    path = root / f"sweep_{n_theta}x{n_k}.toml"
+def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0, metrics: str = "all") -> Path:
+    path = root / f"sweep_{n_theta}x{n_k}_{metrics}.toml"
     path.write_text(textwrap.dedent(f"""\
         [scenario]
         kind = "biased"
@@ -77,6 +77,7 @@ def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0) -> 
         {MODEL_TABLE}
         [sweep]
         method = "grid"
+        metrics = "{metrics}"
         [sweep.grid]
         tail_angle_deg = {{ start = 0.0, stop = 15.0, num = {n_theta} }}
         k = {{ start = 2.0, stop = 5.0, num = {n_k} }}
@@ -201,6 +202,8 @@ def main() -> None:
             sweeps[workers] = run_sweep(root, big, workers, f"big{workers}")
             print(f"thunnus sweep 10,000 x 30 s, {workers} worker(s): {sweeps[workers][0]:.2f} s "
                   f"(compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
+        exact = run_sweep(root, sweep_file(root, 100, 100, duration, "exact"), 2, "big_exact")
+        print(f"thunnus sweep 10,000 x 30 s, metrics = exact, 2 workers: {exact[0]:.2f} s")
         per_point, per_point_ivp, sample = solve_ivp_loop(args.loop_sample, duration)
         loop_total = per_point * 10_000
         print(f"solve_ivp loop: {per_point:.4f} s per point ({per_point_ivp:.4f} s integrating; sample of {sample}) "
@@ -235,6 +238,8 @@ def main() -> None:
         *[(f"`thunnus sweep` with --workers {w} (process start included)",
            f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)", f"{s[1]['cpu_seconds']:.2f} s")
           for w, s in sweeps.items()],
+        ("`thunnus sweep` with --workers 2 and `metrics = \"exact\"` (no `*_polyfit` columns)",
+         f"{exact[0]:.2f} s (computing {exact[1]['compute_seconds']:.2f} s)", f"{exact[1]['cpu_seconds']:.2f} s"),
         (f"loop of `simulate` (solve_ivp) + metrics, extrapolated from {sample} random points",
          f"{loop_total:.0f} s ({per_point * 1e3:.1f} ms per point, of which {per_point_ivp * 1e3:.1f} ms solve_ivp)",
          "-"),
