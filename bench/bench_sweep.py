@@ -39,7 +39,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 THUNNUS = [sys.executable, "-c", "import sys; from thunnus.cli import main; sys.exit(main(sys.argv[1:]))"]
-MODEL_TABLE = ""  # filled in main() when the installed thunnus has named models
+MODEL_TABLE = '[model]\nname = "paper"'  # the C yardstick's equations
 
 
 def cpu_model() -> str:
@@ -131,7 +131,7 @@ def c_accuracy(final: np.ndarray, duration_s: float) -> float:
         theta, k = final[i, 0], final[i, 1]
         if theta == 0:
             continue
-        run = simulate(biased_turn(theta, duration_s=duration_s), default_parameters().replace(k=k))
+        run = simulate(biased_turn(theta, duration_s=duration_s, model="paper"), default_parameters().replace(k=k))
         worst = max(worst, abs(final[i, 4] - run.psi[-1]) / abs(run.psi[-1]))
     return worst
 
@@ -151,11 +151,11 @@ def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, float, int]:
     single_threaded_blas()
     rng = np.random.default_rng(1)
     base = default_parameters()
-    simulate(biased_turn(5.0, duration_s=2.0))  # warm up
+    simulate(biased_turn(5.0, duration_s=2.0, model="paper"))  # warm up
     total, integrating = [], []
     for theta, k in zip(rng.uniform(0, 15, sample), rng.uniform(2, 5, sample)):
         t0 = time.perf_counter()
-        scenario = biased_turn(float(theta), duration_s=duration_s)
+        scenario = biased_turn(float(theta), duration_s=duration_s, model="paper")
         run = simulate(scenario, base.replace(k=float(k)))
         t1 = time.perf_counter()
         measure(run, scenario)
@@ -175,17 +175,10 @@ def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, 
 
 
 def main() -> None:
-    global MODEL_TABLE
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", type=Path, help="update the '## Sweeps' section of this file")
     ap.add_argument("--loop-sample", type=int, default=20, help="points timed for the solve_ivp loop")
     args = ap.parse_args()
-    try:
-        from thunnus.models import MODEL_NAMES  # noqa: F401
-
-        MODEL_TABLE = '[model]\nname = "paper"'
-    except ImportError:
-        MODEL_TABLE = ""
     duration = 30.0
     root = Path(tempfile.mkdtemp(prefix="thunnus-bench-sweep-"))
     rows: list[tuple[str, str]] = []
@@ -198,7 +191,7 @@ def main() -> None:
         big = sweep_file(root, 100, 100, duration)
         run_sweep(root, sweep_file(root, 4, 2, 2.0), 1, "warm")  # compile caches, as any second run has
         sweeps = {}
-        for workers in (1, 2):
+        for workers in (2,):  # the machine's two cores; the 2,000-point table below varies the workers
             sweeps[workers] = run_sweep(root, big, workers, f"big{workers}")
             print(f"thunnus sweep 10,000 x 30 s, {workers} worker(s): {sweeps[workers][0]:.2f} s "
                   f"(compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
@@ -240,7 +233,8 @@ def main() -> None:
           for w, s in sweeps.items()],
         ("`thunnus sweep` with --workers 2 and `metrics = \"exact\"` (no `*_polyfit` columns)",
          f"{exact[0]:.2f} s (computing {exact[1]['compute_seconds']:.2f} s)", f"{exact[1]['cpu_seconds']:.2f} s"),
-        (f"loop of `simulate` (solve_ivp) + metrics, extrapolated from {sample} random points",
+        (f"loop of `simulate` (solve_ivp) + its exact metrics (`measure`, no polyfit), extrapolated from "
+         f"{sample} random points",
          f"{loop_total:.0f} s ({per_point * 1e3:.1f} ms per point, of which {per_point_ivp * 1e3:.1f} ms solve_ivp)",
          "-"),
         ("`thunnus sweep` of a single 2-s point (the fixed cost: process start, imports, output), best of 3",
