@@ -573,7 +573,15 @@ def _circle_fit_radius(x: FloatArray, y: FloatArray, fallback_sign: float) -> fl
         distance = np.hypot(u - centre[0], v - centre[1])
         return distance - distance.mean()
 
-    solution = least_squares(residuals, centre0, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    def jacobian(centre: FloatArray) -> FloatArray:
+        # d distance_i / d centre = -(u_i - cx, v_i - cy) / distance_i, less its mean (the radius)
+        du, dv = u - centre[0], v - centre[1]
+        distance = np.hypot(du, dv)
+        inverse = np.divide(1.0, distance, out=np.zeros_like(distance), where=distance > 0.0)
+        jx, jy = -du * inverse, -dv * inverse
+        return np.column_stack([jx - jx.mean(), jy - jy.mean()])
+
+    solution = least_squares(residuals, centre0, jac=jacobian, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14)
     centre = solution.x if np.all(np.isfinite(solution.x)) else centre0
     radius = float(np.mean(np.hypot(u - centre[0], v - centre[1]))) * scale
     if not math.isfinite(radius):
