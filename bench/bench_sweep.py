@@ -136,14 +136,14 @@ def c_accuracy(final: np.ndarray, duration_s: float) -> float:
     return worst
 
 
-def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, float, int]:
+def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, float, float, int]:
     """Seconds per point of a loop of single simulate() calls plus the same metrics, on a random sample.
 
-    Returns (seconds per point in all, of which integrating, sample size). BLAS runs on one thread, as
-    in the sweep, so that the comparison is of the integration path only.
+    Returns seconds per point of (solve_ivp, the exact metrics, the polyfit metrics) and the sample size.
+    BLAS runs on one thread, as in the sweep.
     """
     from thunnus.parameters import default_parameters
-    from thunnus.reproduce import measure
+    from thunnus.reproduce import measure, measure_polyfit, with_polyfit
     from thunnus.scenarios import biased_turn
     from thunnus.simulation import simulate
     from thunnus.sweep.execute import single_threaded_blas
@@ -152,16 +152,20 @@ def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, float, int]:
     rng = np.random.default_rng(1)
     base = default_parameters()
     simulate(biased_turn(5.0, duration_s=2.0, model="paper"))  # warm up
-    total, integrating = [], []
+    ivp, exact, polyfit = [], [], []
     for theta, k in zip(rng.uniform(0, 15, sample), rng.uniform(2, 5, sample)):
         t0 = time.perf_counter()
         scenario = biased_turn(float(theta), duration_s=duration_s, model="paper")
         run = simulate(scenario, base.replace(k=float(k)))
         t1 = time.perf_counter()
-        measure(run, scenario)
-        total.append(time.perf_counter() - t0)
-        integrating.append(t1 - t0)
-    return statistics.mean(total), statistics.mean(integrating), sample
+        m = measure(run, scenario)
+        t2 = time.perf_counter()
+        with_polyfit(m, measure_polyfit(run, scenario))
+        t3 = time.perf_counter()
+        ivp.append(t1 - t0)
+        exact.append(t2 - t1)
+        polyfit.append(t3 - t2)
+    return statistics.mean(ivp), statistics.mean(exact), statistics.mean(polyfit), sample
 
 
 def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, dict]:
@@ -170,7 +174,9 @@ def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, 
         shutil.rmtree(out)
     elapsed, _ = wall([*THUNNUS, "sweep", str(sweep), "--out", str(out), "--workers", str(workers), "--no-plots"])
     meta = json.loads((out / "results.json").read_text())
-    meta["cpu_seconds"] = CPU["last"]
+    # the workers are forked by a fork server, not by the sweep process: their CPU time is what the
+    # sweep records per chunk, added to the sweep process's own
+    meta["cpu_seconds"] = CPU["last"] + (meta["worker_seconds"].get("cpu", 0.0) if workers > 1 else 0.0)
     return elapsed, meta
 
 
@@ -197,10 +203,11 @@ def main() -> None:
                   f"(compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
         exact = run_sweep(root, sweep_file(root, 100, 100, duration, "exact"), 2, "big_exact")
         print(f"thunnus sweep 10,000 x 30 s, metrics = exact, 2 workers: {exact[0]:.2f} s")
-        per_point, per_point_ivp, sample = solve_ivp_loop(args.loop_sample, duration)
-        loop_total = per_point * 10_000
-        print(f"solve_ivp loop: {per_point:.4f} s per point ({per_point_ivp:.4f} s integrating; sample of {sample}) "
-              f"-> {loop_total:.0f} s for 10,000")
+        ivp_s, exact_s, polyfit_s, sample = solve_ivp_loop(args.loop_sample, duration)
+        loop_total = (ivp_s + exact_s + polyfit_s) * 10_000
+        loop_exact = (ivp_s + exact_s) * 10_000
+        print(f"solve_ivp loop: {ivp_s:.4f} s solve_ivp + {exact_s:.4f} s exact + {polyfit_s:.4f} s polyfit metrics "
+              f"per point (sample of {sample}) -> {loop_total:.0f} s for 10,000 ({loop_exact:.0f} s exact only)")
         start_s = min(run_sweep(root, sweep_file(root, 1, 1, 2.0), 1, f"one{i}")[0] for i in range(3))
         print(f"thunnus sweep of one 2-s point (process start, imports, output): {start_s:.2f} s")
 
@@ -233,10 +240,11 @@ def main() -> None:
           for w, s in sweeps.items()],
         ("`thunnus sweep` with --workers 2 and `metrics = \"exact\"` (no `*_polyfit` columns)",
          f"{exact[0]:.2f} s (computing {exact[1]['compute_seconds']:.2f} s)", f"{exact[1]['cpu_seconds']:.2f} s"),
-        (f"loop of `simulate` (solve_ivp) + its exact metrics (`measure`, no polyfit), extrapolated from "
-         f"{sample} random points",
-         f"{loop_total:.0f} s ({per_point * 1e3:.1f} ms per point, of which {per_point_ivp * 1e3:.1f} ms solve_ivp)",
-         "-"),
+        (f"loop of `simulate` (solve_ivp) + every metric of `metrics.json`, extrapolated from {sample} random "
+         "points (one process, one core)",
+         f"{loop_total:.0f} s ({(ivp_s + exact_s + polyfit_s) * 1e3:.1f} ms per point: solve_ivp {ivp_s * 1e3:.1f}, "
+         f"exact metrics {exact_s * 1e3:.1f}, polyfit metrics {polyfit_s * 1e3:.1f})", "-"),
+        ("the same loop with the exact metrics only", f"{loop_exact:.0f} s", "-"),
         ("`thunnus sweep` of a single 2-s point (the fixed cost: process start, imports, output), best of 3",
          f"{start_s:.2f} s", "-"),
     ]
@@ -249,7 +257,10 @@ def main() -> None:
                  f"{ws.get('integrating', float('nan')) / c_wall:.2f} x the C yardstick's time.")
     summary = [
         f"- 10,000-point sweep: **{best_sweep:.1f} s** end to end (best with --workers {best_workers}); target < 20 s.",
-        f"- against the solve_ivp loop: **{loop_total / best_sweep:.0f} x** faster; target >= 50 x.",
+        f"- against the solve_ivp loop: **{loop_total / best_sweep:.1f} x** faster with every metric, "
+        f"**{loop_exact / exact[0]:.1f} x** with the exact metrics only; target >= 50 x. Integration alone: "
+        f"solve_ivp {ivp_s * 1e4:.0f} s for 10,000 points against the sweep's "
+        f"{best.get('worker_seconds', {}).get('integrating', float('nan')):.1f} s.",
         f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its wall time "
         f"({min(s[1]['cpu_seconds'] for s in sweeps.values()) / CPU['c']:.1f} x its CPU time); target <= 3 x. "
         "The C program "
@@ -268,7 +279,10 @@ def main() -> None:
         f"load average at the end {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f} (a shared machine: other jobs may "
         "run at the same time). Every sweep is a fresh `thunnus sweep` process (imports and Numba's cached "
         "machine code loaded, plan, integration, every metric of `metrics.json`, Parquet and CSV written); "
-        "one small sweep runs first so that the compile cache is warm, as on any run after the first.", "",
+        "one small sweep runs first so that the compile cache is warm, as on any run after the first. "
+        f"How busy the machine was: the single-threaded C program got {100 * CPU['c'] / c_wall:.0f} % of a core "
+        f"(CPU time / wall time), so wall times here are about {c_wall / CPU['c']:.1f} x an idle machine's; the "
+        "ratios between rows measured in the same run are the robust numbers.", "",
         "10,000 biased runs of 30 s (tail angle 0-15 deg x k 2-5, 100 x 100, `paper` model):", "",
         "| what | wall time | CPU time (all processes) |", "|---|---|---|",
         *[f"| {a} | {b} | {c} |" for a, b, c in rows], "",

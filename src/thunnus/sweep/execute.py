@@ -139,6 +139,7 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     and its one-line message; it does not stop the sweep.
     """
     t_start = time.perf_counter()
+    cpu_start = time.process_time()
     single_threaded_blas()
     base_scenario, base_params = _base(job.scenario_json, job.parameters_json)
     n = job.stop - job.start
@@ -184,7 +185,8 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
             messages[job.start + i] = str(exc)
     metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in metric_columns(job.metrics)}
     t_done = time.perf_counter()
-    seconds = {"setup": t_setup - t_start, "integrating": t_integrated - t_setup, "measuring": t_done - t_integrated}
+    seconds = {"setup": t_setup - t_start, "integrating": t_integrated - t_setup, "measuring": t_done - t_integrated,
+               "cpu": time.process_time() - cpu_start}
     return ChunkRows(job.index, job.start, job.stop, metrics, status, messages, seconds)
 
 

@@ -217,7 +217,8 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
                 "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,
                 "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
                 "compute_seconds": compute_s,
-                # per-chunk wall time in the workers (setup, integrating, measuring), summed over all chunks
+                # per-chunk wall time in the workers (setup, integrating, measuring) and the workers' CPU
+                # time (all their threads), summed over all chunks
                 "worker_seconds": {k: round(v, 6) for k, v in worker_seconds.items()},
                 "workers": workers, "scheduler": scheduler,
                 "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
