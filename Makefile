@@ -16,7 +16,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 reproduce: $(STAMP)
-	$(BIN)/thunnus reproduce --out $(OUT)
+	$(BIN)/thunnus reproduce --out $(OUT) --overwrite
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests examples bench
@@ -27,6 +27,7 @@ test: lint
 bench: $(STAMP)
 	$(BIN)/python bench/bench_simulation.py --write docs/performance.md
 	$(BIN)/python bench/bench_tracking.py --write docs/performance.md
+	$(BIN)/python bench/bench_fit.py --write docs/performance.md
 
 clean:
 	rm -rf $(VENV) reports build src/*.egg-info .pytest_cache .ruff_cache

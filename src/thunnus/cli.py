@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import sys
 from pathlib import Path
@@ -17,7 +18,25 @@ app = typer.Typer(
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: rich markup would eat the units in brackets, e.g. [m/s]
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
+
+
+def _show_version(value: bool) -> None:
+    if value:
+        from thunnus import __version__
+
+        typer.echo(f"thunnus {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[bool, typer.Option("--version", callback=_show_version, is_eager=True,
+                                          help="Print the version and exit.")] = False,
+) -> None:
+    """Model, simulate and measure compliant-body robotic fish."""
 
 SetOption = Annotated[
     list[str] | None,
@@ -93,10 +112,12 @@ def load_run(source: Path, params_file: Path | None = None, assignments: list[st
         return read_run_dir(source), _parameters(params_file, assignments)
     if source.suffix.lower() != ".toml":
         raise InputFileError(f"{source}: expected a scenario .toml file or a run directory")
+    from thunnus.progress import progress_bar
     from thunnus.simulation import simulate
 
     scenario, params = scenario_and_parameters(source, params_file, assignments, model)
-    return simulate(scenario, params), params
+    with progress_bar("simulating"):
+        return simulate(scenario, params), params
 
 
 def _control_figures(scenario, result) -> dict:
@@ -128,31 +149,45 @@ def simulate_command(
     model: ModelOption = None,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT."""
+    """Simulate a scenario: trajectory.csv, metrics.json, run.json and PNG plots in OUT.
+
+    trajectory.csv columns: t_s [s], x_m, y_m [m, tank frame], psi_rad [rad], u_m_per_s, v_m_per_s [m/s],
+    r_rad_per_s [rad/s], tail_angle_rad [rad], tail_amplitude_m [m], phase. The summary gives distance [m],
+    speed [BL/s], turning rate [deg/s] and radius [BL], and warns when the robot leaves the tank
+    (tank_length x tank_width of the parameter set [m]).
+    """
     from thunnus.io import atomic_output_dir, write_json, write_run_dir
+    from thunnus.progress import progress_bar
     from thunnus.reproduce import measure, measure_polyfit, with_polyfit
     from thunnus.simulation import simulate
+    from thunnus.tank import run_tank_check
 
     inputs = (scenario_file, params_file)
     with atomic_output_dir(out, command="simulate", inputs=inputs, overwrite=overwrite) as staging:
         scenario, params = scenario_and_parameters(scenario_file, params_file, assignments, model)
-        result = simulate(scenario, params)
+        with progress_bar("simulating"):
+            result = simulate(scenario, params)
         metrics = measure(result, scenario)
+        tank = run_tank_check(result, params)
+        warnings = [] if tank.inside else [f"the robot {tank.message()}"]
         write_run_dir(result, staging)
         write_json(staging / "metrics.json", {**with_polyfit(metrics, measure_polyfit(result, scenario)),
                                               "model": scenario.model, "units": "m",
                                               "body_length_m": params.body_length,
                                               "window_s": list(scenario.metrics_window()),
-                                              **_control_figures(scenario, result)})
+                                              **_control_figures(scenario, result),
+                                              "tank": tank.to_dict(), "warnings": warnings})
         if plots:
             from thunnus.plotting import figure_headings, figure_trajectories, save_figure, series_from_result
 
             series = [series_from_result(result, scenario.name)]
             save_figure(figure_trajectories(series, title=scenario.name), staging / "trajectory.png")
             save_figure(figure_headings(series, title=scenario.name), staging / "heading.png")
+    for warning in warnings:
+        typer.echo(f"thunnus: warning: {scenario_file}: {warning}", err=True)
     typer.echo(f"wrote {out}: distance {metrics.distance_m:.3f} m, speed {metrics.speed_BL_per_s:.3f} BL/s, "
                f"turning rate {metrics.average_turning_rate_deg_per_s:.2f} deg/s, "
-               f"radius {metrics.turning_radius_BL:.3g} BL")
+               f"radius {metrics.turning_radius_BL:.3g} BL" + ("; WARNING: leaves the tank" if warnings else ""))
 
 
 @app.command("reproduce")
@@ -162,29 +197,42 @@ def reproduce_command(
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     paper_results: Annotated[Path | None, typer.Option(
-        "--paper-results", help="paper_results.json (default: ../shared/reference/).")] = None,
+        "--paper-results", help="A paper results JSON to compare with (default: the copy shipped in the "
+        "package).")] = None,
     model: Annotated[str, typer.Option("--model", help="Model whose runs and figures are written: paper or "
                                        "consistent; the table always compares both.")] = "paper",
     overwrite: OverwriteOption = False,
 ) -> None:
-    """Run the paper's experiments and write summary.json, the figures and report.md."""
+    """Run the paper's experiments and write summary.json, the figures and report.md.
+
+    Compares steady speed [BL/s], turning rates [deg/s] and turning radii [BL] with the paper's model and
+    measurements.
+    """
     from thunnus.io import check_output_dir
     from thunnus.models import MODEL_NAMES, model_code
-    from thunnus.report import load_paper_results, write_reproduction
+    from thunnus.report import load_paper_results, tank_warning, write_reproduction
     from thunnus.reproduce import reproduce_paper
 
     model_code(model)  # an unknown name fails before any work
     inputs = (params_file, paper_results)
     check_output_dir(out, inputs=inputs, overwrite=overwrite)
+    from thunnus.progress import progress_bar
+
     params = _parameters(params_file, assignments)
     paper = load_paper_results(paper_results)
-    rep = reproduce_paper(params, model=model)
-    others = tuple(reproduce_paper(params, model=name) for name in MODEL_NAMES if name != model)
-    write_reproduction(rep, out, paper, others, inputs=inputs, overwrite=overwrite)
+    with progress_bar("simulating the paper's experiments") as update:
+        rep = reproduce_paper(params, model=model, progress=update)
+    with progress_bar("simulating the other model"):
+        others = tuple(reproduce_paper(params, model=name) for name in MODEL_NAMES if name != model)
+    with progress_bar("writing the report"):
+        write_reproduction(rep, out, paper, others, inputs=inputs, overwrite=overwrite)
+    warning = tank_warning(rep)
+    if warning:
+        typer.echo(f"thunnus: warning: {warning}", err=True)
     c = rep.coasted_metrics
     typer.echo(f"{model} model: steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
                f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")
-    typer.echo(f"report: {out / 'report.md'}")
+    typer.echo(f"report: {out / 'report.md'}" + ("; WARNING: runs leave the tank" if warning else ""))
 
 
 @app.command("hydro")
@@ -197,18 +245,29 @@ def hydro_command(
         "--strip-end", help="End the added-mass strips here [m from the nose], e.g. at the caudal peduncle "
         "(0.85 L reproduces Table I; see docs/hydro-geometry.md). Default: the whole outline.")] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Also write the values to this JSON file.")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
-    """Added mass (strip theory), volume and areas of a body outline (default: the shipped robot's)."""
+    """Added mass (strip theory), volume and areas of a body outline (default: the shipped robot's).
+
+    Prints m11_kg, m22_kg [kg], m26_kg_m [kg m], m66_kg_m2 [kg m^2], volume_m3 [m^3] and areas [m^2].
+    """
     import json
 
     from thunnus.hydro.outline import default_body_outline
     from thunnus.hydro.strip_theory import derive_hydrodynamics
-    from thunnus.io import json_ready, read_body_outline
+    from thunnus.io import atomic_output_file, check_output_file, json_ready, read_body_outline, write_json
     from thunnus.parameters import default_parameters
 
+    if out is not None:
+        check_output_file(out, inputs=(outline,), overwrite=overwrite)
     body = read_body_outline(outline) if outline else default_body_outline()
     cg = default_parameters().cg_from_nose if cg_from_nose is None else cg_from_nose
     values = derive_hydrodynamics(body, cg, rho=rho, strip_end_m=strip_end).to_dict()
+    if out is not None:
+        with atomic_output_file(out, inputs=(outline,), overwrite=overwrite) as staged:
+            write_json(staged, {**values, "outline": str(outline) if outline else "shipped body outline",
+                                "cg_from_nose_m": cg, "rho_kg_per_m3": rho, "strip_end_m": strip_end})
     if as_json:
         typer.echo(json.dumps(json_ready(values), indent=2))
     else:
@@ -227,9 +286,12 @@ def gait_command(
     model: ModelOption = None,
     overwrite: OverwriteOption = False,
 ) -> None:
-    """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run."""
+    """The servo PWM pulses the robot's microcontroller plays for a scenario or a simulated run.
+
+    One pulse per PWM frame: t_s [s], servo_angle_deg [deg], pulse_us [us]; warns when the servo saturates.
+    """
     from thunnus.gaits import pulse_schedule, to_c_header
-    from thunnus.io import atomic_output_files, atomic_write_text, write_csv_columns
+    from thunnus.io import atomic_output_files, atomic_write_text, write_table
 
     paths = [out] + ([c_header] if c_header is not None else [])
     options = ["--out", "--c-header"][:len(paths)]
@@ -238,12 +300,22 @@ def gait_command(
         schedule = pulse_schedule(run, params)
         if c_header is not None:
             atomic_write_text(staged[1], to_c_header(schedule))
-        write_csv_columns(staged[0], {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
-                                      "pulse_us": schedule.pulse_us},
-                          comments=("servo pulses, one per PWM frame: t_s [s], servo_angle_deg [deg, positive "
-                                    "deflects the tail to starboard], pulse_us [us]",))
+        write_table(staged[0], {"t_s": schedule.t, "servo_angle_deg": schedule.servo_angle_deg,
+                                "pulse_us": schedule.pulse_us},
+                    {"description": "servo pulses, one per PWM frame (docs/data-formats.md)",
+                     "columns": {"t_s": "start of the PWM frame [s]",
+                                 "servo_angle_deg": "servo angle played, positive deflects the tail to starboard "
+                                                    "[deg]",
+                                 "pulse_us": "pulse width [us]"},
+                     "frame_period_s": schedule.frame_period_s, "source": str(source),
+                     "servo_saturation": schedule.saturation.to_dict(),
+                     "warnings": [schedule.saturation.message()] if schedule.saturation.saturated else []})
+    sat = schedule.saturation
+    if sat.saturated:
+        typer.echo(f"thunnus: warning: {source}: {sat.message()}", err=True)
     typer.echo(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
-               f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us")
+               f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us"
+               + (f"; WARNING: servo saturated in {sat.frames} frames" if sat.saturated else ""))
 
 
 @app.command("parameters")
@@ -251,13 +323,27 @@ def parameters_command(
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON.")] = False,
+    out: Annotated[Path | None, typer.Option(
+        "--out", help="Also write the set as a parameter TOML file (usable with --params).")] = None,
+    overwrite: OverwriteOption = False,
 ) -> None:
-    """Show the parameter set in force (defaults, a TOML file, --set), with units and sources."""
+    """Show the parameter set in force (defaults, a TOML file, --set), with units and sources.
+
+    Values are SI (lengths [m], masses [kg], inertias [kg m^2], frequencies [Hz]) or degrees where the key
+    says so; each line shows its unit.
+    """
     import json
 
-    from thunnus.parameters import parameter_info
+    from thunnus.io import atomic_output_file, atomic_write_text
+    from thunnus.parameters import parameter_info, parameters_toml
 
-    params = _parameters(params_file, assignments).as_dict()
+    with contextlib.ExitStack() as stack:
+        staged = (stack.enter_context(atomic_output_file(out, inputs=(params_file,), overwrite=overwrite))
+                  if out is not None else None)
+        params = _parameters(params_file, assignments)
+        if staged is not None:
+            atomic_write_text(staged, parameters_toml(params))
+    params = params.as_dict()
     info = {i.key: i for i in parameter_info()}
     if as_json:
         typer.echo(json.dumps(params, indent=2))
@@ -268,7 +354,7 @@ def parameters_command(
 
 
 # Modules whose import registers further commands on ``app`` (video edge commands).
-_COMMAND_MODULES = ("thunnus.video.render_cli", "thunnus.video.track_cli", "thunnus.sweep.cli")
+_COMMAND_MODULES = ("thunnus.video.render_cli", "thunnus.video.track_cli", "thunnus.sweep.cli", "thunnus.fit_cli")
 
 
 def _register_command_modules() -> None:
@@ -280,24 +366,79 @@ def _register_command_modules() -> None:
                 raise
 
 
+def _click_exceptions():
+    """The option parser's exception module: Typer vendors click from 0.2x on, older Typer uses click."""
+    try:
+        from typer._click import exceptions
+    except ImportError:  # pragma: no cover - Typer with the external click
+        from click import exceptions
+    return exceptions
+
+
+def _nearest(name: str, candidates: list[str]) -> str | None:
+    import difflib
+
+    prefixed = [c for c in candidates if c.startswith(name)]
+    found = difflib.get_close_matches(name, prefixed or candidates, n=1, cutoff=0.0)
+    return found[0] if found else None
+
+
+def _usage_message(exc) -> str:
+    """One line for a usage error: the command, the problem and, for an unknown name, the nearest valid one."""
+    import re
+
+    NoSuchOption = _click_exceptions().NoSuchOption
+    ctx = exc.ctx
+    path = ctx.command_path if ctx is not None else "thunnus"
+    where = path.removeprefix("thunnus").strip()
+    prefix = f"{where}: " if where else ""
+    if isinstance(exc, NoSuchOption) and ctx is not None:
+        names = sorted({opt for p in ctx.command.params for opt in (*p.opts, *p.secondary_opts)
+                        if opt.startswith("--")} | {"--help"})
+        near = _nearest(exc.option_name, names)
+        hint = f"; the nearest is {near}" if near else ""
+        return f"{prefix}no such option {exc.option_name}{hint} ('{path} -h' lists them)"
+    text = " ".join(exc.format_message().split())
+    unknown = re.match(r"No such command '(.+?)'", text)
+    if unknown and ctx is not None and hasattr(ctx.command, "list_commands"):
+        near = _nearest(unknown.group(1), ctx.command.list_commands(ctx))
+        hint = f"; the nearest is {near}" if near else ""
+        return f"{prefix}no such command {unknown.group(1)!r}{hint} ('{path} -h' lists them)"
+    return f"{prefix}{text}"
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line and return its exit status.
 
     User errors (:class:`~thunnus.errors.ThunnusError`) print one line to stderr and give status 2;
-    usage errors (unknown option, missing argument, a value of the wrong type) are reported by the
-    option parser, also with status 2.
+    so do usage errors (unknown command or option, with the nearest valid name; missing argument; a
+    value of the wrong type). Ctrl-C prints one line and gives status 130.
     """
+    errors = _click_exceptions()
+    UsageError, NoArgsIsHelpError = errors.UsageError, getattr(errors, "NoArgsIsHelpError", ())
+
     _register_command_modules()
     try:
-        app(args=argv, prog_name="thunnus", standalone_mode=True)
+        code = app(args=argv, prog_name="thunnus", standalone_mode=False)
     except ThunnusError as exc:
         print(f"thunnus: error: {exc}", file=sys.stderr)
         return 2
+    except NoArgsIsHelpError as exc:
+        print(exc.ctx.get_help() if exc.ctx is not None else "thunnus -h", file=sys.stdout)
+        return 2
+    except UsageError as exc:
+        print(f"thunnus: error: {_usage_message(exc)}", file=sys.stderr)
+        return 2
+    except (typer.Abort, KeyboardInterrupt):
+        print("thunnus: interrupted; nothing was written", file=sys.stderr)
+        return 130
     except SystemExit as exc:
         if exc.code is None:
             return 0
         return exc.code if isinstance(exc.code, int) else 1
-    return 0
+    if code == 130:  # the parser turns Ctrl-C (KeyboardInterrupt) into exit status 130
+        print("thunnus: interrupted; nothing was written", file=sys.stderr)
+    return code if isinstance(code, int) else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -22,6 +22,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from thunnus.errors import ScenarioError
+from thunnus.geometry import wrap_angle
 
 __all__ = [
     "AutopilotMemory",
@@ -34,11 +35,6 @@ __all__ = [
     "heading_step_info",
     "wrap_angle",
 ]
-
-
-def wrap_angle(angle: float | np.ndarray) -> float | np.ndarray:
-    """Wrap an angle to ``[-pi, pi)`` [rad]."""
-    return (np.asarray(angle) + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class TailController(Protocol):
@@ -86,9 +82,9 @@ class HeadingAutopilot:
     """
 
     heading_ref: float
-    kp: float = 1.0
+    kp: float = 3.0
     ki: float = 0.02
-    kd: float = 1.0
+    kd: float = 2.0
     max_tail_angle: float = math.radians(15.0)
     sample_time_s: float = 0.05
 

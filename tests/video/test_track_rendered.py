@@ -28,7 +28,7 @@ from thunnus.video.calibration import Calibration
 from thunnus.video.camera import CameraSpec
 from thunnus.video.render import render_frames, render_video, synthetic_result
 from thunnus.video.source import open_source
-from thunnus.video.track import Track, track_source
+from thunnus.video.tracking import Track, track_source
 
 BODY_LENGTH_M = 0.267
 
@@ -51,8 +51,8 @@ def evaluate(track: Track, truth: dict[str, np.ndarray], cal: Calibration) -> di
     assert len(track.frame) == n
     cols = track.columns(cal)
     found = track.found
-    mid_err = np.hypot(cols["mid_x"] - truth["mid_x_m"], cols["mid_y"] - truth["mid_y_m"])[found]
-    dh = (cols["heading"] - truth["heading"] + math.pi) % (2 * math.pi) - math.pi
+    mid_err = np.hypot(cols["mid_x_m"] - truth["mid_x_m"], cols["mid_y_m"] - truth["mid_y_m"])[found]
+    dh = (cols["heading_rad"] - truth["heading"] + math.pi) % (2 * math.pi) - math.pi
     dh = np.degrees(dh[found])
     return {
         "found_fraction": float(found.mean()),
@@ -69,7 +69,7 @@ def metric_errors(track: Track, truth: dict[str, np.ndarray], cal: Calibration) 
         truth["t"], truth["mid_x_m"], truth["mid_y_m"], truth["heading"], body_length_m=BODY_LENGTH_M
     ).to_dict()
     meas = maneuver_metrics(
-        cols["t"], cols["mid_x"], cols["mid_y"], cols["heading"], body_length_m=BODY_LENGTH_M
+        cols["t_s"], cols["mid_x_m"], cols["mid_y_m"], cols["heading_rad"], body_length_m=BODY_LENGTH_M
     ).to_dict()
     out = {"heading_change_deg": true["heading_change_deg"]}
     for key in ("speed_BL_per_s", "average_turning_rate_deg_per_s", "turning_radius_BL"):
@@ -148,3 +148,31 @@ def test_folder_of_png_frames(tmp_path: Path) -> None:
     stats = evaluate(track, truth, _calibration(CameraSpec()))
     assert stats["found_fraction"] == 1.0
     assert stats["mid_rms_percent_BL"] < 1.0 and stats["heading_rms_deg"] < 1.5, stats
+
+
+def test_beat_averaged_mid_body_does_not_sway(tmp_path: Path) -> None:
+    """A strong tail wave (4.5 cm at 2 Hz): the head recoil makes the mid-body itself sway at the beat
+    frequency by about 1.2 % BL, in the truth as in the track; the beat-averaged mid-body (the same
+    landmark averaged over the measured beat period, the same function applied to the truth) does not."""
+    run = synthetic_result(3.0, speed_m_s=0.1, start_xy_m=(0.7, 0.3), tail_amplitude_m=0.045, tail_frequency_hz=2.0)
+    truth = render_video(run, tmp_path / "wave.mp4", CameraSpec())
+    cal = _calibration(CameraSpec())
+    track = track_source(open_source(tmp_path / "wave.mp4"), calibration=cal)
+    assert track.tail_beat_period_s == pytest.approx(0.5, rel=0.03)
+    cols = track.columns(cal)
+    t = truth["t"]
+
+    def sway(y: np.ndarray) -> float:
+        ok = np.isfinite(y)
+        tt = t[ok]
+        design = np.stack([np.sin(4 * np.pi * tt), np.cos(4 * np.pi * tt), np.ones_like(tt), tt], axis=1)
+        c = np.linalg.lstsq(design, y[ok], rcond=None)[0]
+        return float(100 * math.hypot(c[0], c[1]) / BODY_LENGTH_M)  # amplitude at 2 Hz [% BL]
+
+    assert sway(truth["mid_y_m"]) > 0.9 and sway(cols["mid_y_m"]) > 0.9  # the sway is real
+    assert sway(truth["mid_beat_y_m"]) < 0.05
+    assert sway(cols["mid_beat_y_m"]) < 0.3
+    both = np.isfinite(cols["mid_beat_x_m"]) & np.isfinite(truth["mid_beat_x_m"])
+    assert both.sum() > 0.7 * both.size
+    err = np.hypot(cols["mid_beat_x_m"] - truth["mid_beat_x_m"], cols["mid_beat_y_m"] - truth["mid_beat_y_m"])[both]
+    assert 100 * np.sqrt(np.mean(err**2)) / BODY_LENGTH_M < 0.3

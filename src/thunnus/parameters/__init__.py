@@ -34,6 +34,7 @@ __all__ = [
     "RobotParameters",
     "default_parameters",
     "parameter_info",
+    "parameters_toml",
     "parse_assignments",
     "with_overrides",
 ]
@@ -97,6 +98,8 @@ class RobotParameters(BaseModel):
     servo_max_angle: float = Field(gt=0, lt=90, description="servo travel that holds max_tail_deflection [deg]")
     servo_beat_amplitude: float = Field(ge=0, lt=90, description="servo swing of the swimming gait [deg]")
     pwm_frame_period: float = _pos("servo PWM frame period [s]")
+    tank_length: float = _pos("length of the test tank, along its x axis [m]")
+    tank_width: float = _pos("width of the test tank, along its y axis [m]")
 
     @model_validator(mode="after")
     def _geometry_is_consistent(self) -> RobotParameters:
@@ -230,3 +233,13 @@ def parse_assignments(assignments: list[str] | tuple[str, ...], origin: str = "-
         except ValueError:
             raise ParameterError(f"{origin} {key}={text!r}: value is not a number") from None
     return parsed
+
+
+def parameters_toml(parameters: RobotParameters) -> str:
+    """A parameter set as TOML text that ``--params`` reads back: ``key = value  # unit``, one a line."""
+    units = {i.key: i.unit for i in parameter_info()}
+    lines = ["# thunnus parameter set (thunnus parameters --out); units and sources: thunnus parameters"]
+    for key, value in parameters.as_dict().items():
+        unit = units.get(key, "")
+        lines.append(f"{key} = {value!r}" + (f"  # {unit}" if unit else ""))
+    return "\n".join(lines) + "\n"
