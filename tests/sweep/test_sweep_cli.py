@@ -79,6 +79,7 @@ def test_sweep_rows_equal_single_simulate_runs(tmp_path, capsys):
     for key in ("distance_m", "heading_change_deg", "average_turning_rate_deg_per_s", "speed_BL_per_s",
                 "turning_radius_BL"):
         assert row[key] == pytest.approx(metrics[key], rel=1e-6), key
+    assert row["leaves_tank"] == (0 if metrics["tank"]["inside"] else 1)
 
 
 def test_a_finished_sweep_is_not_recomputed(tmp_path, capsys):

@@ -47,6 +47,9 @@ def sweep_command(
     resumed = f", {outcome.resumed_points} resumed from an interrupted run" if outcome.resumed_points else ""
     failed = (f"; WARNING: {outcome.n_failed} points failed (status != 0, messages in results.json)"
               if outcome.n_failed else "")
+    if outcome.n_leaving_tank:
+        failed += (f"; note: in {outcome.n_leaving_tank} points the robot leaves the tank of the parameter set "
+                   "(leaves_tank = 1)")
     typer.echo(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}), "
                f"{outcome.computed_points} computed{resumed} in {outcome.seconds:.1f} s{failed}")
 

@@ -173,13 +173,13 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     t_setup = time.perf_counter()
     runs = simulate_points(scenarios, params)
     t_integrated = time.perf_counter()
-    for i, sc, result in zip(members, scenarios, runs):
+    for i, sc, p, result in zip(members, scenarios, params, runs):
         if isinstance(result, ThunnusError):
             status[i] = STATUS_CODES["simulation_failed"]
             messages[job.start + i] = str(result)
             continue
         try:
-            rows[i] = point_metrics(result, sc, job.metrics)
+            rows[i] = point_metrics(result, sc, job.metrics, p)
         except ThunnusError as exc:
             status[i] = STATUS_CODES["metrics_failed"]
             messages[job.start + i] = str(exc)

@@ -16,7 +16,11 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-__all__ = ["METRIC_SETS", "STATUS_CODES", "empty_metrics", "metric_columns", "point_metrics"]
+__all__ = ["METRIC_SETS", "STATUS_CODES", "TANK_COLUMNS", "empty_metrics", "metric_columns", "point_metrics",
+           "tank_columns"]
+
+#: Whether the run leaves the tank (as ``metrics.json``'s ``tank`` says): 1 or 0, and the first exit [s].
+TANK_COLUMNS: tuple[str, ...] = ("leaves_tank", "tank_exit_s")
 
 #: The metric sets a sweep may compute.
 METRIC_SETS: tuple[str, ...] = ("all", "exact")
@@ -36,15 +40,28 @@ def metric_columns(which: str = "all") -> tuple[str, ...]:
     keys = [k for k, v in with_polyfit(probe, probe).items() if not isinstance(v, str)]
     if which == "exact":
         keys = [k for k in keys if k in probe.to_dict()]
-    return tuple(keys)
+    return (*keys, *TANK_COLUMNS)
 
 
-def point_metrics(result, scenario, which: str = "all") -> dict[str, float]:
+def tank_columns(result, parameters) -> dict[str, float]:
+    """``leaves_tank`` and ``tank_exit_s`` of a run, from the same check as ``metrics.json``'s ``tank``."""
+    from thunnus.tank import run_tank_check
+
+    check = run_tank_check(result, parameters)
+    return {"leaves_tank": 0.0 if check.inside else 1.0,
+            "tank_exit_s": math.nan if check.first_exit_s is None else float(check.first_exit_s)}
+
+
+def point_metrics(result, scenario, which: str = "all", parameters=None) -> dict[str, float]:
     """The metric columns of one simulated run (``metrics.json``'s values, as floats)."""
     from thunnus.reproduce import measure, measure_polyfit, with_polyfit
 
     exact = measure(result, scenario)
     values = exact.to_dict() if which == "exact" else with_polyfit(exact, measure_polyfit(result, scenario))
+    if parameters is not None:
+        values.update(tank_columns(result, parameters))
+    else:
+        values.update(dict.fromkeys(TANK_COLUMNS, math.nan))
     return {key: float(values[key]) for key in metric_columns(which)}
 
 

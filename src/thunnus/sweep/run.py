@@ -53,6 +53,7 @@ class SweepOutcome:
     resumed_points: int
     already_complete: bool
     seconds: float
+    n_leaving_tank: int = 0
 
 
 def load_sweep(path: Path, params_file: Path | None = None,
@@ -180,7 +181,8 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
         if work.is_dir():
             SweepStore.discard(work)
         info = json.loads((out / SWEEP_JSON).read_text(encoding="utf-8"))
-        return SweepOutcome(out, n, int(info.get("n_failed", 0)), 0, 0, True, time.perf_counter() - t0)
+        return SweepOutcome(out, n, int(info.get("n_failed", 0)), 0, 0, True, time.perf_counter() - t0,
+                            int(info.get("n_leaving_tank", 0)))
 
     check_output_dir(out, inputs=inputs, overwrite=overwrite)  # refuse a bad --out before any work
     client = connect_scheduler(scheduler, scheduler_timeout_s) if scheduler else None
@@ -209,12 +211,13 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
             compute_s = time.perf_counter() - t_compute
             columns, worker_seconds = _columns(spec, store)
             n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
+            n_outside = int(np.count_nonzero(columns["leaves_tank"] == 1.0))
             meta = {
                 "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
                 "method": spec.plan.method, "keys": list(spec.keys), "metrics": spec.metrics,
                 "columns": {input_column(k): k for k in spec.keys},
                 "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
-                "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,
+                "n_points": n, "n_failed": n_failed, "n_leaving_tank": n_outside, "status_codes": STATUS_CODES,
                 "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
                 "compute_seconds": compute_s,
                 # per-chunk wall time in the workers (setup, integrating, measuring) and the workers' CPU
@@ -232,4 +235,4 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
     finally:
         if client is not None:
             client.close()
-    return SweepOutcome(out, n, n_failed, n - resumed, resumed, False, time.perf_counter() - t0)
+    return SweepOutcome(out, n, n_failed, n - resumed, resumed, False, time.perf_counter() - t0, n_outside)
