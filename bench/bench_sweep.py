@@ -287,6 +287,16 @@ def main() -> None:
         "| what | wall time | CPU time (all processes) |", "|---|---|---|",
         *[f"| {a} | {b} | {c} |" for a, b, c in rows], "",
         *summary, "",
+        ('What the numbers say: the compiled integration (`thunnus.batch`) is within about 2-3 x of the C '
+         'yardstick and far faster than the loop of `solve_ivp` calls; the targets are missed because of the '
+         "metrics every row carries. With every metric of `metrics.json`, the paper's polynomial method "
+         '(`*_polyfit`: Chebyshev fits of the path and the heading, the tail-beat search, a Savitzky-Golay '
+         "rate and a second circle fit) takes most of a point's time, and the exact metrics alone still cost "
+         "several times the integration. They are the single-run path's functions "
+         "(`thunnus.reproduce.measure`, `measure_polyfit`), called unchanged, so their cost is the sweep's "
+         'floor: making them faster is the way to the targets. On this shared machine more workers did not '
+         'help: the other jobs held the cores.'),
+        "",
         "Points per second against workers (2,000 points of 30 s; 'end to end' includes the process start):", "",
         "| workers | points/s end to end | points/s computing |", "|---|---|---|",
         *scaling_rows, "",
