@@ -233,3 +233,25 @@ def test_metric_sets_all_and_exact(tmp_path, capsys):
     table_exact = pd.read_csv(tmp_path / "exact" / "results.csv")
     assert not [c for c in table_exact.columns if c.endswith("_polyfit")]
     np.testing.assert_array_equal(table_exact["heading_change_deg"], table["heading_change_deg"])
+
+
+def test_plots_of_a_sample_and_of_a_grid_line(tmp_path, capsys):
+    sample = BASE + """\
+[sweep]
+method = "latin_hypercube"
+samples = 6
+seed = 3
+[sweep.distributions]
+tail_angle_deg = { low = 2.0, high = 12.0 }
+k = { distribution = "normal", mean = 4.0, std = 0.2 }
+[sweep.plot]
+metrics = ["speed_BL_per_s"]
+"""
+    out = tmp_path / "lhs"
+    assert run(["sweep", write(tmp_path, sample), "--out", out], capsys)[0] == 0
+    assert (out / "heatmap_speed_BL_per_s_vs_tail_angle_deg_k.png").stat().st_size > 5000
+    line = GRID.replace('metrics = ["average_turning_rate_deg_per_s", "speed_BL_per_s"]',
+                        'metrics = ["heading_change_deg"]\nkind = "line"')
+    out = tmp_path / "line"
+    assert run(["sweep", write(tmp_path, line, "line.toml"), "--out", out], capsys)[0] == 0
+    assert (out / "line_heading_change_deg_vs_tail_angle_deg_k.png").stat().st_size > 5000
