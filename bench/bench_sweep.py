@@ -24,6 +24,7 @@ import json
 import os
 import platform
 import re
+import resource
 import shutil
 import statistics
 import subprocess
@@ -38,7 +39,7 @@ import numpy as np
 
 HERE = Path(__file__).resolve().parent
 THUNNUS = [sys.executable, "-c", "import sys; from thunnus.cli import main; sys.exit(main(sys.argv[1:]))"]
-MODEL_TABLE = ""  # filled in main() when the installed thunnus has named models
+MODEL_TABLE = '[model]\nname = "paper"'  # the C yardstick's equations
 
 
 def cpu_model() -> str:
@@ -51,17 +52,24 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+CPU: dict[str, float] = {}  # CPU seconds (user + system) of the last subprocess and its children
+
+
 def wall(cmd, **kwargs) -> tuple[float, subprocess.CompletedProcess]:
+    """Run ``cmd``; its wall time, and its CPU time (all its processes) in ``CPU['last']``."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run(cmd, capture_output=True, text=True, **kwargs)
     elapsed = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    CPU["last"] = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if proc.returncode != 0:
         raise SystemExit(f"{' '.join(map(str, cmd[:1] + cmd[3:]))} failed:\n{proc.stderr}")
     return elapsed, proc
 
 
-def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0) -> Path:
-    path = root / f"sweep_{n_theta}x{n_k}.toml"
+def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0, metrics: str = "all") -> Path:
+    path = root / f"sweep_{n_theta}x{n_k}_{metrics}.toml"
     path.write_text(textwrap.dedent(f"""\
         [scenario]
         kind = "biased"
@@ -69,6 +77,7 @@ def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0) -> 
         {MODEL_TABLE}
         [sweep]
         method = "grid"
+        metrics = "{metrics}"
         [sweep.grid]
         tail_angle_deg = {{ start = 0.0, stop = 15.0, num = {n_theta} }}
         k = {{ start = 2.0, stop = 5.0, num = {n_k} }}
@@ -103,6 +112,7 @@ def run_c(root: Path, n_theta: int, n_k: int, duration_s: float, dt: float):
     c_constants(constants)
     elapsed, proc = wall([str(exe), str(constants), str(n_theta), "0", "15", str(n_k), "2", "5", str(duration_s),
                           str(dt)])
+    CPU["c"] = CPU["last"]
     lines = proc.stdout.split("\n")
     inner = float(lines[0])
     final = np.array([[float(x) for x in ln.split()] for ln in lines[1:] if ln.strip()])
@@ -121,28 +131,41 @@ def c_accuracy(final: np.ndarray, duration_s: float) -> float:
         theta, k = final[i, 0], final[i, 1]
         if theta == 0:
             continue
-        run = simulate(biased_turn(theta, duration_s=duration_s), default_parameters().replace(k=k))
+        run = simulate(biased_turn(theta, duration_s=duration_s, model="paper"), default_parameters().replace(k=k))
         worst = max(worst, abs(final[i, 4] - run.psi[-1]) / abs(run.psi[-1]))
     return worst
 
 
-def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, int]:
-    """Seconds per point of a loop of single simulate() calls plus the same metrics, on a random sample."""
+def solve_ivp_loop(sample: int, duration_s: float) -> tuple[float, float, float, int]:
+    """Seconds per point of a loop of single simulate() calls plus the same metrics, on a random sample.
+
+    Returns seconds per point of (solve_ivp, the exact metrics, the polyfit metrics) and the sample size.
+    BLAS runs on one thread, as in the sweep.
+    """
     from thunnus.parameters import default_parameters
-    from thunnus.reproduce import measure
+    from thunnus.reproduce import measure, measure_polyfit, with_polyfit
     from thunnus.scenarios import biased_turn
     from thunnus.simulation import simulate
+    from thunnus.sweep.execute import single_threaded_blas
 
+    single_threaded_blas()
     rng = np.random.default_rng(1)
     base = default_parameters()
-    simulate(biased_turn(5.0, duration_s=2.0))  # warm up
-    times = []
+    simulate(biased_turn(5.0, duration_s=2.0, model="paper"))  # warm up
+    ivp, exact, polyfit = [], [], []
     for theta, k in zip(rng.uniform(0, 15, sample), rng.uniform(2, 5, sample)):
         t0 = time.perf_counter()
-        scenario = biased_turn(float(theta), duration_s=duration_s)
-        measure(simulate(scenario, base.replace(k=float(k))), scenario)
-        times.append(time.perf_counter() - t0)
-    return statistics.mean(times), sample
+        scenario = biased_turn(float(theta), duration_s=duration_s, model="paper")
+        run = simulate(scenario, base.replace(k=float(k)))
+        t1 = time.perf_counter()
+        m = measure(run, scenario)
+        t2 = time.perf_counter()
+        with_polyfit(m, measure_polyfit(run, scenario))
+        t3 = time.perf_counter()
+        ivp.append(t1 - t0)
+        exact.append(t2 - t1)
+        polyfit.append(t3 - t2)
+    return statistics.mean(ivp), statistics.mean(exact), statistics.mean(polyfit), sample
 
 
 def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, dict]:
@@ -151,21 +174,17 @@ def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, 
         shutil.rmtree(out)
     elapsed, _ = wall([*THUNNUS, "sweep", str(sweep), "--out", str(out), "--workers", str(workers), "--no-plots"])
     meta = json.loads((out / "results.json").read_text())
+    # the workers are forked by a fork server, not by the sweep process: their CPU time is what the
+    # sweep records per chunk, added to the sweep process's own
+    meta["cpu_seconds"] = CPU["last"] + (meta["worker_seconds"].get("cpu", 0.0) if workers > 1 else 0.0)
     return elapsed, meta
 
 
 def main() -> None:
-    global MODEL_TABLE
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", type=Path, help="update the '## Sweeps' section of this file")
     ap.add_argument("--loop-sample", type=int, default=20, help="points timed for the solve_ivp loop")
     args = ap.parse_args()
-    try:
-        from thunnus.models import MODEL_NAMES  # noqa: F401
-
-        MODEL_TABLE = '[model]\nname = "paper"'
-    except ImportError:
-        MODEL_TABLE = ""
     duration = 30.0
     root = Path(tempfile.mkdtemp(prefix="thunnus-bench-sweep-"))
     rows: list[tuple[str, str]] = []
@@ -178,13 +197,19 @@ def main() -> None:
         big = sweep_file(root, 100, 100, duration)
         run_sweep(root, sweep_file(root, 4, 2, 2.0), 1, "warm")  # compile caches, as any second run has
         sweeps = {}
-        for workers in (1, 2):
+        for workers in (2,):  # the machine's two cores; the 2,000-point table below varies the workers
             sweeps[workers] = run_sweep(root, big, workers, f"big{workers}")
             print(f"thunnus sweep 10,000 x 30 s, {workers} worker(s): {sweeps[workers][0]:.2f} s "
                   f"(compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
-        per_point, sample = solve_ivp_loop(args.loop_sample, duration)
-        loop_total = per_point * 10_000
-        print(f"solve_ivp loop: {per_point:.4f} s per point (sample of {sample}) -> {loop_total:.0f} s for 10,000")
+        exact = run_sweep(root, sweep_file(root, 100, 100, duration, "exact"), 2, "big_exact")
+        print(f"thunnus sweep 10,000 x 30 s, metrics = exact, 2 workers: {exact[0]:.2f} s")
+        ivp_s, exact_s, polyfit_s, sample = solve_ivp_loop(args.loop_sample, duration)
+        loop_total = (ivp_s + exact_s + polyfit_s) * 10_000
+        loop_exact = (ivp_s + exact_s) * 10_000
+        print(f"solve_ivp loop: {ivp_s:.4f} s solve_ivp + {exact_s:.4f} s exact + {polyfit_s:.4f} s polyfit metrics "
+              f"per point (sample of {sample}) -> {loop_total:.0f} s for 10,000 ({loop_exact:.0f} s exact only)")
+        start_s = min(run_sweep(root, sweep_file(root, 1, 1, 2.0), 1, f"one{i}")[0] for i in range(3))
+        print(f"thunnus sweep of one 2-s point (process start, imports, output): {start_s:.2f} s")
 
         medium = sweep_file(root, 50, 40, duration)
         scaling = {}
@@ -209,18 +234,39 @@ def main() -> None:
     best_sweep = min(s[0] for s in sweeps.values())
     best_workers = min(sweeps, key=lambda w: sweeps[w][0])
     rows = [
-        ("C RK4 yardstick (cc -O2, dt 0.01 s, 1 core), process included", f"{c_wall:.2f} s"),
+        ("C RK4 yardstick (cc -O2, dt 0.01 s, 1 core), process included", f"{c_wall:.2f} s", f"{CPU['c']:.2f} s"),
         *[(f"`thunnus sweep` with --workers {w} (process start included)",
-           f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)") for w, s in sweeps.items()],
-        (f"loop of `simulate` (solve_ivp) + metrics, extrapolated from {sample} random points",
-         f"{loop_total:.0f} s ({per_point * 1e3:.0f} ms per point)"),
+           f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)", f"{s[1]['cpu_seconds']:.2f} s")
+          for w, s in sweeps.items()],
+        ("`thunnus sweep` with --workers 2 and `metrics = \"exact\"` (no `*_polyfit` columns)",
+         f"{exact[0]:.2f} s (computing {exact[1]['compute_seconds']:.2f} s)", f"{exact[1]['cpu_seconds']:.2f} s"),
+        (f"loop of `simulate` (solve_ivp) + every metric of `metrics.json`, extrapolated from {sample} random "
+         "points (one process, one core)",
+         f"{loop_total:.0f} s ({(ivp_s + exact_s + polyfit_s) * 1e3:.1f} ms per point: solve_ivp {ivp_s * 1e3:.1f}, "
+         f"exact metrics {exact_s * 1e3:.1f}, polyfit metrics {polyfit_s * 1e3:.1f})", "-"),
+        ("the same loop with the exact metrics only", f"{loop_exact:.0f} s", "-"),
+        ("`thunnus sweep` of a single 2-s point (the fixed cost: process start, imports, output), best of 3",
+         f"{start_s:.2f} s", "-"),
     ]
+    best = sweeps[min(sweeps, key=lambda w: sweeps[w][0])][1]
+    ws = best.get("worker_seconds", {})
+    breakdown = (f"- where the sweep's time goes (summed over its chunks, wall time in the workers): integrating "
+                 f"{ws.get('integrating', float('nan')):.2f} s, measuring (the metrics of `metrics.json`) "
+                 f"{ws.get('measuring', float('nan')):.2f} s, building the points' parameter sets and phases "
+                 f"{ws.get('setup', float('nan')):.2f} s; the integration alone is "
+                 f"{ws.get('integrating', float('nan')) / c_wall:.2f} x the C yardstick's time.")
     summary = [
         f"- 10,000-point sweep: **{best_sweep:.1f} s** end to end (best with --workers {best_workers}); target < 20 s.",
-        f"- against the solve_ivp loop: **{loop_total / best_sweep:.0f} x** faster; target >= 50 x.",
-        f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its time; target <= 3 x. The C program "
+        f"- against the solve_ivp loop: **{loop_total / best_sweep:.1f} x** faster with every metric, "
+        f"**{loop_exact / exact[0]:.1f} x** with the exact metrics only; target >= 50 x. Integration alone: "
+        f"solve_ivp {ivp_s * 1e4:.0f} s for 10,000 points against the sweep's "
+        f"{best.get('worker_seconds', {}).get('integrating', float('nan')):.1f} s.",
+        f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its wall time "
+        f"({min(s[1]['cpu_seconds'] for s in sweeps.values()) / CPU['c']:.1f} x its CPU time); target <= 3 x. "
+        "The C program "
         f"integrates only (no samples kept, no metrics, no output files); its final heading agrees with "
         f"`simulate` within {100 * c_err:.2f} % on a sample of 5 points.",
+        breakdown,
         f"- `thunnus simulate` of one coasted turn: **{min(sim_times):.2f} s** best of 3 (median "
         f"{statistics.median(sim_times):.2f} s) with the two PNG plots, {sim_no_plots:.2f} s with --no-plots; "
         "target < 1.5 s.",
@@ -233,11 +279,24 @@ def main() -> None:
         f"load average at the end {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f} (a shared machine: other jobs may "
         "run at the same time). Every sweep is a fresh `thunnus sweep` process (imports and Numba's cached "
         "machine code loaded, plan, integration, every metric of `metrics.json`, Parquet and CSV written); "
-        "one small sweep runs first so that the compile cache is warm, as on any run after the first.", "",
+        "one small sweep runs first so that the compile cache is warm, as on any run after the first. "
+        f"How busy the machine was: the single-threaded C program got {100 * CPU['c'] / c_wall:.0f} % of a core "
+        f"(CPU time / wall time), so wall times here are about {c_wall / CPU['c']:.1f} x an idle machine's; the "
+        "ratios between rows measured in the same run are the robust numbers.", "",
         "10,000 biased runs of 30 s (tail angle 0-15 deg x k 2-5, 100 x 100, `paper` model):", "",
-        "| what | wall time |", "|---|---|",
-        *[f"| {a} | {b} |" for a, b in rows], "",
+        "| what | wall time | CPU time (all processes) |", "|---|---|---|",
+        *[f"| {a} | {b} | {c} |" for a, b, c in rows], "",
         *summary, "",
+        ('What the numbers say: the compiled integration (`thunnus.batch`) is within about 2-3 x of the C '
+         'yardstick and far faster than the loop of `solve_ivp` calls; the targets are missed because of the '
+         "metrics every row carries. With every metric of `metrics.json`, the paper's polynomial method "
+         '(`*_polyfit`: Chebyshev fits of the path and the heading, the tail-beat search, a Savitzky-Golay '
+         "rate and a second circle fit) takes most of a point's time, and the exact metrics alone still cost "
+         "several times the integration. They are the single-run path's functions "
+         "(`thunnus.reproduce.measure`, `measure_polyfit`), called unchanged, so their cost is the sweep's "
+         'floor: making them faster is the way to the targets. On this shared machine more workers did not '
+         'help: the other jobs held the cores.'),
+        "",
         "Points per second against workers (2,000 points of 30 s; 'end to end' includes the process start):", "",
         "| workers | points/s end to end | points/s computing |", "|---|---|---|",
         *scaling_rows, "",

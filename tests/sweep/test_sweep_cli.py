@@ -79,6 +79,7 @@ def test_sweep_rows_equal_single_simulate_runs(tmp_path, capsys):
     for key in ("distance_m", "heading_change_deg", "average_turning_rate_deg_per_s", "speed_BL_per_s",
                 "turning_radius_BL"):
         assert row[key] == pytest.approx(metrics[key], rel=1e-6), key
+    assert row["leaves_tank"] == (0 if metrics["tank"]["inside"] else 1)
 
 
 def test_a_finished_sweep_is_not_recomputed(tmp_path, capsys):
@@ -210,3 +211,47 @@ def test_an_existing_output_needs_overwrite_and_a_foreign_one_is_refused(tmp_pat
     code, _, err = run(["sweep", sweep, "--out", foreign, "--overwrite"], capsys)
     _one_error_line(code, err, "not written by thunnus")
     assert (foreign / "data.txt").read_text() == "keep" and not store_path(foreign).exists()
+
+
+def test_metric_sets_all_and_exact(tmp_path, capsys):
+    """By default a row has every numeric key of metrics.json (exact and *_polyfit); "exact" drops the polyfit."""
+    sweep = write(tmp_path, GRID)
+    out = tmp_path / "out"
+    assert run(["sweep", sweep, "--out", out, "--no-plots"], capsys)[0] == 0
+    scenario = write(tmp_path, BASE.replace('duration_s = 2.0', 'duration_s = 2.0\ntail_angle_deg = 10.0'),
+                     "one.toml")
+    assert run(["simulate", scenario, "--out", tmp_path / "one", "--set", "k=4", "--no-plots"], capsys)[0] == 0
+    metrics = json.loads((tmp_path / "one" / "metrics.json").read_text())
+    table = pd.read_csv(out / "results.csv")
+    numeric = [k for k, v in metrics.items() if isinstance(v, int | float) and not isinstance(v, bool)
+               and k not in ("body_length_m",)]
+    assert "heading_change_deg_polyfit" in numeric
+    for key in numeric:
+        assert key in table.columns, key
+    exact = write(tmp_path, GRID.replace('method = "grid"', 'method = "grid"\nmetrics = "exact"'), "exact.toml")
+    assert run(["sweep", exact, "--out", tmp_path / "exact", "--no-plots"], capsys)[0] == 0
+    table_exact = pd.read_csv(tmp_path / "exact" / "results.csv")
+    assert not [c for c in table_exact.columns if c.endswith("_polyfit")]
+    np.testing.assert_array_equal(table_exact["heading_change_deg"], table["heading_change_deg"])
+
+
+def test_plots_of_a_sample_and_of_a_grid_line(tmp_path, capsys):
+    sample = BASE + """\
+[sweep]
+method = "latin_hypercube"
+samples = 6
+seed = 3
+[sweep.distributions]
+tail_angle_deg = { low = 2.0, high = 12.0 }
+k = { distribution = "normal", mean = 4.0, std = 0.2 }
+[sweep.plot]
+metrics = ["speed_BL_per_s"]
+"""
+    out = tmp_path / "lhs"
+    assert run(["sweep", write(tmp_path, sample), "--out", out], capsys)[0] == 0
+    assert (out / "heatmap_speed_BL_per_s_vs_tail_angle_deg_k.png").stat().st_size > 5000
+    line = GRID.replace('metrics = ["average_turning_rate_deg_per_s", "speed_BL_per_s"]',
+                        'metrics = ["heading_change_deg"]\nkind = "line"')
+    out = tmp_path / "line"
+    assert run(["sweep", write(tmp_path, line, "line.toml"), "--out", out], capsys)[0] == 0
+    assert (out / "line_heading_change_deg_vs_tail_angle_deg_k.png").stat().st_size > 5000

@@ -12,14 +12,14 @@ from thunnus.cli import ParamsOption, SetOption, app
 
 @app.command("sweep")
 def sweep_command(
-    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a [sweep] table.")],
+    sweep_file: Annotated[Path, typer.Argument(help="Sweep TOML: a scenario plus a sweep table (docs/sweeps.md).")],
     out: Annotated[Path, typer.Option("--out", help="Output directory: results.parquet, results.csv, "
                                       "results.json, plots.")],
     params_file: ParamsOption = None,
     assignments: SetOption = None,
     workers: Annotated[int, typer.Option("--workers", min=1, help="Local worker processes.")] = 1,
     scheduler: Annotated[str | None, typer.Option(
-        "--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786 (pip install 'thunnus[distributed]').",
+        "--scheduler", help="Dask scheduler address, e.g. tcp://HOST:8786 (needs the 'distributed' extra of thunnus).",
     )] = None,
     scheduler_timeout: Annotated[float, typer.Option(
         "--scheduler-timeout", min=0.1, help="Seconds to wait for the Dask scheduler.")] = 10.0,
@@ -27,7 +27,7 @@ def sweep_command(
     = False,
     restart: Annotated[bool, typer.Option(
         "--restart", help="Discard an interrupted run's partial results instead of resuming them.")] = False,
-    plots: Annotated[bool, typer.Option(help="Draw the plots of [sweep.plot].")] = True,
+    plots: Annotated[bool, typer.Option(help="Draw the plots of the sweep.plot table.")] = True,
 ) -> None:
     """Sweep a scenario over a grid or a sample of parameter values and scenario fields (resumable)."""
     from thunnus.parameters import parse_assignments
@@ -47,6 +47,9 @@ def sweep_command(
     resumed = f", {outcome.resumed_points} resumed from an interrupted run" if outcome.resumed_points else ""
     failed = (f"; WARNING: {outcome.n_failed} points failed (status != 0, messages in results.json)"
               if outcome.n_failed else "")
+    if outcome.n_leaving_tank:
+        failed += (f"; note: in {outcome.n_leaving_tank} points the robot leaves the tank of the parameter set "
+                   "(leaves_tank = 1)")
     typer.echo(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}), "
                f"{outcome.computed_points} computed{resumed} in {outcome.seconds:.1f} s{failed}")
 

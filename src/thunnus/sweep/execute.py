@@ -12,6 +12,7 @@ from __future__ import annotations
 import functools
 import json
 import os
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -19,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from thunnus.errors import ThunnusError
-from thunnus.sweep.metrics import METRIC_COLUMNS, STATUS_CODES, empty_metrics, point_metrics
+from thunnus.sweep.metrics import STATUS_CODES, empty_metrics, metric_columns, point_metrics
 from thunnus.sweep.spec import SCENARIO_FIELDS, SweepError, apply_point
 from thunnus.sweep.store import ChunkRows
 
@@ -40,6 +41,8 @@ class ChunkJob:
         The swept keys.
     values : ndarray, shape (stop - start, len(keys))
         Each point's values of the keys.
+    metrics : str
+        The metric set (:data:`~thunnus.sweep.metrics.METRIC_SETS`).
     """
 
     index: int
@@ -49,6 +52,7 @@ class ChunkJob:
     parameters_json: str
     keys: tuple[str, ...]
     values: np.ndarray
+    metrics: str = "all"
 
 
 def make_jobs(spec, chunk_size: int, indices: Sequence[int]) -> list[ChunkJob]:
@@ -62,7 +66,7 @@ def make_jobs(spec, chunk_size: int, indices: Sequence[int]) -> list[ChunkJob]:
     for i in indices:
         start, stop = i * chunk_size, min((i + 1) * chunk_size, n)
         jobs.append(ChunkJob(i, start, stop, scenario_json, parameters_json, tuple(spec.keys),
-                             matrix[start:stop].copy()))
+                             matrix[start:stop].copy(), spec.metrics))
     return jobs
 
 
@@ -90,6 +94,43 @@ def simulate_points(scenarios: Sequence[Any], parameters: Sequence[Any]) -> list
     return [r if e is None else e for r, e in zip(batch.results, batch.errors)]
 
 
+_BLAS_SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads", "openblas_set_num_threads",
+                 "openblas_set_num_threads64_", "MKL_Set_Num_Threads")
+
+
+@functools.lru_cache(maxsize=1)
+def _blas_setters() -> tuple:
+    """The thread-count setters of the BLAS libraries loaded in this process (Linux; none elsewhere)."""
+    import ctypes
+
+    try:
+        with open("/proc/self/maps", encoding="utf-8") as maps:
+            paths = {line.split()[-1] for line in maps if "blas" in line.lower() or "mkl_rt" in line.lower()}
+    except OSError:
+        return ()
+    setters = []
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        for name in _BLAS_SETTERS:
+            if hasattr(lib, name):
+                setters.append(getattr(lib, name))
+    return tuple(setters)
+
+
+def single_threaded_blas() -> None:
+    """Run BLAS on one thread in this process.
+
+    The metrics fit small least-squares problems (a few thousand rows, a dozen columns) per point:
+    threads only cost there, and on a busy machine OpenBLAS's threads waiting on each other made each
+    point's metrics 20 times slower (measured). Points run in parallel across workers instead.
+    """
+    for setter in _blas_setters():
+        setter(1)
+
+
 def compute_chunk(job: ChunkJob) -> ChunkRows:
     """Simulate and measure every point of a chunk.
 
@@ -97,11 +138,14 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     measured gets NaN metrics, a non-zero ``status`` (:data:`~thunnus.sweep.metrics.STATUS_CODES`)
     and its one-line message; it does not stop the sweep.
     """
+    t_start = time.perf_counter()
+    cpu_start = time.process_time()
+    single_threaded_blas()
     base_scenario, base_params = _base(job.scenario_json, job.parameters_json)
     n = job.stop - job.start
     status = np.zeros(n, dtype=np.int64)
     messages: dict[int, str] = {}
-    rows = [empty_metrics() for _ in range(n)]
+    rows = [empty_metrics(job.metrics) for _ in range(n)]
     members: list[int] = []
     scenarios, params = [], []
     built: dict[tuple[float, ...], Any] = {}  # one parameter set per distinct combination of values
@@ -126,18 +170,24 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
         members.append(i)
         scenarios.append(sc)
         params.append(p)
-    for i, sc, result in zip(members, scenarios, simulate_points(scenarios, params)):
+    t_setup = time.perf_counter()
+    runs = simulate_points(scenarios, params)
+    t_integrated = time.perf_counter()
+    for i, sc, p, result in zip(members, scenarios, params, runs):
         if isinstance(result, ThunnusError):
             status[i] = STATUS_CODES["simulation_failed"]
             messages[job.start + i] = str(result)
             continue
         try:
-            rows[i] = point_metrics(result, sc)
+            rows[i] = point_metrics(result, sc, job.metrics, p)
         except ThunnusError as exc:
             status[i] = STATUS_CODES["metrics_failed"]
             messages[job.start + i] = str(exc)
-    metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in METRIC_COLUMNS}
-    return ChunkRows(job.index, job.start, job.stop, metrics, status, messages)
+    metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in metric_columns(job.metrics)}
+    t_done = time.perf_counter()
+    seconds = {"setup": t_setup - t_start, "integrating": t_integrated - t_setup, "measuring": t_done - t_integrated,
+               "cpu": time.process_time() - cpu_start}
+    return ChunkRows(job.index, job.start, job.stop, metrics, status, messages, seconds)
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -168,7 +218,13 @@ def _run_processes(jobs, workers: int, on_result):
     import multiprocessing
 
     threads = max(1, (os.cpu_count() or 1) // workers)
-    ctx = multiprocessing.get_context("spawn")
+    # a fork server imports thunnus (and loads Numba's cached machine code) once, before any thread
+    # exists, and forks the workers from it: each starts in milliseconds, and none inherits the threads
+    # of this process (the progress bar, Numba's thread pool), which fork alone would not make safe
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("forkserver" if "forkserver" in methods else "spawn")
+    if "forkserver" in methods:
+        ctx.set_forkserver_preload(["thunnus.sweep.execute", "thunnus.batch"])
     pool = ctx.Pool(workers, initializer=_worker_init, initargs=(threads,))
     try:
         for rows in pool.imap_unordered(compute_chunk, jobs):

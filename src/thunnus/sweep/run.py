@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from thunnus.sweep.execute import connect_scheduler, make_jobs, run_jobs
-from thunnus.sweep.metrics import METRIC_COLUMNS, STATUS_CODES
+from thunnus.sweep.metrics import STATUS_CODES, metric_columns
 from thunnus.sweep.spec import SweepError, SweepSpec, input_column, sweep_from_mapping
 from thunnus.sweep.store import SweepStore, store_path
 
@@ -53,6 +53,7 @@ class SweepOutcome:
     resumed_points: int
     already_complete: bool
     seconds: float
+    n_leaving_tank: int = 0
 
 
 def load_sweep(path: Path, params_file: Path | None = None,
@@ -83,11 +84,14 @@ def _finished(out: Path, plan_hash: str) -> bool:
 def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray], dict[int, str]]:
     points = spec.points()
     n = spec.plan.size
-    metrics = {k: np.full(n, np.nan) for k in METRIC_COLUMNS}
+    metrics = {k: np.full(n, np.nan) for k in metric_columns(spec.metrics)}
     status = np.full(n, -1, dtype=np.int64)
     messages: dict[int, str] = {}
+    seconds: dict[str, float] = {}
     for rows in store.iter_chunks():
-        for k in METRIC_COLUMNS:
+        for k, v in rows.seconds.items():
+            seconds[k] = seconds.get(k, 0.0) + v
+        for k in metrics:
             metrics[k][rows.start:rows.stop] = rows.metrics[k]
         status[rows.start:rows.stop] = rows.status
         messages.update(rows.messages)
@@ -99,7 +103,7 @@ def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray],
     columns.update(metrics)
     columns["status"] = status
     columns["message"] = np.array([messages.get(i, "") for i in range(n)], dtype=object)
-    return columns, messages
+    return columns, seconds
 
 
 def _write_parquet(path: Path, columns: Mapping[str, np.ndarray], metadata: Mapping) -> None:
@@ -177,50 +181,58 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
         if work.is_dir():
             SweepStore.discard(work)
         info = json.loads((out / SWEEP_JSON).read_text(encoding="utf-8"))
-        return SweepOutcome(out, n, int(info.get("n_failed", 0)), 0, 0, True, time.perf_counter() - t0)
+        return SweepOutcome(out, n, int(info.get("n_failed", 0)), 0, 0, True, time.perf_counter() - t0,
+                            int(info.get("n_leaving_tank", 0)))
 
     check_output_dir(out, inputs=inputs, overwrite=overwrite)  # refuse a bad --out before any work
     client = connect_scheduler(scheduler, scheduler_timeout_s) if scheduler else None
     try:
-        with atomic_output_dir(out, command="sweep", inputs=inputs, overwrite=overwrite) as staging:
-            if restart:
-                SweepStore.discard(work)
-            parallelism = workers if not scheduler else max(1, len(client.ncores() or {}) or 1)
-            chunk = spec.chunk_size or auto_chunk_size(n, parallelism)
-            with SweepStore.open(work, plan_hash, n, chunk, spec.origin) as store:
-                missing = store.missing_chunks()
-                resumed = n - sum(store.chunk_bounds(i)[1] - store.chunk_bounds(i)[0] for i in missing)
-                done = resumed
+        if restart:
+            SweepStore.discard(work)
+        parallelism = workers if not scheduler else max(1, len(client.ncores() or {}) or 1)
+        chunk = spec.chunk_size or auto_chunk_size(n, parallelism)
+        with SweepStore.open(work, plan_hash, n, chunk, spec.origin) as store:
+            missing = store.missing_chunks()
+            resumed = n - sum(store.chunk_bounds(i)[1] - store.chunk_bounds(i)[0] for i in missing)
+            done = resumed
+            if progress:
+                progress(done, n)
+
+            def committed(rows) -> None:
+                nonlocal done
+                store.commit(rows)
+                done += rows.stop - rows.start
                 if progress:
                     progress(done, n)
 
-                def committed(rows) -> None:
-                    nonlocal done
-                    store.commit(rows)
-                    done += rows.stop - rows.start
-                    if progress:
-                        progress(done, n)
-
-                t_compute = time.perf_counter()
-                jobs = make_jobs(spec, store.chunk_size, missing)
-                run_jobs(jobs, committed, workers=workers, scheduler=scheduler, client=client)
-                compute_s = time.perf_counter() - t_compute
-                columns, _ = _columns(spec, store)
-                n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
-                meta = {
-                    "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
-                    "method": spec.plan.method, "keys": list(spec.keys),
-                    "columns": {input_column(k): k for k in spec.keys},
-                    "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
-                    "n_points": n, "n_failed": n_failed, "status_codes": STATUS_CODES,
-                    "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
-                    "compute_seconds": compute_s, "workers": workers, "scheduler": scheduler,
-                    "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
-                    "command": command,
-                }
+            t_compute = time.perf_counter()
+            jobs = make_jobs(spec, store.chunk_size, missing)
+            run_jobs(jobs, committed, workers=workers, scheduler=scheduler, client=client)
+            compute_s = time.perf_counter() - t_compute
+            columns, worker_seconds = _columns(spec, store)
+            n_failed = int(np.count_nonzero(columns["status"] != STATUS_CODES["ok"]))
+            n_outside = int(np.count_nonzero(columns["leaves_tank"] == 1.0))
+            meta = {
+                "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
+                "method": spec.plan.method, "keys": list(spec.keys), "metrics": spec.metrics,
+                "columns": {input_column(k): k for k in spec.keys},
+                "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
+                "n_points": n, "n_failed": n_failed, "n_leaving_tank": n_outside, "status_codes": STATUS_CODES,
+                "chunk_size": store.chunk_size, "computed_points": n - resumed, "resumed_points": resumed,
+                "compute_seconds": compute_s,
+                # per-chunk wall time in the workers (setup, integrating, measuring) and the workers' CPU
+                # time (all their threads), summed over all chunks
+                "worker_seconds": {k: round(v, 6) for k, v in worker_seconds.items()},
+                "workers": workers, "scheduler": scheduler,
+                "scenario": spec.scenario.to_mapping(), "parameters": spec.parameters.as_dict(),
+                "command": command,
+            }
+            # the output's staging exists only while the finished rows are written (seconds), so an
+            # interruption while computing leaves nothing behind but the store
+            with atomic_output_dir(out, command="sweep", inputs=inputs, overwrite=overwrite) as staging:
                 _write_output(staging, spec, columns, meta, plots)
         SweepStore.discard(work)
     finally:
         if client is not None:
             client.close()
-    return SweepOutcome(out, n, n_failed, n - resumed, resumed, False, time.perf_counter() - t0)
+    return SweepOutcome(out, n, n_failed, n - resumed, resumed, False, time.perf_counter() - t0, n_outside)
