@@ -30,6 +30,7 @@ test: lint
 bench: $(STAMP)
 	$(BIN)/python bench/bench_simulation.py --write docs/performance.md
 	$(BIN)/python bench/bench_tracking.py --write docs/performance.md
+	$(BIN)/python bench/bench_fit.py --write docs/performance.md
 
 # mutmut names mutants after the dotted module: thunnus/gaits.py -> thunnus.gaits.*
 MODULE         ?=
