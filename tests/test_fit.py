@@ -171,8 +171,8 @@ def example_run(tmp_path_factory):
 def test_shipped_tracks_are_what_make_tracks_simulates(tmp_path):
     _make_tracks().make_tracks(tmp_path)
     for name in ("steady", "glide", "coast"):
-        shipped = np.loadtxt(EXAMPLE / f"{name}_track.csv", delimiter=",", skiprows=3)
-        fresh = np.loadtxt(tmp_path / f"{name}_track.csv", delimiter=",", skiprows=3)
+        shipped = np.loadtxt(EXAMPLE / f"{name}_track.csv", delimiter=",", skiprows=1)
+        fresh = np.loadtxt(tmp_path / f"{name}_track.csv", delimiter=",", skiprows=1)
         np.testing.assert_allclose(fresh, shipped, rtol=0, atol=1e-8)
 
 

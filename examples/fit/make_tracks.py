@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from thunnus.fit import model_point
-from thunnus.io import read_scenario, write_csv_columns
+from thunnus.io import read_scenario, write_table
 from thunnus.parameters import default_parameters
 from thunnus.simulation import simulate
 
@@ -44,11 +44,12 @@ def make_tracks(directory: Path, seed: int = 7) -> dict[str, Path]:
             x, y = x0 + dx + c * (x - x0) - s * (y - y0), y0 + dy + s * (x - x0) + c * (y - y0)
             psi = psi + dpsi
         n = t.size
-        columns = {"t": t, "mid_x": x + rng.normal(0, 1e-3, n), "mid_y": y + rng.normal(0, 1e-3, n),
-                   "heading": psi + rng.normal(0, 0.01, n)}
+        columns = {"t_s": t, "mid_x_m": x + rng.normal(0, 1e-3, n), "mid_y_m": y + rng.normal(0, 1e-3, n),
+                   "heading_rad": psi + rng.normal(0, 0.01, n)}
         path = directory / f"{name}_track.csv"
-        write_csv_columns(path, columns, comments=(f"simulated {name} run with hidden parameters {HIDDEN}",
-                                                   "units: m"))
+        write_table(path, columns, {"description": f"simulated {name} run with hidden parameters {HIDDEN} "
+                                                   f"({MODEL} model), in the columns of a thunnus track.csv",
+                                    "units": "m"})
         out[name] = path
     return out
 
