@@ -20,7 +20,10 @@ Colours are BGR (OpenCV). Points are drawn with sub-pixel precision (``shift`` b
 from __future__ import annotations
 
 import math
+import os
 import queue
+import signal
+import sys
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -28,11 +31,18 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from thunnus.errors import InputFileError
+from thunnus.errors import InputFileError, ThunnusError
 from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking import ProblemKind, Track
 
-__all__ = ["OVERLAY_SCALE", "draw_frame", "overlay_scale", "write_overlay_strips", "write_overlay_video"]
+__all__ = [
+    "OVERLAY_SCALE",
+    "OverlayJob",
+    "draw_frame",
+    "overlay_scale",
+    "write_overlay_strips",
+    "write_overlay_video",
+]
 
 _SHIFT = 4
 _NOSE = (40, 40, 230)
@@ -333,6 +343,103 @@ def write_overlay_video(
     if failure:
         raise failure[0]
     return path
+
+
+class OverlayJob:
+    """:func:`write_overlay_video` in a worker process, so that it runs beside the caller's other work.
+
+    On Linux, when the calling process has no other thread running, the worker is a ``fork`` of the
+    caller: it inherits the track and the kept frames (no copying, no pickling) and draws and encodes
+    the overlay on the other core while the caller writes its tables. Elsewhere (or with other threads
+    running, where forking is unsafe) the overlay is written in this process by :meth:`wait`.
+
+    Use as a context manager: leaving it on an exception (including ``KeyboardInterrupt``) stops the
+    worker, so nothing keeps writing into a directory being cleaned up.
+    """
+
+    def __init__(
+        self,
+        source: FrameSource,
+        tracks: Track | Sequence[Track],
+        path: str | Path,
+        *,
+        frames: FrameStore | None = None,
+        trail_every_s: float = 0.5,
+    ) -> None:
+        self.path = Path(path)
+        self._call = (source, tracks, self.path, frames, trail_every_s)
+        self._pid: int | None = None
+        self._pipe: int | None = None
+        self.forked = False
+        if sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1:
+            self._fork()
+
+    def _fork(self) -> None:
+        read_end, write_end = os.pipe()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the worker: write the overlay, report a failure through the pipe, never return
+            code = 0
+            try:
+                os.close(read_end)
+                signal.signal(signal.SIGINT, signal.SIG_IGN)  # the caller stops the worker itself
+                self._write()
+            except BaseException as exc:  # noqa: BLE001 - every failure goes to the caller
+                code = 1
+                text = str(exc) if isinstance(exc, ThunnusError) else f"{self.path}: overlay failed: {exc!r}"
+                try:
+                    os.write(write_end, text.encode("utf-8", "replace")[:4000])
+                except OSError:
+                    pass
+            finally:
+                os._exit(code)
+        os.close(write_end)
+        self._pid, self._pipe, self.forked = pid, read_end, True
+
+    def _write(self) -> None:
+        source, tracks, path, frames, every = self._call
+        write_overlay_video(source, tracks, path, frames=frames, trail_every_s=every)
+
+    def wait(self) -> Path:
+        """Wait for the overlay (or write it now when not forked); raise the worker's failure."""
+        if self._pid is None:
+            self._write()
+            return self.path
+        message = b""
+        assert self._pipe is not None
+        try:
+            while chunk := os.read(self._pipe, 4096):
+                message += chunk
+        finally:
+            os.close(self._pipe)
+            self._pipe = None
+            _, status = os.waitpid(self._pid, 0)
+            self._pid = None
+        code = os.waitstatus_to_exitcode(status)
+        if code != 0:
+            text = message.decode("utf-8", "replace").strip()
+            raise InputFileError(text or f"{self.path}: the overlay worker stopped (status {code})")
+        return self.path
+
+    def cancel(self) -> None:
+        """Stop the worker (if any) and wait for it to end."""
+        if self._pid is not None:
+            try:
+                os.kill(self._pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            os.waitpid(self._pid, 0)
+            self._pid = None
+        if self._pipe is not None:
+            os.close(self._pipe)
+            self._pipe = None
+
+    def __enter__(self) -> OverlayJob:
+        return self
+
+    def __exit__(self, exc_type: object, *rest: object) -> None:
+        self.cancel()
 
 
 def _tile(

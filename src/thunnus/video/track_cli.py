@@ -17,6 +17,7 @@ Outputs go through :func:`thunnus.io.atomic_output_dir`; ``docs/tracking.md`` de
 
 from __future__ import annotations
 
+import contextlib
 import math
 import sys
 from pathlib import Path
@@ -160,7 +161,15 @@ def track_command(
         else:
             tracks = track_animals(source, options, update, calibration, keep)
     names = ["track"] if animals == 1 else [f"track_{k + 1}" for k in range(animals)]
-    with atomic_output_dir(out, command="track", inputs=inputs, overwrite=overwrite) as staging:
+    with (
+        atomic_output_dir(out, command="track", inputs=inputs, overwrite=overwrite) as staging,
+        contextlib.ExitStack() as jobs,
+    ):
+        job = None
+        if overlay == "mp4":  # drawn and encoded in a worker process while the tables are written
+            from thunnus.video.overlay import OverlayJob
+
+            job = jobs.enter_context(OverlayJob(source, tracks, staging / "overlay.mp4", frames=keep))
         for name, track in zip(names, tracks):
             animal = None if animals == 1 else int(name.rsplit("_", 1)[1])
             write_table(
@@ -183,11 +192,9 @@ def track_command(
                 },
             )
         _write_problems(staging / "problems.csv", tracks, animals > 1)
-        if overlay == "mp4":
-            from thunnus.video.overlay import write_overlay_video
-
-            with progress_bar("overlay") as update:
-                write_overlay_video(source, tracks, staging / "overlay.mp4", frames=keep, progress=update)
+        if job is not None:
+            with progress_bar("overlay"):
+                job.wait()
         elif overlay == "png":
             from thunnus.video.overlay import write_overlay_strips
 

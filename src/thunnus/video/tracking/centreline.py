@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import cv2
+import numba
 import numpy as np
 
 __all__ = ["POLYLINE_POINTS", "centreline"]
@@ -13,35 +14,8 @@ POLYLINE_POINTS = 21  # centreline points stored per frame, uniform in (pixel) a
 _END_WIDTH_PX = 0.5  # the silhouette ends where its width along the centreline drops below this [px]
 
 _INDEX = np.arange(8192, dtype=np.float64)  # column/row indices for weighted sums
-_INDEX32 = _INDEX.astype(np.float32)
-_HANKEL = {d: np.add.outer(np.arange(d + 1), np.arange(d + 1)) for d in (1, 3, 5)}  # moment indices
 _DENSE = np.linspace(0.0, 1.0, 61)  # fractions of the axis span for the arc length
 _FRACTIONS = np.linspace(0.0, 1.0, POLYLINE_POINTS)  # arc fractions of the stored centreline points
-
-
-def _outer_ends(width: np.ndarray) -> tuple[float, float] | None:
-    """Sub-pixel indices of the outermost samples of ``width`` at or above _END_WIDTH_PX (last, first).
-
-    Scanning from the outside in, so that a thin stretch inside the body (a narrow peduncle) does not
-    cut the body short; between the crossing sample and its outer neighbour the width is interpolated
-    linearly.
-    """
-    above = np.flatnonzero(width >= _END_WIDTH_PX)
-    if above.size == 0:
-        return None
-    first, last = int(above[0]), int(above[-1])
-    n = width.shape[0]
-    if last + 1 < n:
-        w0, w1 = float(width[last]), float(width[last + 1])
-        end_a = last + ((w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0)
-    else:
-        end_a = float(last)
-    if first > 0:
-        w0, w1 = float(width[first]), float(width[first - 1])
-        end_b = first - ((w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0)
-    else:
-        end_b = float(first)
-    return end_a, end_b
 
 
 def centreline(
@@ -99,43 +73,165 @@ def centreline(
     rot = cv2.warpAffine(
         weights, fwd, (size, size), flags=cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0.0
     )
-    width = rot.sum(axis=0)
-    ends = _outer_ends(width)
-    if ends is None:
+    # back to the weights' pixel coordinates: (x, y) = (cx, cy) + lin^-1 (u, v)
+    back = np.linalg.inv(lin) if rectify is not None else np.ascontiguousarray(lin.T)
+    pts = np.empty((POLYLINE_POINTS, 2))
+    out = np.empty(2)
+    if not _fit_rotated(rot, half, back, cx, cy, _DENSE, _FRACTIONS, pts, out):
         return None
-    u_a, u_b = ends
-    span = u_a - u_b
+    return pts, float(out[0]), float(out[1])
+
+
+@numba.njit(cache=True, nogil=True)
+def _outer_ends(width: np.ndarray) -> tuple[float, float, bool]:
+    """Sub-pixel indices of the outermost samples of ``width`` at or above _END_WIDTH_PX (last, first, found).
+
+    Scanning from the outside in, so that a thin stretch inside the body (a narrow peduncle) does not
+    cut the body short; between the crossing sample and its outer neighbour the width is interpolated
+    linearly.
+    """
+    n = width.shape[0]
+    first = -1
+    last = -1
+    for i in range(n):
+        if width[i] >= _END_WIDTH_PX:
+            if first < 0:
+                first = i
+            last = i
+    if first < 0:
+        return 0.0, 0.0, False
+    if last + 1 < n:
+        w0, w1 = float(width[last]), float(width[last + 1])
+        end_a = last + ((w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0)
+    else:
+        end_a = float(last)
+    if first > 0:
+        w0, w1 = float(width[first]), float(width[first - 1])
+        end_b = first - ((w0 - _END_WIDTH_PX) / (w0 - w1) if w0 != w1 else 0.0)
+    else:
+        end_b = float(first)
+    return end_a, end_b, True
+
+
+@numba.njit(cache=True, nogil=True)
+def _solve_small(a: np.ndarray, b: np.ndarray) -> bool:
+    """Solve ``a x = b`` in place (``b`` becomes x) by Gaussian elimination with partial pivoting;
+    False when ``a`` is singular."""
+    n = b.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(a[k, k])
+        for i in range(k + 1, n):
+            if abs(a[i, k]) > big:
+                big = abs(a[i, k])
+                p = i
+        if big == 0.0 or not math.isfinite(big):
+            return False
+        if p != k:
+            for j in range(n):
+                a[k, j], a[p, j] = a[p, j], a[k, j]
+            b[k], b[p] = b[p], b[k]
+        for i in range(k + 1, n):
+            f = a[i, k] / a[k, k]
+            for j in range(k, n):
+                a[i, j] -= f * a[k, j]
+            b[i] -= f * b[k]
+    for k in range(n - 1, -1, -1):
+        acc = b[k]
+        for j in range(k + 1, n):
+            acc -= a[k, j] * b[j]
+        b[k] = acc / a[k, k]
+    return True
+
+
+@numba.njit(cache=True, nogil=True)
+def _fit_rotated(
+    rot: np.ndarray,
+    half: float,
+    back: np.ndarray,
+    cx: float,
+    cy: float,
+    dense_fractions: np.ndarray,
+    fractions: np.ndarray,
+    pts: np.ndarray,
+    out: np.ndarray,
+) -> bool:
+    """The centreline of the rotated weights ``rot`` (axis along the columns), in compiled code.
+
+    Width per column, ends, weighted centre across per column, the weighted least-squares polynomial
+    v(u) (through the normal equations: the Hankel matrix of the weighted moments), its arc length over
+    ``dense_fractions`` of the span and the points at ``fractions`` of the arc, mapped back with
+    ``back`` around (cx, cy) into ``pts``; ``out`` = (arc length, width evidence). False when the
+    silhouette is too short or the fit is singular.
+    """
+    size = rot.shape[0]
+    width = np.zeros(size, np.float32)
+    for i in range(size):
+        for j in range(size):
+            width[j] += rot[i, j]
+    end_a, end_b, ok = _outer_ends(width)
+    if not ok:
+        return False
+    span = end_a - end_b
     if span < 2.0:
-        return None
-    lo, hi = int(math.floor(u_b)), int(math.ceil(u_a)) + 1
-    wcol = width[lo:hi].astype(np.float64)
-    vcent = (_INDEX32[:size] @ rot[:, lo:hi]) / np.maximum(wcol, 1e-9)
+        return False
+    lo, hi = int(math.floor(end_b)), int(math.ceil(end_a)) + 1
+    m = hi - lo
     inv = 1.0 / half
     degree = 5 if span >= 30 else (3 if span >= 12 else 1)
-    # weighted least squares for v(u) = sum_k coef_k u^k through the normal equations, whose matrix is
-    # the Hankel matrix of the weighted moments sum(w u^(i+j))
-    powers = np.vander((_INDEX[lo:hi] - half) * inv, 2 * degree + 1, increasing=True)
-    moments = wcol @ powers
-    rhs = (wcol * vcent) @ powers[:, : degree + 1]
-    try:
-        coef = np.linalg.solve(moments[_HANKEL[degree]], rhs)
-    except np.linalg.LinAlgError:
-        return None
-    dense = np.empty((2, _DENSE.size))
-    dense[0] = u_a - span * _DENSE
-    dense[1] = np.polyval(coef[::-1], (dense[0] - half) * inv)
-    step = np.diff(dense, axis=1)
-    cum = np.zeros(_DENSE.size)
-    np.cumsum(np.sqrt((step * step).sum(axis=0)), out=cum[1:])
-    arc = float(cum[-1])
-    target = arc * _FRACTIONS
-    pu = np.interp(target, cum, dense[0]) - half
-    pv = np.interp(target, cum, dense[1]) - half
-    # back to the weights' pixel coordinates: (x, y) = (cx, cy) + lin^-1 (u, v)
-    back = np.linalg.inv(lin) if rectify is not None else lin.T
-    pts = np.stack([cx + back[0, 0] * pu + back[0, 1] * pv, cy + back[1, 0] * pu + back[1, 1] * pv], axis=1)
-    centroid_u = float(_INDEX32[:size] @ width) / float(width.sum())
-    evidence = (centroid_u - 0.5 * (u_a + u_b)) / span
-    return pts, arc, evidence
+    moments = np.zeros(2 * degree + 1)
+    rhs = np.zeros(degree + 1)
+    for c in range(m):
+        col = lo + c
+        wc = float(width[col])
+        vsum = 0.0
+        for i in range(size):
+            vsum += i * float(rot[i, col])
+        vc = vsum / max(wc, 1e-9)
+        x = (col - half) * inv
+        p = 1.0
+        for k in range(2 * degree + 1):
+            moments[k] += wc * p
+            if k <= degree:
+                rhs[k] += wc * vc * p
+            p *= x
+    a = np.empty((degree + 1, degree + 1))
+    for i in range(degree + 1):
+        for j in range(degree + 1):
+            a[i, j] = moments[i + j]
+    if not _solve_small(a, rhs):
+        return False
+    nd = dense_fractions.shape[0]
+    du = np.empty(nd)
+    dv = np.empty(nd)
+    cum = np.zeros(nd)
+    for k in range(nd):
+        u = end_a - span * dense_fractions[k]
+        x = (u - half) * inv
+        y = 0.0
+        for j in range(degree, -1, -1):
+            y = y * x + rhs[j]
+        du[k] = u
+        dv[k] = y
+        if k > 0:
+            su, sv = u - du[k - 1], y - dv[k - 1]
+            cum[k] = cum[k - 1] + math.sqrt(su * su + sv * sv)
+    arc = cum[nd - 1]
+    target = arc * fractions
+    pu = np.interp(target, cum, du)
+    pv = np.interp(target, cum, dv)
+    for k in range(fractions.shape[0]):
+        u, v = pu[k] - half, pv[k] - half
+        pts[k, 0] = cx + back[0, 0] * u + back[0, 1] * v
+        pts[k, 1] = cy + back[1, 0] * u + back[1, 1] * v
+    total = 0.0
+    first_moment = 0.0
+    for j in range(size):
+        total += float(width[j])
+        first_moment += j * float(width[j])
+    centroid_u = first_moment / total
+    out[0] = arc
+    out[1] = (centroid_u - 0.5 * (end_a + end_b)) / span
+    return True
 
 
