@@ -10,8 +10,9 @@ the same process, alternates
   with its overlay video (``--overlay mp4``),
 
 ``--repeats`` times, then prints the frames per second of each, the ratios to decoding (median of the
-per-repeat ratios; the goals on 2 cores: the pipeline at least 0.70, the default command with its
-overlay at least 0.50) and the machine. With
+per-repeat ratios; the goals on 2 cores: the pipeline alone (``--overlay none``) at least 0.70, the
+default command with its overlay at least 0.50), CPU time per frame of each stage (all threads, and
+the overlay's worker process) and the machine's load average. With
 ``--write docs/performance.md`` it replaces that file's ``## Tracking`` section (creating the file if
 needed) and leaves the other sections alone.
 
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import datetime as _dt
+import math
 import os
 import platform
 import re
@@ -50,9 +52,21 @@ def render(path: Path, duration_s: float) -> None:
 
 
 def cpu_seconds() -> float:
-    """CPU time used by this process so far, all threads [s]."""
-    usage = resource.getrusage(resource.RUSAGE_SELF)
-    return usage.ru_utime + usage.ru_stime
+    """CPU time used so far by this process (all threads) and its finished worker processes (the
+    overlay's) [s]."""
+    total = 0.0
+    for who in (resource.RUSAGE_SELF, resource.RUSAGE_CHILDREN):
+        usage = resource.getrusage(who)
+        total += usage.ru_utime + usage.ru_stime
+    return total
+
+
+def load_text() -> str:
+    """The 1, 5 and 15 minute load averages."""
+    try:
+        return ", ".join(f"{v:.2f}" for v in os.getloadavg())
+    except OSError:
+        return "unknown"
 
 
 def decode_fps(path: Path) -> tuple[float, int, float]:
@@ -72,17 +86,26 @@ def decode_fps(path: Path) -> tuple[float, int, float]:
     return n / elapsed, n, cpu
 
 
-def track_fps(path: Path) -> tuple[float, float, float, float]:
-    """Library tracking: frames/s, found fraction, seconds spent on the background, CPU seconds."""
+def track_fps(path: Path) -> tuple[float, float, float, float, float]:
+    """Library tracking: frames/s, found fraction, seconds spent on the background, CPU seconds (all
+    threads), CPU seconds of the measuring (calling) thread alone."""
     from thunnus.video.source import open_source
     from thunnus.video.tracking import track_source
 
     cpu = cpu_seconds()
+    main_cpu = time.thread_time()
     start = time.perf_counter()
     track = track_source(open_source(path))
     elapsed = time.perf_counter() - start
     cpu = cpu_seconds() - cpu
-    return len(track.frame) / elapsed, track.found_fraction, float(track.info["seconds"]["background"]), cpu
+    main_cpu = time.thread_time() - main_cpu
+    return (
+        len(track.frame) / elapsed,
+        track.found_fraction,
+        float(track.info["seconds"]["background"]),
+        cpu,
+        main_cpu,
+    )
 
 
 def cli_fps(path: Path, frames: int, out: Path, overlay: str = "none") -> float:
@@ -112,10 +135,7 @@ def machine(load_before: str = "unknown") -> dict[str, str]:
                 break
     except OSError:
         pass
-    try:
-        load = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-    except OSError:
-        load = "unknown"
+    load = load_text()
     return {
         "cores": str(os.cpu_count()),
         "cpu": model,
@@ -128,71 +148,89 @@ def machine(load_before: str = "unknown") -> dict[str, str]:
     }
 
 
+def _goal(value: float, goal: float) -> str:
+    return "reaches" if value >= goal else "does not reach"
+
+
 def section(results: dict[str, list[float]], info: dict[str, str], video: dict[str, str]) -> str:
     """The ``## Tracking`` section of docs/performance.md."""
     med = {k: statistics.median(v) for k, v in results.items()}
     best = {k: max(v) for k, v in results.items()}
-    ratios = [a / b for a, b in zip(results["track"], results["decode"])]
-    ratio = statistics.median(ratios)
-    ratio_cli = statistics.median(a / b for a, b in zip(results["cli"], results["decode"]))
-    overlay_ratios = [a / b for a, b in zip(results["cli_mp4"], results["decode"])]
-    ratio_mp4 = statistics.median(overlay_ratios)
+
+    def ratios(key: str) -> list[float]:
+        return [a / b for a, b in zip(results[key], results["decode"])]
+
+    r_track, r_cli, r_mp4 = ratios("track"), ratios("cli"), ratios("cli_mp4")
+    ratio, ratio_cli, ratio_mp4 = (statistics.median(r) for r in (r_track, r_cli, r_mp4))
     n = len(results["decode"])
+    loads = results["load1"]
+    decoder_thread = med["cpu_track"] - med["cpu_track_main"]
     lines = [
         "## Tracking",
         "",
         f"Measured with `python bench/bench_tracking.py --write docs/performance.md` on {info['date']}: "
         f"{info['cores']} cores (`nproc`), {info['cpu']}, Python {info['python']}, OpenCV {info['opencv']}, "
-        f"NumPy {info['numpy']}; load average at the start {info['load_before']}, at the end {info['load']} "
-        "(the machine is shared: other jobs "
-        "may run at the same time, so single numbers vary by up to 2x; the ratios are taken per repeat).",
+        f"NumPy {info['numpy']}. **Load average** (1, 5, 15 min) at the start {info['load_before']}, at the "
+        f"end {info['load']}; the 1-minute load ranged over {min(loads):.2f}-{max(loads):.2f} during the "
+        "repeats. The machine is shared: while other jobs run, each thread gets only part of a core and "
+        "single numbers vary by up to 2x, so every repeat measures decoding and the three tracking runs "
+        "back to back and the ratios are taken per repeat.",
         "",
         f"Video: {video['description']}.",
         "",
-        f"| what ({n} repeats, alternating) | median frames/s | best frames/s |",
-        "|---|---|---|",
-        f"| plain OpenCV decoding (`VideoCapture.read`, BGR) | {med['decode']:.0f} | {best['decode']:.0f} |",
-        f"| `track_source` (background, tracking, head/tail) | {med['track']:.0f} | {best['track']:.0f} |",
-        f"| `thunnus track --overlay none` (in process, with the output files) | {med['cli']:.0f} | "
-        f"{best['cli']:.0f} |",
-        f"| `thunnus track` (the default: with the overlay video) | {med['cli_mp4']:.0f} | {best['cli_mp4']:.0f} |",
+        f"| what ({n} repeats, alternating) | median frames/s | best frames/s | median ratio to decoding "
+        "(range) | goal |",
+        "|---|---|---|---|---|",
+        f"| plain OpenCV decoding (`VideoCapture.read`, BGR) | {med['decode']:.0f} | {best['decode']:.0f} | 1 | |",
+        f"| `track_source` (background, tracking, head/tail) | {med['track']:.0f} | {best['track']:.0f} | "
+        f"{ratio:.2f} ({min(r_track):.2f}-{max(r_track):.2f}) | |",
+        f"| `thunnus track --overlay none` (in process, with the output files): the pipeline alone | "
+        f"{med['cli']:.0f} | {best['cli']:.0f} | {ratio_cli:.2f} ({min(r_cli):.2f}-{max(r_cli):.2f}) | 0.70 |",
+        f"| `thunnus track` (the default: with the overlay video) | {med['cli_mp4']:.0f} | {best['cli_mp4']:.0f} | "
+        f"{ratio_mp4:.2f} ({min(r_mp4):.2f}-{max(r_mp4):.2f}) | 0.50 |",
         "",
-        f"The default command, overlay video included, runs at **{100 * ratio_mp4:.0f} %** of plain decoding "
-        f"speed (median; {100 * min(overlay_ratios):.0f} % to {100 * max(overlay_ratios):.0f} %); the goal is "
-        "at least 50 % on 2 cores.",
+        f"At this load the pipeline alone (`--overlay none`) {_goal(ratio_cli, 0.7)} its goal "
+        f"({100 * ratio_cli:.0f} % of plain decoding against 70 %; `track_source` alone {100 * ratio:.0f} %) "
+        f"and the default command with its overlay video {_goal(ratio_mp4, 0.5)} its goal "
+        f"({100 * ratio_mp4:.0f} % against 50 %). Real time for NTSC is 29.97 frames/s.",
         "",
-        f"Tracking runs at **{100 * ratio:.0f} %** of plain decoding speed (median of the per-repeat ratios, "
-        f"which ranged from {100 * min(ratios):.0f} % to {100 * max(ratios):.0f} %; the whole command "
-        f"{100 * ratio_cli:.0f} %); the goal is at least 70 % on 2 cores. Real time for NTSC is 29.97 "
-        "frames/s.",
+        "CPU time per frame (median over the repeats; all threads, and the overlay's worker process):",
         "",
-        f"CPU time per frame (all threads of the process, median): decoding {med['cpu_decode']:.2f} ms, "
-        "tracking "
-        f"{med['cpu_track']:.2f} ms ({med['cpu_track'] / med['cpu_decode']:.1f} times as much), the command "
-        f"{med['cpu_cli']:.2f} ms, the command with its overlay {med['cpu_cli_mp4']:.2f} ms "
-        f"({med['cpu_cli_mp4'] / med['cpu_decode']:.1f} times decoding's). Tracking "
-        "keeps up "
-        "with decoding by running the decoder and the measurement in two threads on the two cores, so its "
-        "ratio "
-        "depends on the second core being free: it is lowest in repeats where other jobs were running.",
+        "| stage | CPU ms per frame |",
+        "|---|---|",
+        f"| plain decoding (BGR) | {med['cpu_decode']:.2f} |",
+        f"| tracking, all threads | {med['cpu_track']:.2f} |",
+        f"| of which the measuring thread (segmentation, centreline, bookkeeping, background model) | "
+        f"{med['cpu_track_main']:.2f} |",
+        f"| of which the decoding thread and the background sampling | {decoder_thread:.2f} |",
+        f"| the command's output files and metrics (command minus tracking) | "
+        f"{med['cpu_cli'] - med['cpu_track']:.2f} |",
+        f"| the overlay video (default command minus `--overlay none`: keeping reduced frames, drawing, "
+        f"encoding) | {med['cpu_cli_mp4'] - med['cpu_cli']:.2f} |",
+        f"| the default command in all | {med['cpu_cli_mp4']:.2f} |",
         "",
         f"Background (sampling {video['samples']} frames by seeking, median, size learning): median "
-        f"{statistics.median(results['background']):.2f} s of each tracking run.",
+        f"{statistics.median(results['background']):.2f} s of each tracking run (while the decoding thread "
+        "already runs).",
         "",
         "How the time is kept down: frames are decoded in a background thread into a bounded queue "
-        "(OpenCV releases the "
-        "GIL), as the decoder's luma plane when the stream is planar YUV (no colour conversion at all); "
-        "after "
-        "the first frames every frame is processed on a crop around the position predicted from the last "
-        "step "
-        "(about 1.5 body lengths square); the background median uses an element-wise sorting network on "
-        "whole "
-        "frames; the midline comes from one rotation of the weight image (`warpAffine`) and column sums "
-        "instead of per-pixel Python work. The overlay video (`--overlay mp4`, the default) does not decode "
-        "the input again: a half-size grey copy of every frame is kept as the tracker takes it (at most "
-        "768 MiB; beyond that the overlay decodes the video again), the trails are drawn once into a layer, "
-        "and the frames are encoded (MPEG-4 Part 2, at half the input's size, at least 320 px wide) in a "
-        "second thread while the next one is drawn; the encoder is then the overlay's bottleneck.",
+        "(OpenCV releases the GIL), as the decoder's luma plane when the stream is planar YUV (no colour "
+        "conversion at all); after the first frames every frame is processed on a crop around the position "
+        "predicted from the last step (about 1.5 body lengths square); the whole frame is searched for other "
+        "animals only every 30 frames; the background median uses an element-wise sorting network on whole "
+        "frames; the midline comes from one rotation of the weight image (`warpAffine`), and the width "
+        "profile, centre line, polynomial fit, arc length and end points are one compiled (Numba) function "
+        "instead of some twenty NumPy calls per frame. The overlay video (`--overlay mp4`, the default) does "
+        "not decode the input again: a half-size grey copy of every frame is kept as the tracker takes it "
+        "(at most 768 MiB; beyond that the overlay decodes the video again); the overlay is drawn and encoded "
+        "(MPEG-4 Part 2, at half the input's size, at least 320 px wide) by a forked worker process (Linux; "
+        "it inherits the track and the frames without copying) while the command writes the tables and the "
+        "metrics, and inside it the encoder runs in a second thread while the next frame is drawn. The "
+        "encoder alone costs about 0.4 ms per frame at 360 x 263: the overlay's floor at this size.",
+        "",
+        "Not in these figures: a fresh process pays once for importing thunnus and loading the compiled "
+        "centreline from Numba's cache (about 0.5 s together, measured at this load); the benchmark warms "
+        "both before the repeats.",
         "",
     ]
     return "\n".join(lines)
@@ -238,10 +276,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             video_path = args.video
             description = f"`{args.video.name}`"
-        try:
-            load_before = ", ".join(f"{v:.2f}" for v in os.getloadavg())
-        except OSError:
-            load_before = "unknown"
+        load_before = load_text()
         decode_fps(video_path)  # warm the file cache and the decoder
         track_fps(video_path)  # and the imports of the first run
         cli_fps(video_path, 1, tmpdir / "warm")
@@ -255,11 +290,13 @@ def main(argv: list[str] | None = None) -> int:
             "cpu_track": [],
             "cpu_cli": [],
             "cpu_cli_mp4": [],
+            "cpu_track_main": [],
+            "load1": [],
         }
         frames = 0
         for k in range(args.repeats):
             fps_decode, frames, cpu_decode = decode_fps(video_path)
-            fps_track, found, background_s, cpu_track = track_fps(video_path)
+            fps_track, found, background_s, cpu_track, cpu_main = track_fps(video_path)
             fps_cli = cli_fps(video_path, frames, tmpdir / f"out{k}")
             results["cpu_cli"].append(cli_fps.cpu_ms_per_frame)  # type: ignore[attr-defined]
             fps_mp4 = cli_fps(video_path, frames, tmpdir / f"mp4_{k}", overlay="mp4")
@@ -271,11 +308,15 @@ def main(argv: list[str] | None = None) -> int:
             results["background"].append(background_s)
             results["cpu_decode"].append(1000 * cpu_decode / frames)
             results["cpu_track"].append(1000 * cpu_track / frames)
+            results["cpu_track_main"].append(1000 * cpu_main / frames)
+            results["load1"].append(os.getloadavg()[0] if hasattr(os, "getloadavg") else math.nan)
             print(
                 f"repeat {k + 1}: decode {fps_decode:.0f} frames/s, track {fps_track:.0f} frames/s "
                 f"(ratio {fps_track / fps_decode:.2f}; found {100 * found:.1f} %), command {fps_cli:.0f} "
                 f"frames/s, with the overlay {fps_mp4:.0f} frames/s ({fps_mp4 / fps_decode:.2f}); "
-                f"CPU {1000 * cpu_decode / frames:.2f} / {1000 * cpu_track / frames:.2f} ms per frame"
+                f"CPU {1000 * cpu_decode / frames:.2f} / {1000 * cpu_track / frames:.2f} "
+                f"(measuring thread {1000 * cpu_main / frames:.2f}) / {results['cpu_cli'][-1]:.2f} / "
+                f"{results['cpu_cli_mp4'][-1]:.2f} ms per frame; load {load_text()}"
             )
         from thunnus.video.tracking import TrackerOptions
 

@@ -49,3 +49,32 @@ def test_kept_frames_and_decoding_again_give_the_same_overlay(tmp_path: Path) ->
     x, y = int(round(nose[0])), int(round(nose[1]))
     patch = a[10][max(y - 3, 0) : y + 4, max(x - 3, 0) : x + 4].reshape(-1, 3).astype(int)
     assert np.any((patch[:, 2] > 150) & (patch[:, 0] < 120))  # BGR: red high, blue low
+
+
+def test_overlay_job_in_a_worker_process_writes_the_same_video(tmp_path: Path) -> None:
+    """The default command's overlay: drawn and encoded by a forked worker, frame for frame the same
+    video as written in this process; a failure in the worker comes back as one line naming the file."""
+    import sys
+
+    import pytest
+
+    from thunnus.errors import InputFileError
+    from thunnus.video.overlay import OverlayJob
+
+    spec = CameraSpec(width_px=360, height_px=240)
+    render_video(synthetic_result(1.0, start_xy_m=(1.0, 0.3)), tmp_path / "in.mp4", spec)
+    source = open_source(tmp_path / "in.mp4")
+    kept = FrameStore(overlay_scale(360))
+    track = track_source(source, keep=kept)
+    with OverlayJob(source, track, tmp_path / "worker.mp4", frames=kept) as job:
+        assert job.forked == sys.platform.startswith("linux")
+        job.wait()
+    write_overlay_video(source, track, tmp_path / "inline.mp4", frames=kept)
+    a, b = _frames(tmp_path / "worker.mp4"), _frames(tmp_path / "inline.mp4")
+    assert len(a) == len(b) == len(track.frame)
+    assert max(int(np.abs(x.astype(int) - y).max()) for x, y in zip(a, b)) == 0
+    bad = tmp_path / "no such folder" / "overlay.mp4"
+    with OverlayJob(source, track, bad, frames=kept) as job, pytest.raises(InputFileError) as err:
+        job.wait()
+    assert str(bad) in str(err.value) and "\n" not in str(err.value)
+    assert not bad.parent.exists()

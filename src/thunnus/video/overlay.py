@@ -8,7 +8,8 @@ Two forms:
   (frame, time, and for problem frames what is wrong) and, in a bar under the frame, a key to the
   marks. By default it is drawn on the reduced grey copies of the frames kept while tracking
   (:class:`~thunnus.video.source.FrameStore`) and encoded in a second thread, so the video is not
-  decoded twice;
+  decoded twice; :class:`OverlayJob` runs it in a forked worker process beside the caller's other
+  work (the default ``thunnus track`` writes its tables meanwhile);
 - :func:`write_overlay_strips`: ``overlay.png`` (one full frame with the whole trail and the key) and
   ``overlay_strip.png``, a grid of tiles around the fish at frames spread over the video (problem frames
   among them), each tile as wide as the fish needs and with its label in a bar above it, so wide, short

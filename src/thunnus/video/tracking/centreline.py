@@ -1,4 +1,10 @@
-"""The centreline of a weighted silhouette: width profile, centre across, polynomial, ends, arc length."""
+"""The centreline of a weighted silhouette: width profile, centre across, polynomial, ends, arc length.
+
+The rotation to the principal axis is one OpenCV call; everything after it (width profile, ends,
+centre across, the weighted polynomial fit, arc length, points, width evidence) is one compiled
+function (Numba, ``cache=True``), which replaced some twenty NumPy calls per frame (the points agree
+with the NumPy version to 1e-5 px).
+"""
 
 from __future__ import annotations
 
