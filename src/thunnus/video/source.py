@@ -424,24 +424,24 @@ class VideoFileSource(FrameSource):
     def sample(self, count: int) -> list[np.ndarray]:
         """About ``count`` grey frames spread evenly over the video, grey exactly as :meth:`stream` gives.
 
-        Seeks with ``CAP_PROP_POS_FRAMES`` (exactness does not matter for a background sample); when
-        seeking fails, decodes sequentially and keeps every k-th frame.
+        Seeks with ``CAP_PROP_POS_FRAMES`` (exactness does not matter for a background sample), with
+        two captures in two threads; when seeking fails, decodes sequentially and keeps every k-th frame.
         """
         total = self.info.frame_count
         count = max(1, int(count))
-        frames: list[np.ndarray] = []
         if total > 0:
-            indices = np.unique(np.linspace(0, total - 1, min(count, total)).round().astype(int))
-            with self._grey_capture() as (capture, luma):
-                for i in indices:
-                    if i > 0:
-                        capture.set(cv2.CAP_PROP_POS_FRAMES, float(i))
-                    ok, frame = capture.read()
-                    if not ok or frame is None:
-                        break
-                    frames.append(frame if luma else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY))
-            if len(frames) == len(indices):
-                return frames
+            indices = [int(i) for i in np.unique(np.linspace(0, total - 1, min(count, total)).round())]
+            # two captures seek in parallel (OpenCV releases the GIL), each taking every other sample
+            found: dict[int, np.ndarray] = {}
+            parts = [indices[0::2], indices[1::2]]
+            helper = threading.Thread(target=self._seek_frames, args=(parts[1], found), daemon=True)
+            helper.start()
+            try:
+                self._seek_frames(parts[0], found)
+            finally:
+                helper.join()
+            if len(found) == len(indices):
+                return [found[i] for i in indices]
         # Sequential fallback: unknown count or seeking failed.
         grey = []
         with self._grey_capture() as (capture, luma):
@@ -454,6 +454,17 @@ class VideoFileSource(FrameSource):
             raise InputFileError(f"{self.path}: video has no decodable frames")
         step = max(1, len(grey) // count)
         return grey[::step][:count]
+
+    def _seek_frames(self, indices: list[int], found: dict[int, np.ndarray]) -> None:
+        """Grey frames at ``indices`` (seeking) into ``found``; stops at the first that fails."""
+        with self._grey_capture() as (capture, luma):
+            for i in indices:
+                if i > 0:
+                    capture.set(cv2.CAP_PROP_POS_FRAMES, float(i))
+                ok, frame = capture.read()
+                if not ok or frame is None:
+                    return
+                found[i] = frame if luma else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY)
 
     def read(self, index: int, *, colour: bool = False) -> np.ndarray:
         if colour:
