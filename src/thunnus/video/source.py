@@ -78,6 +78,9 @@ _LUMA_FOURCCS = frozenset(
     }
 )
 
+#: OpenCV's property for the decoder's thread count (absent in old OpenCV versions).
+_N_THREADS = getattr(cv2, "CAP_PROP_N_THREADS", None)
+
 #: Bytes of decoded frames the prefetch queue may hold.
 _PREFETCH_BYTES = 192 * 1024 * 1024
 
@@ -349,8 +352,21 @@ class VideoFileSource(FrameSource):
         )
 
     def _open(self, luma: bool) -> cv2.VideoCapture:
+        """A capture of the video; luma: the raw first plane, decoded in one thread.
+
+        One decoder thread: the tracker already decodes in a thread of its own beside the measuring
+        one, and FFmpeg's extra decoding threads only add about 40 % CPU time per frame on top (the
+        frames are the same: decoding is exact whatever the thread count).
+        """
+        capture = None
         if luma:
-            capture = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG, [cv2.CAP_PROP_CONVERT_RGB, 0])
+            params = [cv2.CAP_PROP_CONVERT_RGB, 0]
+            if _N_THREADS is not None:
+                capture = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG, params + [_N_THREADS, 1])
+                if not capture.isOpened():
+                    capture = None
+            if capture is None:
+                capture = cv2.VideoCapture(str(self.path), cv2.CAP_FFMPEG, params)
         else:
             capture = cv2.VideoCapture(str(self.path))
         if not capture.isOpened():
