@@ -78,3 +78,35 @@ def test_overlay_job_in_a_worker_process_writes_the_same_video(tmp_path: Path) -
         job.wait()
     assert str(bad) in str(err.value) and "\n" not in str(err.value)
     assert not bad.parent.exists()
+
+
+def test_a_stuck_overlay_worker_is_stopped_and_the_overlay_written_here(tmp_path: Path, monkeypatch) -> None:
+    import sys
+    import time
+
+    import pytest
+
+    from thunnus.video.overlay import OverlayJob
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the overlay worker is forked on Linux only")
+    spec = CameraSpec(width_px=360, height_px=240)
+    render_video(synthetic_result(0.5, start_xy_m=(1.0, 0.3)), tmp_path / "in.mp4", spec)
+    source = open_source(tmp_path / "in.mp4")
+    kept = FrameStore(overlay_scale(360))
+    track = track_source(source, keep=kept)
+    original = OverlayJob._write
+
+    def stuck(self, progress=None):  # the worker (given a progress report) never reports
+        if progress is not None:
+            time.sleep(600)
+        original(self)
+
+    monkeypatch.setattr(OverlayJob, "_write", stuck)
+    monkeypatch.setattr(OverlayJob, "STALL_S", 0.5)
+    started = time.perf_counter()
+    with OverlayJob(source, track, tmp_path / "overlay.mp4", frames=kept) as job:
+        assert job.forked
+        job.wait()
+    assert time.perf_counter() - started < 60
+    assert len(_frames(tmp_path / "overlay.mp4")) == len(track.frame)

@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 import os
 import queue
+import select
 import signal
 import sys
 import threading
@@ -358,6 +359,9 @@ class OverlayJob:
     worker, so nothing keeps writing into a directory being cleaned up.
     """
 
+    #: Seconds without a progress report after which the worker is taken for stuck.
+    STALL_S = 60.0
+
     def __init__(
         self,
         source: FrameSource,
@@ -385,12 +389,12 @@ class OverlayJob:
             try:
                 os.close(read_end)
                 signal.signal(signal.SIGINT, signal.SIG_IGN)  # the caller stops the worker itself
-                self._write()
+                self._write(lambda done, total: os.write(write_end, b"."))
             except BaseException as exc:  # noqa: BLE001 - every failure goes to the caller
                 code = 1
                 text = str(exc) if isinstance(exc, ThunnusError) else f"{self.path}: overlay failed: {exc!r}"
                 try:
-                    os.write(write_end, text.encode("utf-8", "replace")[:4000])
+                    os.write(write_end, b"!" + text.encode("utf-8", "replace")[:4000])
                 except OSError:
                     pass
             finally:
@@ -398,28 +402,46 @@ class OverlayJob:
         os.close(write_end)
         self._pid, self._pipe, self.forked = pid, read_end, True
 
-    def _write(self) -> None:
+    def _write(self, progress: Callable[[int, int], object] | None = None) -> None:
         source, tracks, path, frames, every = self._call
-        write_overlay_video(source, tracks, path, frames=frames, trail_every_s=every)
+        write_overlay_video(source, tracks, path, frames=frames, trail_every_s=every, progress=progress)
 
     def wait(self) -> Path:
-        """Wait for the overlay (or write it now when not forked); raise the worker's failure."""
+        """Wait for the overlay (or write it now when not forked); raise the worker's failure.
+
+        The worker reports every 25 frames; one that reports nothing for :data:`STALL_S` seconds is
+        stopped and the overlay is written in this process instead.
+        """
         if self._pid is None:
             self._write()
             return self.path
         message = b""
         assert self._pipe is not None
+        stalled = False
         try:
-            while chunk := os.read(self._pipe, 4096):
+            while True:
+                ready, _, _ = select.select([self._pipe], [], [], self.STALL_S)
+                if not ready:
+                    stalled = True
+                    break
+                chunk = os.read(self._pipe, 4096)
+                if not chunk:
+                    break
                 message += chunk
         finally:
-            os.close(self._pipe)
-            self._pipe = None
-            _, status = os.waitpid(self._pid, 0)
-            self._pid = None
+            if stalled:
+                self.cancel()
+            else:
+                os.close(self._pipe)
+                self._pipe = None
+                _, status = os.waitpid(self._pid, 0)
+                self._pid = None
+        if stalled:
+            self._write()
+            return self.path
         code = os.waitstatus_to_exitcode(status)
         if code != 0:
-            text = message.decode("utf-8", "replace").strip()
+            text = message.partition(b"!")[2].decode("utf-8", "replace").strip()
             raise InputFileError(text or f"{self.path}: the overlay worker stopped (status {code})")
         return self.path
 
