@@ -52,7 +52,7 @@ def test_kept_frames_and_decoding_again_give_the_same_overlay(tmp_path: Path) ->
 
 
 def test_overlay_job_in_a_worker_process_writes_the_same_video(tmp_path: Path) -> None:
-    """The default command's overlay: drawn and encoded by a forked worker, frame for frame the same
+    """The overlay drawn and encoded by a forked worker (``fork=True``), frame for frame the same
     video as written in this process; a failure in the worker comes back as one line naming the file."""
     import sys
 
@@ -66,7 +66,7 @@ def test_overlay_job_in_a_worker_process_writes_the_same_video(tmp_path: Path) -
     source = open_source(tmp_path / "in.mp4")
     kept = FrameStore(overlay_scale(360))
     track = track_source(source, keep=kept)
-    with OverlayJob(source, track, tmp_path / "worker.mp4", frames=kept) as job:
+    with OverlayJob(source, track, tmp_path / "worker.mp4", frames=kept, fork=True) as job:
         assert job.forked == sys.platform.startswith("linux")
         job.wait()
     write_overlay_video(source, track, tmp_path / "inline.mp4", frames=kept)
@@ -74,7 +74,7 @@ def test_overlay_job_in_a_worker_process_writes_the_same_video(tmp_path: Path) -
     assert len(a) == len(b) == len(track.frame)
     assert max(int(np.abs(x.astype(int) - y).max()) for x, y in zip(a, b)) == 0
     bad = tmp_path / "no such folder" / "overlay.mp4"
-    with OverlayJob(source, track, bad, frames=kept) as job, pytest.raises(InputFileError) as err:
+    with OverlayJob(source, track, bad, frames=kept, fork=True) as job, pytest.raises(InputFileError) as err:
         job.wait()
     assert str(bad) in str(err.value) and "\n" not in str(err.value)
     assert not bad.parent.exists()
@@ -105,7 +105,7 @@ def test_a_stuck_overlay_worker_is_stopped_and_the_overlay_written_here(tmp_path
     monkeypatch.setattr(OverlayJob, "_write", stuck)
     monkeypatch.setattr(OverlayJob, "STALL_S", 0.5)
     started = time.perf_counter()
-    with OverlayJob(source, track, tmp_path / "overlay.mp4", frames=kept) as job:
+    with OverlayJob(source, track, tmp_path / "overlay.mp4", frames=kept, fork=True) as job:
         assert job.forked
         job.wait()
     assert time.perf_counter() - started < 60

@@ -350,10 +350,15 @@ def write_overlay_video(
 class OverlayJob:
     """:func:`write_overlay_video` in a worker process, so that it runs beside the caller's other work.
 
-    On Linux, when the calling process has no other thread running, the worker is a ``fork`` of the
-    caller: it inherits the track and the kept frames (no copying, no pickling) and draws and encodes
+    With ``fork=True``, on Linux, when the calling process has no other thread running, the worker is a
+    ``fork`` of the caller: it inherits the track and the kept frames (no copying, no pickling) and draws and encodes
     the overlay on the other core while the caller writes its tables. Elsewhere (or with other threads
     running, where forking is unsafe) the overlay is written in this process by :meth:`wait`.
+
+    ``fork`` is off by default, and ``thunnus track`` leaves it off: once, under the test suite, a run
+    with the forked worker stalled for longer than the worker's own stall limit and the cause was not
+    found (native thread pools of OpenCV, OpenBLAS or Numba are not fork-safe). A user who wants the
+    speed can pass ``fork=True`` from Python.
 
     Use as a context manager: leaving it on an exception (including ``KeyboardInterrupt``) stops the
     worker, so nothing keeps writing into a directory being cleaned up.
@@ -370,13 +375,14 @@ class OverlayJob:
         *,
         frames: FrameStore | None = None,
         trail_every_s: float = 0.5,
+        fork: bool = False,
     ) -> None:
         self.path = Path(path)
         self._call = (source, tracks, self.path, frames, trail_every_s)
         self._pid: int | None = None
         self._pipe: int | None = None
         self.forked = False
-        if sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1:
+        if fork and sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1:
             self._fork()
 
     def _fork(self) -> None:
