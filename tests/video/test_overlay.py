@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
 import cv2
@@ -67,7 +68,9 @@ def test_overlay_job_in_a_worker_process_writes_the_same_video(tmp_path: Path) -
     kept = FrameStore(overlay_scale(360))
     track = track_source(source, keep=kept)
     with OverlayJob(source, track, tmp_path / "worker.mp4", frames=kept, fork=True) as job:
-        assert job.forked == sys.platform.startswith("linux")
+        # forked only where it is safe: Linux, and no other Python thread in this process (a thread left
+        # by an earlier test of the session, e.g. a Dask cluster's, makes it write in process instead)
+        assert job.forked == (sys.platform.startswith("linux") and threading.active_count() == 1)
         job.wait()
     write_overlay_video(source, track, tmp_path / "inline.mp4", frames=kept)
     a, b = _frames(tmp_path / "worker.mp4"), _frames(tmp_path / "inline.mp4")
@@ -106,7 +109,7 @@ def test_a_stuck_overlay_worker_is_stopped_and_the_overlay_written_here(tmp_path
     monkeypatch.setattr(OverlayJob, "STALL_S", 0.5)
     started = time.perf_counter()
     with OverlayJob(source, track, tmp_path / "overlay.mp4", frames=kept, fork=True) as job:
-        assert job.forked
+        assert job.forked == (threading.active_count() == 1)  # see the test above
         job.wait()
     assert time.perf_counter() - started < 60
     assert len(_frames(tmp_path / "overlay.mp4")) == len(track.frame)
