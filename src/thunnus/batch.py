@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit, prange
 
 from thunnus.errors import SimulationError, ThunnusError
+from thunnus.metrics_exact import N_EXACT, exact_metrics, tank_first_exit
 from thunnus.models import rhs
 
 __all__ = ["BatchOptions", "BatchResult", "simulate_batch"]
@@ -220,6 +221,37 @@ def _integrate(Y0, P, starts, ends, modes, thetas, n_phases, T_out, n_out, rtol,
         steps[i] = n
 
 
+@njit(cache=True, parallel=True)
+def _integrate_measured(Y0, P, starts, ends, modes, thetas, n_phases, T_out, n_out, rtol, atol, max_step, limit,
+                        max_steps, out, status, nfev, steps, window, geometry, metrics, n_window, tank_exit):
+    """:func:`_integrate`, then each member's exact metrics and tank check in the same parallel loop.
+
+    ``window[i] = (t_start, t_end)``; ``geometry[i] = (body length, nose to centre of mass, tank length,
+    tank width)`` [m]; ``metrics[i]`` receives :func:`thunnus.metrics_exact.exact_metrics`' values,
+    ``n_window[i]`` its sample count and ``tank_exit[i]`` the first time a body end is beyond a wall
+    (NaN when the run stays inside, -inf when not computed).
+    """
+    for i in prange(Y0.shape[0]):
+        s, f, n = _member(Y0[i], P[i], starts[i], ends[i], modes[i], thetas[i], n_phases[i], T_out[i], n_out[i],
+                          rtol, atol, max_step, limit, max_steps, out[i])
+        status[i] = s
+        nfev[i] = f
+        steps[i] = n
+        if s != STATUS_OK:
+            for q in range(N_EXACT):
+                metrics[i, q] = math.nan
+            n_window[i] = 0
+            tank_exit[i] = -math.inf
+            continue
+        o = out[i]
+        m = n_out[i]
+        n_window[i] = exact_metrics(T_out[i], o[0], o[1], o[2], o[3], o[4], o[5], m, window[i, 0], window[i, 1],
+                                    geometry[i, 0], metrics[i])
+        k = tank_first_exit(o[0], o[1], o[2], m, geometry[i, 1], geometry[i, 0] - geometry[i, 1], geometry[i, 2],
+                            geometry[i, 3])
+        tank_exit[i] = math.nan if k < 0 else T_out[i, k]
+
+
 def _dependency_fingerprint() -> str:
     """A hash of the sources the compiled integrator inlines: the models' right-hand side and the hydro terms."""
     import hashlib
@@ -233,6 +265,9 @@ def _dependency_fingerprint() -> str:
         for path in sorted((root / folder).glob("*.py")):
             h.update(path.name.encode())
             h.update(path.read_bytes())
+    for name in ("metrics_exact.py",):  # the metric kernels the measured integrator inlines
+        h.update(name.encode())
+        h.update((root / name).read_bytes())
     return h.hexdigest()
 
 
@@ -240,7 +275,8 @@ def _refresh_stale_cache() -> None:
     """Drop the integrator's cached machine code when a source it inlines has changed.
 
     Numba's cache checks only the time stamp of the file that defines a function, not of the
-    functions it calls: after an edit of ``thunnus/models/rhs.py`` or ``thunnus/hydro/*.py`` the
+    functions it calls: after an edit of ``thunnus/models/rhs.py``, ``thunnus/hydro/*.py`` or the metric
+    kernels of ``thunnus/metrics_exact.py`` the
     cached integrator would still run the old right-hand side (seen once, 0.3 % off ``simulate``).
     A fingerprint of those sources is kept beside the cache; when it differs the cache is flushed
     and the integrator compiles afresh on its first call.
@@ -252,7 +288,7 @@ def _refresh_stale_cache() -> None:
         current = _dependency_fingerprint()
         if stamp.is_file() and stamp.read_text(encoding="utf-8") == current:
             return
-        for dispatcher in (_initial_step, _member, _integrate):
+        for dispatcher in (_initial_step, _member, _integrate, _integrate_measured):
             dispatcher._cache.flush()
         stamp.parent.mkdir(parents=True, exist_ok=True)
         stamp.write_text(current, encoding="utf-8")
@@ -296,10 +332,22 @@ class BatchResult:
         Each member's run (as :func:`thunnus.simulation.simulate` returns it), or None if it failed.
     errors : tuple of ThunnusError or None
         Why a member failed (one line naming the scenario), or None.
+    metrics : ndarray, shape (n, 8), or None
+        With ``measure=True``: each member's exact metrics over its scenario's metrics window, in
+        ``thunnus.metrics.METRIC_KEYS`` order (the values of :func:`thunnus.reproduce.measure`, from the
+        same compiled kernel), NaN for a failed member.
+    tank_exit_s : ndarray, shape (n,), or None
+        With ``measure=True``: the first time a body end is beyond a tank wall [s] (the check of
+        :func:`thunnus.tank.tank_check`), NaN when the run stays inside or failed.
+    n_samples : ndarray of int, shape (n,), or None
+        With ``measure=True``: the samples in each member's metrics window (0 for a failed member).
     """
 
     results: tuple[Any, ...]
     errors: tuple[ThunnusError | None, ...]
+    metrics: np.ndarray | None = None
+    tank_exit_s: np.ndarray | None = None
+    n_samples: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.results)
@@ -372,7 +420,8 @@ def _sample_tables(phases, t_out, amplitude: float, packed: np.ndarray, model: s
     return phase_index, theta, amp
 
 
-def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None = None) -> BatchResult:
+def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None = None, measure: bool = False,
+                   runs: bool = True) -> BatchResult:
     """Simulate many members at once, each with its own scenario and parameter set.
 
     Parameters
@@ -385,6 +434,12 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
         ``[parameters]`` overrides are applied on top, as in :func:`thunnus.simulation.simulate`.
     options : BatchOptions, optional
         Integrator settings.
+    measure : bool, optional
+        Also compute each member's exact metrics and tank check inside the compiled loop, right after
+        integrating it (``BatchResult.metrics``, ``BatchResult.tank_exit_s``).
+    runs : bool, optional
+        Build each member's :class:`~thunnus.simulation.SimulationResult` (False with ``measure``: only
+        the metrics are kept, no per-member Python work; ``results`` holds None for the compiled members).
 
     Returns
     -------
@@ -435,8 +490,23 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
                 results[i] = run
             except SimulationError as exc:
                 errors[i] = exc
+    metric_values = tank_exit = counts = None
+    if measure:
+        from thunnus.reproduce import measure as measure_run
+        from thunnus.tank import run_tank_check
+
+        metric_values = np.full((n, N_EXACT), np.nan)
+        tank_exit = np.full(n, np.nan)
+        counts = np.zeros(n, dtype=np.int64)
+        for i, (sc, params, _) in enumerate(members):
+            if results[i] is not None:
+                exact = measure_run(results[i], sc)
+                metric_values[i] = list(exact.to_dict().values())[:N_EXACT]
+                counts[i] = exact.n_samples
+                check = run_tank_check(results[i], params)
+                tank_exit[i] = np.nan if check.first_exit_s is None else check.first_exit_s
     if not compiled:
-        return BatchResult(tuple(results), tuple(errors))
+        return BatchResult(tuple(results), tuple(errors), metric_values, tank_exit, counts)
 
     m = len(compiled)
     max_phases = max(len(members[i][2]) for i in compiled)
@@ -453,6 +523,8 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
     n_phases = np.zeros(m, dtype=np.int64)
     T_out = np.full((m, max_out), np.inf)
     n_out = np.zeros(m, dtype=np.int64)
+    window = np.zeros((m, 2))
+    geometry = np.ones((m, 4))
     for row, i in enumerate(compiled):
         sc, params, phases = members[i]
         Y0[row] = sc.initial.as_state()
@@ -464,6 +536,9 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
             thetas[row, k] = ph.command.tail_angle
         T_out[row, :grids[row].size] = grids[row]
         n_out[row] = grids[row].size
+        if measure:
+            window[row] = sc.metrics_window()
+            geometry[row] = (params.body_length, params.cg_from_nose, params.tank_length, params.tank_width)
     out = np.empty((m, 6, max_out))  # every member's samples are all written; the padding is not read
     status = np.zeros(m, dtype=np.int64)
     nfev = np.zeros(m, dtype=np.int64)
@@ -474,9 +549,22 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
     if options.threads is not None:
         numba.set_num_threads(max(1, min(options.threads, numba.config.NUMBA_NUM_THREADS)))
     try:
-        _integrate(Y0, P, starts, ends, modes, thetas, n_phases, T_out, n_out, float(options.rtol),
-                   float(options.atol), float(options.max_step), float(DIVERGENCE_LIMIT), int(options.max_steps),
-                   out, status, nfev, steps)
+        settings = (float(options.rtol), float(options.atol), float(options.max_step), float(DIVERGENCE_LIMIT),
+                    int(options.max_steps))
+        if measure:
+            values = np.empty((m, N_EXACT))
+            n_window = np.zeros(m, dtype=np.int64)
+            exits = np.empty(m)
+            _integrate_measured(Y0, P, starts, ends, modes, thetas, n_phases, T_out, n_out, *settings, out, status,
+                                nfev, steps, window, geometry, values, n_window, exits)
+            for row, i in enumerate(compiled):
+                if status[row] == STATUS_OK:
+                    metric_values[i] = values[row] if n_window[row] >= 3 else np.nan
+                    tank_exit[i] = exits[row]
+                    counts[i] = n_window[row]
+        else:
+            _integrate(Y0, P, starts, ends, modes, thetas, n_phases, T_out, n_out, *settings, out, status, nfev,
+                       steps)
     finally:
         numba.set_num_threads(previous)
 
@@ -486,6 +574,8 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
         sc, params, phases = members[i]
         if status[row] != STATUS_OK:
             errors[i] = SimulationError(_failure_message(sc, phases, int(status[row]), int(nfev[row])))
+            continue
+        if not runs:
             continue
         t = grids[row]
         state = out[row, :, :t.size]
@@ -509,4 +599,4 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
             tail_amplitude=amp, phase=phase_index,
             tail_frequency_hz=params.tail_frequency, tail_wave_number=float(packed[P_KAPPA]),
             body_length_m=params.body_length, cg_from_nose_m=params.cg_from_nose, metadata=meta)
-    return BatchResult(tuple(results), tuple(errors))
+    return BatchResult(tuple(results), tuple(errors), metric_values, tank_exit, counts)

@@ -21,11 +21,12 @@ import numpy as np
 from numpy.polynomial import Chebyshev
 from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import least_squares, minimize_scalar
+from scipy.optimize import minimize_scalar
 from scipy.signal import savgol_filter
 
 from thunnus.errors import ParameterError
 from thunnus.geometry import unwrap_angle
+from thunnus.metrics_exact import N_EXACT, NO_TURN_THRESHOLD_RAD, circle_fit_radius, exact_metrics
 
 __all__ = [
     "METRIC_KEYS",
@@ -35,6 +36,7 @@ __all__ = [
     "NO_TURN_THRESHOLD_RAD",
     "ManeuverMetrics",
     "default_polynomial_degree",
+    "exact_from_values",
     "instantaneous_turning_rate",
     "maneuver_metrics",
     "simulated_run_metrics",
@@ -51,8 +53,6 @@ MIN_POLYNOMIAL_DEGREE = 3
 #: Largest default degree: enough for two full turns (720 degrees) to 0.03 % in arc length; above it a
 #: polynomial starts to follow the tail-beat wiggle near the window's ends.
 MAX_POLYNOMIAL_DEGREE = 12
-#: A net heading change at or below this magnitude [rad] counts as no turn (infinite radius).
-NO_TURN_THRESHOLD_RAD = 1e-9
 
 _MIN_SAMPLES = 3
 _SAVGOL_POLYORDER = 2
@@ -68,8 +68,6 @@ _OSCILLATION_MIN_RISE = 4.0
 _OSCILLATION_MIN_F = 10.0
 _OSCILLATION_ENVELOPE_DEGREES = (2, 0)
 _OSCILLATION_MIN_RMS_RAD = 1e-10
-# Collinearity limit of the circle fit: smallest over largest singular value of the centred points.
-_COLLINEAR_RATIO = 1e-9
 # A gap longer than this many median time steps (and a quarter of the smoothing window) is long: the
 # turning rate interpolated across it is not used for the peak.
 _LONG_GAP_STEPS = 3.0
@@ -541,52 +539,11 @@ def instantaneous_turning_rate(
 def _circle_fit_radius(x: FloatArray, y: FloatArray, fallback_sign: float) -> float:
     """Signed radius of the least-squares circle through the points; ``+-inf`` when collinear.
 
-    An algebraic fit (Taubin's, by singular value decomposition; unlike Kasa's it does not shrink short
-    noisy arcs) starts a geometric fit that minimises the sum of squared distances from the circle
-    (centre by Levenberg-Marquardt, radius = mean distance). The sign is that of the area swept round
-    the centre: positive when the path goes round it with increasing heading (to starboard).
+    The one definition is the compiled :func:`thunnus.metrics_exact.circle_fit_radius` (Taubin's
+    algebraic fit starting a geometric Levenberg-Marquardt fit), shared with the exact metrics.
     """
-    xm, ym = x.mean(), y.mean()
-    u, v = x - xm, y - ym
-    scale = math.sqrt(float(np.mean(u * u + v * v)))
-    if scale == 0.0:
-        return math.copysign(math.inf, fallback_sign)
-    u, v = u / scale, v / scale
-    spread = np.linalg.svd(np.column_stack([u, v]), compute_uv=False)
-    if spread[1] <= _COLLINEAR_RATIO * spread[0]:
-        return math.copysign(math.inf, fallback_sign)
-
-    z = u * u + v * v
-    z_mean = float(z.mean())
-    root = 2.0 * math.sqrt(z_mean)
-    _, _, vt = np.linalg.svd(np.column_stack([(z - z_mean) / root, u, v]), full_matrices=False)
-    a0, a1, a2 = vt[2]
-    a0 /= root
-    if abs(a0) <= _COLLINEAR_RATIO * max(abs(a1), abs(a2)):
-        return math.copysign(math.inf, fallback_sign)
-    centre0 = np.array([-a1 / (2.0 * a0), -a2 / (2.0 * a0)])
-
-    def residuals(centre: FloatArray) -> FloatArray:
-        distance = np.hypot(u - centre[0], v - centre[1])
-        return distance - distance.mean()
-
-    def jacobian(centre: FloatArray) -> FloatArray:
-        # d distance_i / d centre = -(u_i - cx, v_i - cy) / distance_i, less its mean (the radius)
-        du, dv = u - centre[0], v - centre[1]
-        distance = np.hypot(du, dv)
-        inverse = np.divide(1.0, distance, out=np.zeros_like(distance), where=distance > 0.0)
-        jx, jy = -du * inverse, -dv * inverse
-        return np.column_stack([jx - jx.mean(), jy - jy.mean()])
-
-    solution = least_squares(residuals, centre0, jac=jacobian, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14)
-    centre = solution.x if np.all(np.isfinite(solution.x)) else centre0
-    radius = float(np.mean(np.hypot(u - centre[0], v - centre[1]))) * scale
-    if not math.isfinite(radius):
-        return math.copysign(math.inf, fallback_sign)
-    du, dv = u - centre[0], v - centre[1]
-    swept = float(np.sum(du[:-1] * dv[1:] - dv[:-1] * du[1:]))
-    sign = math.copysign(1.0, swept) if swept != 0.0 else math.copysign(1.0, fallback_sign)
-    return sign * radius
+    return float(circle_fit_radius(np.ascontiguousarray(x, dtype=float), np.ascontiguousarray(y, dtype=float),
+                                   float(fallback_sign)))
 
 
 # ----------------------------------------------------------------------------------------------------
@@ -802,8 +759,6 @@ def simulated_run_metrics(
     ParameterError
         Mismatched lengths, non-finite values, fewer than 3 samples in the window.
     """
-    from scipy.integrate import simpson
-
     caller = "simulated_run_metrics"
     arrays = {name: _vector(values, name, caller) for name, values in
               (("t", t), ("x", x), ("y", y), ("heading", heading), ("u", u), ("v", v), ("r", r))}
@@ -816,39 +771,15 @@ def simulated_run_metrics(
     tt = arrays["t"]
     lo = tt[0] if t_start is None else float(t_start)
     hi = tt[-1] if t_end is None else float(t_end)
-    sel = (tt >= lo - 1e-9) & (tt <= hi + 1e-9)
-    n = int(np.count_nonzero(sel))
+    values = np.empty(N_EXACT)
+    n = int(exact_metrics(tt, arrays["x"], arrays["y"], arrays["heading"], arrays["u"], arrays["v"], arrays["r"],
+                          tt.size, lo, hi, body_length, values))
     if n < _MIN_SAMPLES:
         raise ParameterError(f"{caller}: only {n} samples between t_start and t_end; need {_MIN_SAMPLES}")
-    tv = tt[sel]
-    psi = np.unwrap(arrays["heading"][sel])
-    speed = np.hypot(arrays["u"][sel], arrays["v"][sel])
-    rate = arrays["r"][sel]
-    duration = float(tv[-1] - tv[0])
-    distance = float(simpson(speed, x=tv))
-    heading_change = float(psi[-1] - psi[0])
-    direction = math.copysign(1.0, heading_change)
-    if heading_change > 0.0:
-        peak = float(rate.max())
-    elif heading_change < 0.0:
-        peak = float(rate.min())
-    else:
-        peak = float(rate[np.argmax(np.abs(rate))])
-    if abs(heading_change) <= NO_TURN_THRESHOLD_RAD:
-        radius = math.copysign(math.inf, direction)
-    else:
-        radius = direction * distance / abs(heading_change) / body_length
-    circle_radius = _circle_fit_radius(arrays["x"][sel], arrays["y"][sel], direction) / body_length
-    return ManeuverMetrics(
-        distance_m=distance,
-        duration_s=duration,
-        speed_BL_per_s=distance / duration / body_length,
-        heading_change_deg=math.degrees(heading_change),
-        average_turning_rate_deg_per_s=math.degrees(heading_change) / duration,
-        peak_turning_rate_deg_per_s=math.degrees(peak),
-        turning_radius_BL=radius,
-        turning_radius_circle_fit_BL=circle_radius,
-        n_samples=n,
-        polynomial_degree=0,
-        method="exact",
-    )
+    return exact_from_values(values, n)
+
+
+def exact_from_values(values: ArrayLike, n_samples: int) -> ManeuverMetrics:
+    """The :class:`ManeuverMetrics` of the compiled kernel's values (:func:`thunnus.metrics_exact.exact_metrics`)."""
+    return ManeuverMetrics(**{key: float(value) for key, value in zip(METRIC_KEYS, values)},
+                           n_samples=int(n_samples), polynomial_degree=0, method="exact")

@@ -74,9 +74,16 @@ def tank_check(t: np.ndarray, x: np.ndarray, y: np.ndarray, psi: np.ndarray, *, 
     tank_length_m, tank_width_m : float
         The tank [m].
     """
-    t, x, y, psi = (np.asarray(a, dtype=float) for a in (t, x, y, psi))
-    c, s = np.cos(psi), np.sin(psi)
+    from thunnus.metrics_exact import tank_first_exit
+
+    t, x, y, psi = (np.ascontiguousarray(a, dtype=float) for a in (t, x, y, psi))
     ahead, behind = cg_from_nose_m, body_length_m - cg_from_nose_m
+    # the one definition of "outside" (shared with the compiled batch's per-member check)
+    k = int(tank_first_exit(x, y, psi, x.size, float(ahead), float(behind), float(tank_length_m),
+                            float(tank_width_m)))
+    if k < 0:
+        return TankCheck(True, tank_length_m, tank_width_m, None, None, 0.0, 0)
+    c, s = np.cos(psi), np.sin(psi)
     ends_x = np.stack([x + ahead * c, x - behind * c])
     ends_y = np.stack([y + ahead * s, y - behind * s])
     beyond = {  # distance beyond each wall, per end and sample (negative inside)
@@ -87,9 +94,6 @@ def tank_check(t: np.ndarray, x: np.ndarray, y: np.ndarray, psi: np.ndarray, *, 
     }
     worst = np.max(np.stack([v.max(axis=0) for v in beyond.values()]), axis=0)  # per sample
     outside = worst > 0
-    if not np.any(outside):
-        return TankCheck(True, tank_length_m, tank_width_m, None, None, 0.0, 0)
-    k = int(np.argmax(outside))
     wall = max(beyond, key=lambda name: beyond[name][:, k].max())
     return TankCheck(False, tank_length_m, tank_width_m, float(t[k]), wall, float(worst.max()), int(outside.sum()))
 

@@ -76,8 +76,8 @@ def test_sweep_rows_equal_single_simulate_runs(tmp_path, capsys):
                      "one.toml")
     assert run(["simulate", scenario, "--out", tmp_path / "one", "--set", "k=4", "--no-plots"], capsys)[0] == 0
     metrics = json.loads((tmp_path / "one" / "metrics.json").read_text())
-    for key in ("distance_m", "heading_change_deg", "average_turning_rate_deg_per_s", "speed_BL_per_s",
-                "turning_radius_BL"):
+    for key in ("distance_m", "duration_s", "heading_change_deg", "average_turning_rate_deg_per_s", "speed_BL_per_s",
+                "peak_turning_rate_deg_per_s", "turning_radius_BL", "turning_radius_circle_fit_BL", "n_samples"):
         assert row[key] == pytest.approx(metrics[key], rel=1e-6), key
     assert row["leaves_tank"] == (0 if metrics["tank"]["inside"] else 1)
 
@@ -214,8 +214,9 @@ def test_an_existing_output_needs_overwrite_and_a_foreign_one_is_refused(tmp_pat
 
 
 def test_metric_sets_all_and_exact(tmp_path, capsys):
-    """By default a row has every numeric key of metrics.json (exact and *_polyfit); "exact" drops the polyfit."""
-    sweep = write(tmp_path, GRID)
+    """With metrics = "all" a row has every numeric key of metrics.json (exact and *_polyfit); the default
+    ("exact", compiled inside the batch integrator) has the exact ones only, with the same values."""
+    sweep = write(tmp_path, GRID.replace('method = "grid"', 'method = "grid"\nmetrics = "all"'))
     out = tmp_path / "out"
     assert run(["sweep", sweep, "--out", out, "--no-plots"], capsys)[0] == 0
     scenario = write(tmp_path, BASE.replace('duration_s = 2.0', 'duration_s = 2.0\ntail_angle_deg = 10.0'),
@@ -228,11 +229,13 @@ def test_metric_sets_all_and_exact(tmp_path, capsys):
     assert "heading_change_deg_polyfit" in numeric
     for key in numeric:
         assert key in table.columns, key
-    exact = write(tmp_path, GRID.replace('method = "grid"', 'method = "grid"\nmetrics = "exact"'), "exact.toml")
+    exact = write(tmp_path, GRID, "exact.toml")
     assert run(["sweep", exact, "--out", tmp_path / "exact", "--no-plots"], capsys)[0] == 0
     table_exact = pd.read_csv(tmp_path / "exact" / "results.csv")
+    assert json.loads((tmp_path / "exact" / "results.json").read_text())["metrics"] == "exact"
     assert not [c for c in table_exact.columns if c.endswith("_polyfit")]
-    np.testing.assert_array_equal(table_exact["heading_change_deg"], table["heading_change_deg"])
+    for key in [c for c in table_exact.columns if c in table.columns and c != "message"]:
+        np.testing.assert_array_equal(table_exact[key], table[key], err_msg=key)
 
 
 def test_plots_of_a_sample_and_of_a_grid_line(tmp_path, capsys):

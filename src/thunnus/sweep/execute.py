@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 
 from thunnus.errors import ThunnusError
-from thunnus.sweep.metrics import STATUS_CODES, empty_metrics, metric_columns, point_metrics
+from thunnus.sweep.metrics import STATUS_CODES, exact_columns, metric_columns, polyfit_columns
 from thunnus.sweep.spec import SCENARIO_FIELDS, SweepError, apply_point
 from thunnus.sweep.store import ChunkRows
 
@@ -52,7 +52,7 @@ class ChunkJob:
     parameters_json: str
     keys: tuple[str, ...]
     values: np.ndarray
-    metrics: str = "all"
+    metrics: str = "exact"
 
 
 def make_jobs(spec, chunk_size: int, indices: Sequence[int]) -> list[ChunkJob]:
@@ -78,6 +78,20 @@ def _base(scenario_json: str, parameters_json: str):
     scenario = scenario_from_mapping(json.loads(scenario_json), origin="sweep scenario")
     params = with_overrides(default_parameters(), json.loads(parameters_json), origin="sweep parameters")
     return scenario, params
+
+
+def measure_points(scenarios: Sequence[Any], parameters: Sequence[Any], *, runs: bool = False):
+    """Simulate and measure each (scenario, parameters) pair in one compiled batch (or None if empty).
+
+    The exact metrics and the tank check of every member are computed inside the batch integrator's
+    parallel loop (:func:`thunnus.batch.simulate_batch` with ``measure=True``); ``runs`` keeps the
+    runs too (for the ``*_polyfit`` columns).
+    """
+    from thunnus.batch import simulate_batch
+
+    if not scenarios:
+        return None
+    return simulate_batch(list(scenarios), list(parameters), measure=True, runs=runs)
 
 
 def simulate_points(scenarios: Sequence[Any], parameters: Sequence[Any]) -> list[Any]:
@@ -145,7 +159,6 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     n = job.stop - job.start
     status = np.zeros(n, dtype=np.int64)
     messages: dict[int, str] = {}
-    rows = [empty_metrics(job.metrics) for _ in range(n)]
     members: list[int] = []
     scenarios, params = [], []
     built: dict[tuple[float, ...], Any] = {}  # one parameter set per distinct combination of values
@@ -171,19 +184,44 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
         scenarios.append(sc)
         params.append(p)
     t_setup = time.perf_counter()
-    runs = simulate_points(scenarios, params)
+    columns = metric_columns(job.metrics)
+    metrics = {k: np.full(n, np.nan) for k in columns}
+    batch = measure_points(scenarios, params, runs=job.metrics == "all")
     t_integrated = time.perf_counter()
-    for i, sc, p, result in zip(members, scenarios, params, runs):
-        if isinstance(result, ThunnusError):
-            status[i] = STATUS_CODES["simulation_failed"]
-            messages[job.start + i] = str(result)
-            continue
-        try:
-            rows[i] = point_metrics(result, sc, job.metrics, p)
-        except ThunnusError as exc:
+    if batch is not None:
+        rows = np.asarray(members, dtype=np.int64)
+        ok = batch.ok
+        for i, error in zip(members, batch.errors):
+            if error is not None:
+                status[i] = STATUS_CODES["simulation_failed"]
+                messages[job.start + i] = str(error)
+        values = batch.metrics
+        for q, key in enumerate(exact_columns()):
+            metrics[key][rows] = values[:, q]
+        metrics["n_samples"][rows] = batch.n_samples
+        metrics["polynomial_degree"][rows] = 0.0  # the exact metrics fit no polynomial
+        exits = batch.tank_exit_s
+        metrics["leaves_tank"][rows[ok]] = np.where(np.isnan(exits[ok]), 0.0, 1.0)
+        metrics["tank_exit_s"][rows] = exits
+        unmeasured = ok & np.isnan(values[:, 0])  # fewer than 3 samples in the metrics window
+        for i in rows[unmeasured]:
             status[i] = STATUS_CODES["metrics_failed"]
-            messages[job.start + i] = str(exc)
-    metrics = {k: np.array([r[k] for r in rows], dtype=float) for k in metric_columns(job.metrics)}
+            messages[job.start + i] = f"sweep point {job.start + i}: fewer than 3 samples in the metrics window"
+        if job.metrics == "all":
+            from thunnus.reproduce import measure_polyfit
+
+            for k, (i, sc, result) in enumerate(zip(members, scenarios, batch.results)):
+                if not ok[k] or unmeasured[k]:
+                    continue
+                try:
+                    for key, value in polyfit_columns(measure_polyfit(result, sc)).items():
+                        metrics[key][i] = value
+                except ThunnusError as exc:
+                    status[i] = STATUS_CODES["metrics_failed"]
+                    messages[job.start + i] = str(exc)
+    failed = status != STATUS_CODES["ok"]
+    for key in columns:  # a failed point has NaN in every metric column
+        metrics[key][failed] = np.nan
     t_done = time.perf_counter()
     seconds = {"setup": t_setup - t_start, "integrating": t_integrated - t_setup, "measuring": t_done - t_integrated,
                "cpu": time.process_time() - cpu_start}

@@ -1,14 +1,15 @@
 """The metrics of one sweep point: exactly those ``thunnus simulate`` writes to ``metrics.json``.
 
-One function, :func:`point_metrics`, maps a simulated run to its metric columns by calling the
-single-run path's measurements (:func:`thunnus.reproduce.measure`, the exact metrics of a simulated
-run from its own state, and :func:`thunnus.reproduce.measure_polyfit`, the paper's polynomial method,
-combined by :func:`thunnus.reproduce.with_polyfit` as ``metrics.json`` combines them); nothing is
-re-derived here.
+The exact metrics of a simulated run (``metrics.json``'s primary figures: heading change from the
+state, distance from the integrated arc length, peak rate from ``r``, speed, average rate, the paper's
+radius and the circle-fit radius) and the tank check are computed by the compiled batch integrator
+inside its parallel loop, right after integrating each member, by the same kernels
+(:mod:`thunnus.metrics_exact`) that :func:`thunnus.reproduce.measure` calls for ``metrics.json``.
 
-``[sweep] metrics`` chooses the set: ``"all"`` (the default: every numeric key of ``metrics.json``)
-or ``"exact"`` (only the exact metrics, without the ``*_polyfit`` keys: the paper's polynomial method is
-for noisy video, and it is most of the cost of a point).
+``[sweep] metrics`` chooses the set: ``"exact"`` (the default: the exact metrics only, all compiled)
+or ``"all"`` (adds the paper's polynomial method under the ``*_polyfit`` keys, computed per point in
+Python by :func:`thunnus.reproduce.measure_polyfit` as ``metrics.json`` computes them; it is meant for
+noisy video and costs most of a point's time).
 """
 
 from __future__ import annotations
@@ -16,14 +17,17 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-__all__ = ["METRIC_SETS", "STATUS_CODES", "TANK_COLUMNS", "empty_metrics", "metric_columns", "point_metrics",
+__all__ = ["DEFAULT_METRIC_SET", "METRIC_SETS", "STATUS_CODES", "TANK_COLUMNS", "empty_metrics", "exact_columns",
+           "metric_columns", "point_metrics", "polyfit_columns",
            "tank_columns"]
 
 #: Whether the run leaves the tank (as ``metrics.json``'s ``tank`` says): 1 or 0, and the first exit [s].
 TANK_COLUMNS: tuple[str, ...] = ("leaves_tank", "tank_exit_s")
 
 #: The metric sets a sweep may compute.
-METRIC_SETS: tuple[str, ...] = ("all", "exact")
+METRIC_SETS: tuple[str, ...] = ("exact", "all")
+#: The metric set of a sweep that names none.
+DEFAULT_METRIC_SET = "exact"
 
 #: ``status`` column values: 0 computed, 1 the simulation failed (diverged), 2 the point's values are
 #: invalid for the model (for example a tail angle beyond ``max_tail_deflection``), 3 measuring failed.
@@ -41,6 +45,18 @@ def metric_columns(which: str = "all") -> tuple[str, ...]:
     if which == "exact":
         keys = [k for k in keys if k in probe.to_dict()]
     return (*keys, *TANK_COLUMNS)
+
+
+def exact_columns() -> tuple[str, ...]:
+    """The exact metric columns, in ``metrics.json``'s order (the compiled kernel's values)."""
+    from thunnus.metrics import METRIC_KEYS
+
+    return METRIC_KEYS
+
+
+def polyfit_columns(polyfit) -> dict[str, float]:
+    """The ``*_polyfit`` columns of the paper's polynomial-method metrics of a run, as floats."""
+    return {f"{k}_polyfit": float(v) for k, v in polyfit.to_dict().items() if k != "n_samples"}
 
 
 def tank_columns(result, parameters) -> dict[str, float]:

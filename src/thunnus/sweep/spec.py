@@ -32,7 +32,7 @@ import numpy as np
 from thunnus.errors import ParameterError, ScenarioError, ThunnusError
 from thunnus.parameters import RobotParameters, parameter_info, with_overrides
 from thunnus.scenarios import Scenario, scenario_from_mapping
-from thunnus.sweep.metrics import METRIC_SETS
+from thunnus.sweep.metrics import DEFAULT_METRIC_SET, METRIC_SETS
 from thunnus.sweep.plan import METHODS, Distribution, GridAxis, PlanError, SweepPlan
 
 __all__ = [
@@ -136,7 +136,8 @@ class SweepSpec:
     origin : str
         The file name, for messages.
     metrics : str
-        ``"all"`` (every numeric key of ``metrics.json``) or ``"exact"`` (without the ``*_polyfit`` keys).
+        ``"exact"`` (the default: the exact metrics, compiled) or ``"all"`` (every numeric key of
+        ``metrics.json``, adding the paper's polynomial method under ``*_polyfit``).
     """
 
     scenario: Scenario
@@ -145,7 +146,7 @@ class SweepSpec:
     chunk_size: int | None = None
     plots: tuple[PlotSpec, ...] = ()
     origin: str = "sweep"
-    metrics: str = "all"
+    metrics: str = DEFAULT_METRIC_SET
     _points: dict[str, np.ndarray] = field(default_factory=dict, compare=False, repr=False)
 
     @property
@@ -348,7 +349,7 @@ def _sweep_from_mapping(table, base_parameters, assignments, origin) -> SweepSpe
                 raise PlanError(f"sweep.distributions.{exc}") from None
         plan = SweepPlan(method, distributions=tuple(dists), samples=samples, seed=seed)
 
-    metric_set = sweep.get("metrics", "all")
+    metric_set = sweep.get("metrics", DEFAULT_METRIC_SET)
     if metric_set not in METRIC_SETS:
         raise PlanError(f"sweep.metrics = {metric_set!r}: unknown (one of {', '.join(METRIC_SETS)})")
     plots = _parse_plots(sweep["plot"], plan.keys, metric_set) if "plot" in sweep else ()
