@@ -28,8 +28,9 @@ NO_TURN_THRESHOLD_RAD = 1e-9
 N_EXACT = 8
 # Collinearity limit of the circle fit: smallest over largest singular value of the centred points.
 _COLLINEAR_RATIO = 1e-9
-# Levenberg-Marquardt of the geometric circle fit: relative step and cost change that end it, iterations.
-_LM_TOL = 1e-14
+# Levenberg-Marquardt of the geometric circle fit: the step of the centre (in units of the points'
+# spread) that ends it, and the most iterations. The radius error is second order in the centre's.
+_LM_TOL = 1e-10
 _LM_MAX_ITERATIONS = 200
 
 
@@ -91,17 +92,19 @@ def simpson_arc_length(t, u, v, lo, hi):
 
 
 @njit(cache=True)
-def _circle_cost(u, v, cx, cy):
+def _circle_cost(u, v, cx, cy, shift):
+    """Sum of squared residuals ``d_i - mean(d)`` about the centre, and ``mean(d)`` (one pass, shifted sums)."""
     n = u.size
-    mean = 0.0
+    s1 = 0.0
+    s2 = 0.0
     for i in range(n):
-        mean += math.hypot(u[i] - cx, v[i] - cy)
-    mean /= n
-    cost = 0.0
-    for i in range(n):
-        r = math.hypot(u[i] - cx, v[i] - cy) - mean
-        cost += r * r
-    return cost, mean
+        du = u[i] - cx
+        dv = v[i] - cy
+        e = math.sqrt(du * du + dv * dv) - shift
+        s1 += e
+        s2 += e * e
+    mean = s1 / n
+    return max(s2 - n * mean * mean, 0.0), shift + mean
 
 
 @njit(cache=True)
@@ -190,43 +193,48 @@ def circle_fit_radius(x, y, fallback_sign):
     cy = -a2 / (2.0 * a0)
 
     # Levenberg-Marquardt on the centre (Marquardt's scaling by the diagonal of J^T J)
-    cost, _ = _circle_cost(u, v, cx, cy)
+    cost, rho = _circle_cost(u, v, cx, cy, 1.0)
     lam = 1e-3
     done = False
     for _ in range(_LM_MAX_ITERATIONS):
         if not (math.isfinite(cx) and math.isfinite(cy)):
             break
-        mean = 0.0
-        mjx = 0.0
-        mjy = 0.0
+        # J_i = -(u_i - cx, v_i - cy) / d_i less its mean; residual d_i - mean(d): sums of one pass
+        s_d = 0.0
+        s_ax = 0.0
+        s_ay = 0.0
+        s_axx = 0.0
+        s_axy = 0.0
+        s_ayy = 0.0
+        s_axd = 0.0
+        s_ayd = 0.0
         for i in range(n):
             du = u[i] - cx
             dv = v[i] - cy
-            d = math.hypot(du, dv)
-            mean += d
+            d = math.sqrt(du * du + dv * dv)
             if d > 0.0:
-                mjx += -du / d
-                mjy += -dv / d
-        mean /= n
-        mjx /= n
-        mjy /= n
-        a11 = 0.0
-        a12 = 0.0
-        a22 = 0.0
-        g1 = 0.0
-        g2 = 0.0
-        for i in range(n):
-            du = u[i] - cx
-            dv = v[i] - cy
-            d = math.hypot(du, dv)
-            jx = (-du / d if d > 0.0 else 0.0) - mjx
-            jy = (-dv / d if d > 0.0 else 0.0) - mjy
-            r = d - mean
-            a11 += jx * jx
-            a12 += jx * jy
-            a22 += jy * jy
-            g1 += jx * r
-            g2 += jy * r
+                ax = -du / d
+                ay = -dv / d
+            else:
+                ax = 0.0
+                ay = 0.0
+            e = d - rho
+            s_d += e
+            s_ax += ax
+            s_ay += ay
+            s_axx += ax * ax
+            s_axy += ax * ay
+            s_ayy += ay * ay
+            s_axd += ax * e
+            s_ayd += ay * e
+        mjx = s_ax / n
+        mjy = s_ay / n
+        me = s_d / n
+        a11 = s_axx - n * mjx * mjx
+        a12 = s_axy - n * mjx * mjy
+        a22 = s_ayy - n * mjy * mjy
+        g1 = s_axd - n * mjx * me
+        g2 = s_ayd - n * mjy * me
         if math.hypot(g1, g2) <= 1e-300:
             break
         improved = False
@@ -241,22 +249,22 @@ def circle_fit_radius(x, y, fallback_sign):
             sy = -(b11 * g2 - a12 * g1) / det
             nx = cx + sx
             ny = cy + sy
-            new_cost, _ = _circle_cost(u, v, nx, ny)
+            new_cost, new_rho = _circle_cost(u, v, nx, ny, rho)
             if new_cost <= cost:
                 step = math.hypot(sx, sy)
                 size = math.hypot(cx, cy)
-                drop = cost - new_cost
                 cx, cy = nx, ny
                 lam = max(lam * 0.1, 1e-12)
                 improved = True
-                done = step <= _LM_TOL * (size + _LM_TOL) or drop <= _LM_TOL * cost
+                done = step <= _LM_TOL * (size + 1.0)
                 cost = new_cost
+                rho = new_rho
                 break
             lam *= 10.0
         if not improved or done:
             break
 
-    _, radius = _circle_cost(u, v, cx, cy)
+    _, radius = _circle_cost(u, v, cx, cy, rho)
     radius *= scale
     if not math.isfinite(radius):
         return inf
