@@ -6,7 +6,9 @@ Measures, on this machine, in one run:
    of the same equations (the `paper` model of a biased swimming turn), 100 tail angles x 100 values of
    k, 30 s each, on one core; its process start is included;
 2. the same 10,000 biased runs of 30 s through ``thunnus sweep`` (a subprocess: process start, imports,
-   plan, integration, every metric, Parquet/CSV output), with 1 and 2 workers;
+   plan, integration, metrics, Parquet/CSV output) with 2 workers: the default metric set (the exact
+   metrics, computed compiled inside the batch integrator) and ``metrics = "all"`` (adding the paper's
+   polynomial method, ``*_polyfit``, per point in Python);
 3. the same through a loop of single ``thunnus.simulation.simulate`` calls (each one SciPy ``solve_ivp``
    run, the baseline a researcher would write) plus the same metrics: a random sample of points is
    timed and the total extrapolated (said so in the table);
@@ -68,7 +70,7 @@ def wall(cmd, **kwargs) -> tuple[float, subprocess.CompletedProcess]:
     return elapsed, proc
 
 
-def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0, metrics: str = "all") -> Path:
+def sweep_file(root: Path, n_theta: int, n_k: int, duration_s: float = 30.0, metrics: str = "exact") -> Path:
     path = root / f"sweep_{n_theta}x{n_k}_{metrics}.toml"
     path.write_text(textwrap.dedent(f"""\
         [scenario]
@@ -194,15 +196,16 @@ def main() -> None:
         print(f"C RK4: {c_wall:.3f} s wall ({c_inner:.3f} s integrating), compile {compile_s:.2f} s, "
               f"final heading within {100 * c_err:.3f} % of simulate")
 
-        big = sweep_file(root, 100, 100, duration)
+        load_start = os.getloadavg()
+        big = sweep_file(root, 100, 100, duration)  # the default metric set: exact, compiled
         run_sweep(root, sweep_file(root, 4, 2, 2.0), 1, "warm")  # compile caches, as any second run has
         sweeps = {}
         for workers in (2,):  # the machine's two cores; the 2,000-point table below varies the workers
             sweeps[workers] = run_sweep(root, big, workers, f"big{workers}")
-            print(f"thunnus sweep 10,000 x 30 s, {workers} worker(s): {sweeps[workers][0]:.2f} s "
-                  f"(compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
-        exact = run_sweep(root, sweep_file(root, 100, 100, duration, "exact"), 2, "big_exact")
-        print(f"thunnus sweep 10,000 x 30 s, metrics = exact, 2 workers: {exact[0]:.2f} s")
+            print(f"thunnus sweep 10,000 x 30 s (default metrics: exact), {workers} worker(s): "
+                  f"{sweeps[workers][0]:.2f} s (compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
+        every = run_sweep(root, sweep_file(root, 100, 100, duration, "all"), 2, "big_all")
+        print(f"thunnus sweep 10,000 x 30 s, metrics = all, 2 workers: {every[0]:.2f} s")
         ivp_s, exact_s, polyfit_s, sample = solve_ivp_loop(args.loop_sample, duration)
         loop_total = (ivp_s + exact_s + polyfit_s) * 10_000
         loop_exact = (ivp_s + exact_s) * 10_000
@@ -235,35 +238,41 @@ def main() -> None:
     best_workers = min(sweeps, key=lambda w: sweeps[w][0])
     rows = [
         ("C RK4 yardstick (cc -O2, dt 0.01 s, 1 core), process included", f"{c_wall:.2f} s", f"{CPU['c']:.2f} s"),
-        *[(f"`thunnus sweep` with --workers {w} (process start included)",
+        *[(f"`thunnus sweep` with --workers {w}, default metrics (exact, compiled), process start included",
            f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)", f"{s[1]['cpu_seconds']:.2f} s")
           for w, s in sweeps.items()],
-        ("`thunnus sweep` with --workers 2 and `metrics = \"exact\"` (no `*_polyfit` columns)",
-         f"{exact[0]:.2f} s (computing {exact[1]['compute_seconds']:.2f} s)", f"{exact[1]['cpu_seconds']:.2f} s"),
-        (f"loop of `simulate` (solve_ivp) + every metric of `metrics.json`, extrapolated from {sample} random "
-         "points (one process, one core)",
-         f"{loop_total:.0f} s ({(ivp_s + exact_s + polyfit_s) * 1e3:.1f} ms per point: solve_ivp {ivp_s * 1e3:.1f}, "
-         f"exact metrics {exact_s * 1e3:.1f}, polyfit metrics {polyfit_s * 1e3:.1f})", "-"),
-        ("the same loop with the exact metrics only", f"{loop_exact:.0f} s", "-"),
+        ("`thunnus sweep` with --workers 2 and `metrics = \"all\"` (adds the `*_polyfit` columns, Python per point)",
+         f"{every[0]:.2f} s (computing {every[1]['compute_seconds']:.2f} s)", f"{every[1]['cpu_seconds']:.2f} s"),
+        (f"loop of `simulate` (solve_ivp) + the exact metrics, extrapolated from {sample} random points (one "
+         "process, one core)",
+         f"{loop_exact:.0f} s ({(ivp_s + exact_s) * 1e3:.1f} ms per point: solve_ivp {ivp_s * 1e3:.1f}, "
+         f"exact metrics {exact_s * 1e3:.2f})", "-"),
+        ("the same loop with every metric of `metrics.json` (adds the polyfit metrics, "
+         f"{polyfit_s * 1e3:.1f} ms per point)", f"{loop_total:.0f} s", "-"),
         ("`thunnus sweep` of a single 2-s point (the fixed cost: process start, imports, output), best of 3",
          f"{start_s:.2f} s", "-"),
     ]
-    best = sweeps[min(sweeps, key=lambda w: sweeps[w][0])][1]
+    best = sweeps[best_workers][1]
     ws = best.get("worker_seconds", {})
-    breakdown = (f"- where the sweep's time goes (summed over its chunks, wall time in the workers): integrating "
-                 f"{ws.get('integrating', float('nan')):.2f} s, measuring (the metrics of `metrics.json`) "
-                 f"{ws.get('measuring', float('nan')):.2f} s, building the points' parameter sets and phases "
-                 f"{ws.get('setup', float('nan')):.2f} s; the integration alone is "
-                 f"{ws.get('integrating', float('nan')) / c_wall:.2f} x the C yardstick's time.")
+
+    def verdict(ok: bool) -> str:
+        return "met" if ok else "**not met**"
+
+    breakdown = (f"- where the default sweep's time goes (summed over its chunks, wall time in the workers): "
+                 f"integrating and measuring in the compiled loop {ws.get('integrating', float('nan')):.2f} s "
+                 f"(the workers' CPU time {ws.get('cpu', float('nan')):.2f} s), the rest of measuring "
+                 f"{ws.get('measuring', float('nan')):.3f} s, building the points' parameter sets and phases "
+                 f"{ws.get('setup', float('nan')):.2f} s; the sweep's computing {best['compute_seconds']:.2f} s "
+                 f"of its {best_sweep:.2f} s end to end.")
     summary = [
-        f"- 10,000-point sweep: **{best_sweep:.1f} s** end to end (best with --workers {best_workers}); target < 20 s.",
-        f"- against the solve_ivp loop: **{loop_total / best_sweep:.1f} x** faster with every metric, "
-        f"**{loop_exact / exact[0]:.1f} x** with the exact metrics only; target >= 50 x. Integration alone: "
-        f"solve_ivp {ivp_s * 1e4:.0f} s for 10,000 points against the sweep's "
-        f"{best.get('worker_seconds', {}).get('integrating', float('nan')):.1f} s.",
-        f"- against the C yardstick: **{best_sweep / c_wall:.1f} x** its wall time "
-        f"({min(s[1]['cpu_seconds'] for s in sweeps.values()) / CPU['c']:.1f} x its CPU time); target <= 3 x. "
-        "The C program "
+        f"- 10,000-point sweep (default metrics): **{best_sweep:.1f} s** end to end (--workers {best_workers}); "
+        f"target < 20 s: {verdict(best_sweep < 20)}. With `metrics = \"all\"`: {every[0]:.1f} s.",
+        f"- against the solve_ivp loop with the same metrics: **{loop_exact / best_sweep:.1f} x** faster "
+        f"(exact metrics); target >= 50 x: {verdict(loop_exact / best_sweep >= 50)}. With every metric: "
+        f"{loop_total / every[0]:.1f} x. Integration alone: solve_ivp {ivp_s * 1e4:.0f} s for 10,000 points.",
+        f"- against the C yardstick: **{best_sweep / c_wall:.2f} x** its wall time "
+        f"({min(s[1]['cpu_seconds'] for s in sweeps.values()) / CPU['c']:.2f} x its CPU time); target <= 3 x: "
+        f"{verdict(best_sweep / c_wall <= 3)}. The C program "
         f"integrates only (no samples kept, no metrics, no output files); its final heading agrees with "
         f"`simulate` within {100 * c_err:.2f} % on a sample of 5 points.",
         breakdown,
@@ -276,9 +285,10 @@ def main() -> None:
         "## Sweeps", "",
         f"Measured with `python bench/bench_sweep.py --write docs/performance.md` on {date.today().isoformat()}: "
         f"{os.cpu_count()} cores ({cpu_model()}), Python {platform.python_version()}, NumPy {np.__version__}; "
-        f"load average at the end {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f} (a shared machine: other jobs may "
+        f"load average (1, 5, 15 min) at the start {load_start[0]:.2f}, {load_start[1]:.2f}, {load_start[2]:.2f} "
+        f"and at the end {load[0]:.2f}, {load[1]:.2f}, {load[2]:.2f} (a shared machine: other jobs may "
         "run at the same time). Every sweep is a fresh `thunnus sweep` process (imports and Numba's cached "
-        "machine code loaded, plan, integration, every metric of `metrics.json`, Parquet and CSV written); "
+        "machine code loaded, plan, integration, metrics, Parquet and CSV written); "
         "one small sweep runs first so that the compile cache is warm, as on any run after the first. "
         f"How busy the machine was: the single-threaded C program got {100 * CPU['c'] / c_wall:.0f} % of a core "
         f"(CPU time / wall time), so wall times here are about {c_wall / CPU['c']:.1f} x an idle machine's; the "
@@ -287,15 +297,12 @@ def main() -> None:
         "| what | wall time | CPU time (all processes) |", "|---|---|---|",
         *[f"| {a} | {b} | {c} |" for a, b, c in rows], "",
         *summary, "",
-        ('What the numbers say: the compiled integration (`thunnus.batch`) is within about 2-3 x of the C '
-         'yardstick and far faster than the loop of `solve_ivp` calls; the targets are missed because of the '
-         "metrics every row carries. With every metric of `metrics.json`, the paper's polynomial method "
-         '(`*_polyfit`: Chebyshev fits of the path and the heading, the tail-beat search, a Savitzky-Golay '
-         "rate and a second circle fit) takes most of a point's time, and the exact metrics alone still cost "
-         "several times the integration. They are the single-run path's functions "
-         "(`thunnus.reproduce.measure`, `measure_polyfit`), called unchanged, so their cost is the sweep's "
-         'floor: making them faster is the way to the targets. On this shared machine more workers did not '
-         'help: the other jobs held the cores.'),
+        ("How the sweep measures: each member's exact metrics (heading change from the state, the integrated "
+         "arc length, speed, average and peak rate, the paper's radius, the circle-fit radius) and its tank "
+         "check are computed by compiled kernels (`thunnus.metrics_exact`) inside the batch integrator's "
+         "parallel loop right after the member is integrated; `metrics.json` of `thunnus simulate` calls the "
+         "same kernels. The paper's polynomial method (`*_polyfit`) is still Python per point and is computed "
+         "only with `metrics = \"all\"`."),
         "",
         "Points per second against workers (2,000 points of 30 s; 'end to end' includes the process start):", "",
         "| workers | points/s end to end | points/s computing |", "|---|---|---|",

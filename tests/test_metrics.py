@@ -17,6 +17,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 import thunnus.metrics as metrics_module
+import thunnus.metrics_polyfit as metrics_polyfit_module
 from thunnus.errors import ParameterError, ThunnusError
 from thunnus.metrics import (
     ManeuverMetrics,
@@ -458,8 +459,9 @@ def test_to_dict_keys_and_types() -> None:
         m.distance_m = 1.0  # type: ignore[misc]
 
 
-def test_docstring_example() -> None:
-    result = doctest.testmod(metrics_module, optionflags=doctest.NORMALIZE_WHITESPACE)
+@pytest.mark.parametrize("module", [metrics_module, metrics_polyfit_module])
+def test_docstring_example(module) -> None:
+    result = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
     assert result.attempted > 0 and result.failed == 0
 
 

@@ -50,7 +50,8 @@ def sweep_command(
     if outcome.n_leaving_tank:
         failed += (f"; note: in {outcome.n_leaving_tank} points the robot leaves the tank of the parameter set "
                    "(leaves_tank = 1)")
-    typer.echo(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}), "
+    which = "exact metrics, compiled" if spec.metrics == "exact" else "exact and *_polyfit metrics"
+    typer.echo(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}; {which}), "
                f"{outcome.computed_points} computed{resumed} in {outcome.seconds:.1f} s{failed}")
 
 

@@ -17,9 +17,8 @@ from __future__ import annotations
 import math
 from functools import lru_cache
 
-__all__ = ["DEFAULT_METRIC_SET", "METRIC_SETS", "STATUS_CODES", "TANK_COLUMNS", "empty_metrics", "exact_columns",
-           "metric_columns", "point_metrics", "polyfit_columns",
-           "tank_columns"]
+__all__ = ["DEFAULT_METRIC_SET", "METRIC_SETS", "METRIC_SET_NOTES", "STATUS_CODES", "TANK_COLUMNS", "empty_metrics",
+           "exact_columns", "metric_columns", "point_metrics", "polyfit_columns", "tank_columns"]
 
 #: Whether the run leaves the tank (as ``metrics.json``'s ``tank`` says): 1 or 0, and the first exit [s].
 TANK_COLUMNS: tuple[str, ...] = ("leaves_tank", "tank_exit_s")
@@ -28,6 +27,12 @@ TANK_COLUMNS: tuple[str, ...] = ("leaves_tank", "tank_exit_s")
 METRIC_SETS: tuple[str, ...] = ("exact", "all")
 #: The metric set of a sweep that names none.
 DEFAULT_METRIC_SET = "exact"
+#: What each metric set holds (results.json's ``metrics_note``, and the summary line).
+METRIC_SET_NOTES = {
+    "exact": "exact metrics of the simulated runs (metrics.json's primary figures), compiled; "
+             "no *_polyfit columns (metrics = \"all\" adds them)",
+    "all": "exact metrics (compiled) and the paper's polynomial method (*_polyfit, per point in Python)",
+}
 
 #: ``status`` column values: 0 computed, 1 the simulation failed (diverged), 2 the point's values are
 #: invalid for the model (for example a tail angle beyond ``max_tail_deflection``), 3 measuring failed.

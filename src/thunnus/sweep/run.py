@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from thunnus.sweep.execute import connect_scheduler, make_jobs, run_jobs
-from thunnus.sweep.metrics import STATUS_CODES, metric_columns
+from thunnus.sweep.metrics import METRIC_SET_NOTES, STATUS_CODES, metric_columns
 from thunnus.sweep.spec import SweepError, SweepSpec, input_column, sweep_from_mapping
 from thunnus.sweep.store import SweepStore, store_path
 
@@ -215,6 +215,7 @@ def run_sweep(spec: SweepSpec, out: Path, *, workers: int = 1, scheduler: str | 
             meta = {
                 "complete": True, "plan_hash": plan_hash, "sweep_file": spec.origin,
                 "method": spec.plan.method, "keys": list(spec.keys), "metrics": spec.metrics,
+                "metrics_note": METRIC_SET_NOTES[spec.metrics],
                 "columns": {input_column(k): k for k in spec.keys},
                 "samples": spec.plan.samples or None, "seed": spec.plan.seed if spec.plan.samples else None,
                 "n_points": n, "n_failed": n_failed, "n_leaving_tank": n_outside, "status_codes": STATUS_CODES,
