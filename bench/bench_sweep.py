@@ -204,8 +204,13 @@ def main() -> None:
             sweeps[workers] = run_sweep(root, big, workers, f"big{workers}")
             print(f"thunnus sweep 10,000 x 30 s (default metrics: exact), {workers} worker(s): "
                   f"{sweeps[workers][0]:.2f} s (compute {sweeps[workers][1]['compute_seconds']:.2f} s)")
-        every = run_sweep(root, sweep_file(root, 100, 100, duration, "all"), 2, "big_all")
-        print(f"thunnus sweep 10,000 x 30 s, metrics = all, 2 workers: {every[0]:.2f} s")
+        # metrics = "all" (the *_polyfit columns, Python per point) on the 2,000-point grid, scaled to
+        # 10,000 points by its compute time (said so in the table)
+        every_small = run_sweep(root, sweep_file(root, 50, 40, duration, "all"), 2, "medium_all")
+        every_compute = every_small[1]["compute_seconds"] * 10_000 / every_small[1]["n_points"]
+        every = (every_small[0] - every_small[1]["compute_seconds"] + every_compute, every_small[1])
+        print(f"thunnus sweep 2,000 x 30 s, metrics = all, 2 workers: {every_small[0]:.2f} s "
+              f"-> about {every[0]:.0f} s for 10,000")
         ivp_s, exact_s, polyfit_s, sample = solve_ivp_loop(args.loop_sample, duration)
         loop_total = (ivp_s + exact_s + polyfit_s) * 10_000
         loop_exact = (ivp_s + exact_s) * 10_000
@@ -241,8 +246,10 @@ def main() -> None:
         *[(f"`thunnus sweep` with --workers {w}, default metrics (exact, compiled), process start included",
            f"{s[0]:.2f} s (computing {s[1]['compute_seconds']:.2f} s)", f"{s[1]['cpu_seconds']:.2f} s")
           for w, s in sweeps.items()],
-        ("`thunnus sweep` with --workers 2 and `metrics = \"all\"` (adds the `*_polyfit` columns, Python per point)",
-         f"{every[0]:.2f} s (computing {every[1]['compute_seconds']:.2f} s)", f"{every[1]['cpu_seconds']:.2f} s"),
+        ("`thunnus sweep` with --workers 2 and `metrics = \"all\"` (adds the `*_polyfit` columns, Python per "
+         "point), measured on the 2,000-point grid (50 x 40) and scaled by its compute time",
+         f"about {every[0]:.0f} s (2,000 points: {every_small[0]:.2f} s, computing "
+         f"{every_small[1]['compute_seconds']:.2f} s)", f"2,000 points: {every_small[1]['cpu_seconds']:.2f} s"),
         (f"loop of `simulate` (solve_ivp) + the exact metrics, extrapolated from {sample} random points (one "
          "process, one core)",
          f"{loop_exact:.0f} s ({(ivp_s + exact_s) * 1e3:.1f} ms per point: solve_ivp {ivp_s * 1e3:.1f}, "
@@ -266,10 +273,11 @@ def main() -> None:
                  f"of its {best_sweep:.2f} s end to end.")
     summary = [
         f"- 10,000-point sweep (default metrics): **{best_sweep:.1f} s** end to end (--workers {best_workers}); "
-        f"target < 20 s: {verdict(best_sweep < 20)}. With `metrics = \"all\"`: {every[0]:.1f} s.",
+        f"target < 20 s: {verdict(best_sweep < 20)}. With `metrics = \"all\"`: about {every[0]:.0f} s (scaled from "
+        "2,000 points).",
         f"- against the solve_ivp loop with the same metrics: **{loop_exact / best_sweep:.1f} x** faster "
         f"(exact metrics); target >= 50 x: {verdict(loop_exact / best_sweep >= 50)}. With every metric: "
-        f"{loop_total / every[0]:.1f} x. Integration alone: solve_ivp {ivp_s * 1e4:.0f} s for 10,000 points.",
+        f"about {loop_total / every[0]:.1f} x. Integration alone: solve_ivp {ivp_s * 1e4:.0f} s for 10,000 points.",
         f"- against the C yardstick: **{best_sweep / c_wall:.2f} x** its wall time "
         f"({min(s[1]['cpu_seconds'] for s in sweeps.values()) / CPU['c']:.2f} x its CPU time); target <= 3 x: "
         f"{verdict(best_sweep / c_wall <= 3)}. The C program "

@@ -492,14 +492,14 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
                 errors[i] = exc
     metric_values = tank_exit = counts = None
     if measure:
-        from thunnus.reproduce import measure as measure_run
-        from thunnus.tank import run_tank_check
-
         metric_values = np.full((n, N_EXACT), np.nan)
         tank_exit = np.full(n, np.nan)
         counts = np.zeros(n, dtype=np.int64)
         for i, (sc, params, _) in enumerate(members):
-            if results[i] is not None:
+            if results[i] is not None:  # a closed-loop member, run by simulate: the single-run path
+                from thunnus.reproduce import measure as measure_run
+                from thunnus.tank import run_tank_check
+
                 exact = measure_run(results[i], sc)
                 metric_values[i] = list(exact.to_dict().values())[:N_EXACT]
                 counts[i] = exact.n_samples

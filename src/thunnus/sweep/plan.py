@@ -25,7 +25,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy import stats
 
 __all__ = [
     "DISTRIBUTIONS",
@@ -37,6 +36,13 @@ __all__ = [
     "latin_hypercube_points",
     "monte_carlo_points",
 ]
+
+
+def _stats():
+    """:mod:`scipy.stats`, imported on first use (it takes most of a second to import; a grid needs none)."""
+    from scipy import stats
+
+    return stats
 
 METHODS = ("grid", "latin_hypercube", "monte_carlo")
 
@@ -175,7 +181,7 @@ class Distribution:
             raise PlanError(f"{key}: triangular mode = {v['mode']} must lie in [low, high]")
         if name == "truncated_normal":
             a, b = (v["low"] - v["mean"]) / v["std"], (v["high"] - v["mean"]) / v["std"]
-            mass = float(stats.norm.cdf(b) - stats.norm.cdf(a))
+            mass = float(_stats().norm.cdf(b) - _stats().norm.cdf(a))
             if mass < _MIN_TRUNCATED_MASS:
                 raise PlanError(
                     f"{key}: truncated_normal bounds [{v['low']}, {v['high']}] hold {mass:.2g} of the "
@@ -184,18 +190,18 @@ class Distribution:
     def _frozen(self):
         v = self.fields
         if self.name == "uniform":
-            return stats.uniform(loc=v["low"], scale=v["high"] - v["low"])
+            return _stats().uniform(loc=v["low"], scale=v["high"] - v["low"])
         if self.name == "loguniform":
-            return stats.loguniform(v["low"], v["high"])
+            return _stats().loguniform(v["low"], v["high"])
         if self.name == "normal":
-            return stats.norm(loc=v["mean"], scale=v["std"])
+            return _stats().norm(loc=v["mean"], scale=v["std"])
         if self.name == "truncated_normal":
             a, b = (v["low"] - v["mean"]) / v["std"], (v["high"] - v["mean"]) / v["std"]
-            return stats.truncnorm(a, b, loc=v["mean"], scale=v["std"])
+            return _stats().truncnorm(a, b, loc=v["mean"], scale=v["std"])
         if self.name == "lognormal":
-            return stats.lognorm(s=v["sigma"], scale=v["median"])
+            return _stats().lognorm(s=v["sigma"], scale=v["median"])
         width = v["high"] - v["low"]
-        return stats.triang(c=(v["mode"] - v["low"]) / width, loc=v["low"], scale=width)
+        return _stats().triang(c=(v["mode"] - v["low"]) / width, loc=v["low"], scale=width)
 
     def ppf(self, q: np.ndarray) -> np.ndarray:
         """Inverse cumulative distribution at probabilities ``q`` in (0, 1)."""
