@@ -45,13 +45,16 @@ def test_dask_cluster_matches_local_run_point_for_point(tmp_path):
     assert (tmp_path / "dask" / "results.csv").read_text() == (tmp_path / "local" / "results.csv").read_text()
 
 
-def test_local_worker_processes_match_the_serial_run_point_for_point(tmp_path):
+@pytest.mark.parametrize("metrics", ["exact", "all"])  # Numba threads here; local processes for "all"
+def test_local_workers_match_the_serial_run_point_for_point(tmp_path, metrics):
     sweep = tmp_path / "sweep.toml"
-    sweep.write_text(SWEEP)
+    sweep.write_text(SWEEP.replace('method = "monte_carlo"', f'method = "monte_carlo"\nmetrics = "{metrics}"'))
     spec = load_sweep(sweep)
+    assert spec.metrics == metrics
     run_sweep(spec, tmp_path / "serial", plots=False)
     parallel = run_sweep(spec, tmp_path / "workers", workers=2, plots=False)
     assert parallel.computed_points == 12
     want, got = read_results(tmp_path / "serial"), read_results(tmp_path / "workers")
+    assert any(name.endswith("_polyfit") for name in want) == (metrics == "all")
     for name in want:
         np.testing.assert_array_equal(got[name], want[name], err_msg=name)

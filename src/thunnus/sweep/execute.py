@@ -252,6 +252,18 @@ def _run_serial(jobs, on_result):
         on_result(compute_chunk(job))
 
 
+def _run_threads(jobs, threads: int, on_result):
+    """Compute the chunks here, the batch integrator's parallel loop on ``threads`` Numba threads."""
+    import numba
+
+    previous = numba.get_num_threads()
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    try:
+        _run_serial(jobs, on_result)
+    finally:
+        numba.set_num_threads(previous)
+
+
 def _run_processes(jobs, workers: int, on_result):
     import multiprocessing
 
@@ -308,7 +320,9 @@ def run_jobs(jobs: Sequence[ChunkJob], on_result: Callable[[ChunkRows], None], *
     """Compute ``jobs``, calling ``on_result`` in this process for each finished chunk (any order).
 
     ``scheduler`` (a Dask address, or an already connected ``client``) takes precedence over
-    ``workers``; ``workers = 1`` computes here.
+    ``workers``; ``workers = 1`` computes here (the batch integrator on all of Numba's threads). With
+    the exact metric set, ``workers = N`` computes here on N Numba threads (the whole point is compiled);
+    with ``metrics = "all"`` (Python per point for the ``*_polyfit`` columns) in N local processes.
     """
     if not jobs:
         return
@@ -320,6 +334,11 @@ def run_jobs(jobs: Sequence[ChunkJob], on_result: Callable[[ChunkRows], None], *
         finally:
             if own:
                 client.close()
+    elif workers > 1 and all(job.metrics == "exact" for job in jobs):
+        # every point is compiled code from start to end (integration and exact metrics in the batch
+        # integrator's parallel loop): threads share the work without processes to start and feed
+        # (measured: 10,000 points in 5.7 s here against 8.2 s in 2 processes)
+        _run_threads(jobs, workers, on_result)
     elif workers > 1:
         _run_processes(jobs, min(workers, len(jobs)), on_result)
     else:
