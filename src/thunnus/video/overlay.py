@@ -8,7 +8,8 @@ Two forms:
   (frame, time, and for problem frames what is wrong) and, in a bar under the frame, a key to the
   marks. By default it is drawn on the reduced grey copies of the frames kept while tracking
   (:class:`~thunnus.video.source.FrameStore`) and encoded in a second thread, so the video is not
-  decoded twice;
+  decoded twice; :class:`OverlayJob` runs it in a forked worker process beside the caller's other
+  work (the default ``thunnus track`` writes its tables meanwhile);
 - :func:`write_overlay_strips`: ``overlay.png`` (one full frame with the whole trail and the key) and
   ``overlay_strip.png``, a grid of tiles around the fish at frames spread over the video (problem frames
   among them), each tile as wide as the fish needs and with its label in a bar above it, so wide, short
@@ -20,7 +21,11 @@ Colours are BGR (OpenCV). Points are drawn with sub-pixel precision (``shift`` b
 from __future__ import annotations
 
 import math
+import os
 import queue
+import select
+import signal
+import sys
 import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -28,11 +33,18 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from thunnus.errors import InputFileError
+from thunnus.errors import InputFileError, ThunnusError
 from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking import ProblemKind, Track
 
-__all__ = ["OVERLAY_SCALE", "draw_frame", "overlay_scale", "write_overlay_strips", "write_overlay_video"]
+__all__ = [
+    "OVERLAY_SCALE",
+    "OverlayJob",
+    "draw_frame",
+    "overlay_scale",
+    "write_overlay_strips",
+    "write_overlay_video",
+]
 
 _SHIFT = 4
 _NOSE = (40, 40, 230)
@@ -333,6 +345,130 @@ def write_overlay_video(
     if failure:
         raise failure[0]
     return path
+
+
+class OverlayJob:
+    """:func:`write_overlay_video` in a worker process, so that it runs beside the caller's other work.
+
+    With ``fork=True``, on Linux, when the calling process has no other thread running, the worker is a
+    ``fork`` of the caller: it inherits the track and the kept frames (no copying, no pickling) and draws and encodes
+    the overlay on the other core while the caller writes its tables. Elsewhere (or with other threads
+    running, where forking is unsafe) the overlay is written in this process by :meth:`wait`.
+
+    ``fork`` is off by default, and ``thunnus track`` leaves it off: once, under the test suite, a run
+    with the forked worker stalled for longer than the worker's own stall limit and the cause was not
+    found (native thread pools of OpenCV, OpenBLAS or Numba are not fork-safe). A user who wants the
+    speed can pass ``fork=True`` from Python.
+
+    Use as a context manager: leaving it on an exception (including ``KeyboardInterrupt``) stops the
+    worker, so nothing keeps writing into a directory being cleaned up.
+    """
+
+    #: Seconds without a progress report after which the worker is taken for stuck.
+    STALL_S = 60.0
+
+    def __init__(
+        self,
+        source: FrameSource,
+        tracks: Track | Sequence[Track],
+        path: str | Path,
+        *,
+        frames: FrameStore | None = None,
+        trail_every_s: float = 0.5,
+        fork: bool = False,
+    ) -> None:
+        self.path = Path(path)
+        self._call = (source, tracks, self.path, frames, trail_every_s)
+        self._pid: int | None = None
+        self._pipe: int | None = None
+        self.forked = False
+        if fork and sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1:
+            self._fork()
+
+    def _fork(self) -> None:
+        read_end, write_end = os.pipe()
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:  # the worker: write the overlay, report a failure through the pipe, never return
+            code = 0
+            try:
+                os.close(read_end)
+                signal.signal(signal.SIGINT, signal.SIG_IGN)  # the caller stops the worker itself
+                self._write(lambda done, total: os.write(write_end, b"."))
+            except BaseException as exc:  # noqa: BLE001 - every failure goes to the caller
+                code = 1
+                text = str(exc) if isinstance(exc, ThunnusError) else f"{self.path}: overlay failed: {exc!r}"
+                try:
+                    os.write(write_end, b"!" + text.encode("utf-8", "replace")[:4000])
+                except OSError:
+                    pass
+            finally:
+                os._exit(code)
+        os.close(write_end)
+        self._pid, self._pipe, self.forked = pid, read_end, True
+
+    def _write(self, progress: Callable[[int, int], object] | None = None) -> None:
+        source, tracks, path, frames, every = self._call
+        write_overlay_video(source, tracks, path, frames=frames, trail_every_s=every, progress=progress)
+
+    def wait(self) -> Path:
+        """Wait for the overlay (or write it now when not forked); raise the worker's failure.
+
+        The worker reports every 25 frames; one that reports nothing for :data:`STALL_S` seconds is
+        stopped and the overlay is written in this process instead.
+        """
+        if self._pid is None:
+            self._write()
+            return self.path
+        message = b""
+        assert self._pipe is not None
+        stalled = False
+        try:
+            while True:
+                ready, _, _ = select.select([self._pipe], [], [], self.STALL_S)
+                if not ready:
+                    stalled = True
+                    break
+                chunk = os.read(self._pipe, 4096)
+                if not chunk:
+                    break
+                message += chunk
+        finally:
+            if stalled:
+                self.cancel()
+            else:
+                os.close(self._pipe)
+                self._pipe = None
+                _, status = os.waitpid(self._pid, 0)
+                self._pid = None
+        if stalled:
+            self._write()
+            return self.path
+        code = os.waitstatus_to_exitcode(status)
+        if code != 0:
+            text = message.partition(b"!")[2].decode("utf-8", "replace").strip()
+            raise InputFileError(text or f"{self.path}: the overlay worker stopped (status {code})")
+        return self.path
+
+    def cancel(self) -> None:
+        """Stop the worker (if any) and wait for it to end."""
+        if self._pid is not None:
+            try:
+                os.kill(self._pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+            os.waitpid(self._pid, 0)
+            self._pid = None
+        if self._pipe is not None:
+            os.close(self._pipe)
+            self._pipe = None
+
+    def __enter__(self) -> OverlayJob:
+        return self
+
+    def __exit__(self, exc_type: object, *rest: object) -> None:
+        self.cancel()
 
 
 def _tile(
