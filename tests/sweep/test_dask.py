@@ -28,7 +28,21 @@ SWEEP = textwrap.dedent("""\
     """)
 
 
-def test_dask_cluster_matches_local_run_point_for_point(tmp_path):
+@pytest.fixture
+def no_lingering_dask_thread():
+    """After the in-process cluster, stop distributed's offload thread (it would outlive the test and make
+    later tests that fork refuse to: the video overlay forks only from a single-threaded process)."""
+    yield
+    from concurrent.futures import ThreadPoolExecutor
+
+    import distributed.utils as dask_utils
+
+    lingering = dask_utils._offload_executor
+    dask_utils._offload_executor = ThreadPoolExecutor(max_workers=1, thread_name_prefix="Dask-Offload")
+    lingering.shutdown(wait=True)
+
+
+def test_dask_cluster_matches_local_run_point_for_point(tmp_path, no_lingering_dask_thread):
     sweep = tmp_path / "sweep.toml"
     sweep.write_text(SWEEP)
     spec = load_sweep(sweep)
