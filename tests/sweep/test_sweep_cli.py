@@ -176,12 +176,18 @@ def test_resume_after_keyboard_interrupt_computes_only_the_missing_points(tmp_pa
     assert (out / "results.csv").read_text() == (full / "results.csv").read_text()
 
 
-def test_unreachable_scheduler_exits_2_with_a_hint_to_run_locally(tmp_path, capsys):
+def test_unreachable_scheduler_exits_2_with_a_hint_to_run_locally(tmp_path):
+    """A real ``thunnus sweep`` process (Dask's client leaves its event-loop thread behind when it cannot
+    connect; in the test process that thread would keep later tests from forking)."""
+    import subprocess
+    import sys
+
     sweep = write(tmp_path, GRID)
     out = tmp_path / "out"
-    code, _, err = run(["sweep", sweep, "--out", out, "--scheduler", "tcp://127.0.0.1:9",
-                        "--scheduler-timeout", "0.5"], capsys)
-    _one_error_line(code, err, "--scheduler tcp://127.0.0.1:9", "cannot reach", "--workers")
+    argv = ["sweep", sweep, "--out", out, "--scheduler", "tcp://127.0.0.1:9", "--scheduler-timeout", "0.5"]
+    entry = "import sys; from thunnus.cli import main; sys.exit(main(sys.argv[1:]))"
+    proc = subprocess.run([sys.executable, "-c", entry, *map(str, argv)], capture_output=True, text=True, timeout=120)
+    _one_error_line(proc.returncode, proc.stderr, "--scheduler tcp://127.0.0.1:9", "cannot reach", "--workers")
     assert not out.exists() and not store_path(out).exists()
 
 
