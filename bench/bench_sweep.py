@@ -312,7 +312,8 @@ def main() -> None:
          "same kernels. The paper's polynomial method (`*_polyfit`) is still Python per point and is computed "
          "only with `metrics = \"all\"`."),
         "",
-        "Points per second against workers (2,000 points of 30 s; 'end to end' includes the process start):", "",
+        "Points per second against workers (2,000 points of 30 s, default metrics, so `--workers N` is N Numba "
+        "threads in the sweep process; 'end to end' includes the process start):", "",
         "| workers | points/s end to end | points/s computing |", "|---|---|---|",
         *scaling_rows, "",
     ])
