@@ -176,9 +176,11 @@ def run_sweep(root: Path, sweep: Path, workers: int, name: str) -> tuple[float, 
         shutil.rmtree(out)
     elapsed, _ = wall([*THUNNUS, "sweep", str(sweep), "--out", str(out), "--workers", str(workers), "--no-plots"])
     meta = json.loads((out / "results.json").read_text())
-    # the workers are forked by a fork server, not by the sweep process: their CPU time is what the
-    # sweep records per chunk, added to the sweep process's own
-    meta["cpu_seconds"] = CPU["last"] + (meta["worker_seconds"].get("cpu", 0.0) if workers > 1 else 0.0)
+    # with metrics = "all" and several workers the chunks run in processes forked by a fork server, not
+    # by the sweep process: their CPU time is what the sweep records per chunk, added to the sweep
+    # process's own; otherwise (Numba threads in the sweep process) the process's own time has it all
+    forked = workers > 1 and meta.get("metrics") == "all"
+    meta["cpu_seconds"] = CPU["last"] + (meta["worker_seconds"].get("cpu", 0.0) if forked else 0.0)
     return elapsed, meta
 
 
