@@ -358,12 +358,25 @@ _COMMAND_MODULES = ("thunnus.video.render_cli", "thunnus.video.track_cli", "thun
 
 
 def _register_command_modules() -> None:
+    """Import every command module of ``_COMMAND_MODULES`` (their import registers their commands)."""
     for name in _COMMAND_MODULES:
         try:
             importlib.import_module(name)
         except ModuleNotFoundError as exc:
             if exc.name != name:
                 raise
+
+
+def _needs_command_modules(argv: list[str] | None) -> bool:
+    """Whether a command line needs the command modules registered: False only when its first word is a
+    command defined in this module (``thunnus simulate ...``), so such a command does not import what
+    the other commands' modules import (the sweep's statistics, the fit, video). Help of the whole
+    app, an unknown command (for the nearest-name hint) and the modules' own commands register them all.
+    """
+    args = sys.argv[1:] if argv is None else argv
+    if not args or args[0].startswith("-"):
+        return True
+    return args[0] not in {info.name for info in app.registered_commands}
 
 
 def _click_exceptions():
@@ -417,7 +430,8 @@ def main(argv: list[str] | None = None) -> int:
     errors = _click_exceptions()
     UsageError, NoArgsIsHelpError = errors.UsageError, getattr(errors, "NoArgsIsHelpError", ())
 
-    _register_command_modules()
+    if _needs_command_modules(argv):
+        _register_command_modules()
     try:
         code = app(args=argv, prog_name="thunnus", standalone_mode=False)
     except ThunnusError as exc:
