@@ -1,6 +1,6 @@
 """Figures of runs and tracks: trajectories in the tank, heading against time, and the paper's
-radius and rate against tail angle (Fig. 5-10). Matplotlib is imported only when a figure is made,
-with the non-interactive Agg backend.
+radius and rate against tail angle (Fig. 5-10). Matplotlib is imported only when a figure is made;
+figures are drawn by the Agg canvas without ``pyplot``.
 """
 
 from __future__ import annotations
@@ -43,13 +43,18 @@ def series_from_result(result: Any, label: str | None = None, style: str = "-") 
     return TrackSeries(name, result.t, result.x, result.y, result.psi, style)
 
 
-def _pyplot():
-    import matplotlib
+def _figure(figsize: tuple[float, float]):
+    """A new figure with one axes, drawn by the Agg canvas, with the constrained layout.
 
-    matplotlib.use("Agg", force=False)
-    import matplotlib.pyplot as plt
+    The figure is made without ``pyplot`` (whose import and figure manager a command does not need)
+    and so is not registered with it: nothing has to close it, and it is freed with its last reference.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    return plt
+    fig = Figure(figsize=figsize, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig, fig.add_subplot()
 
 
 def figure_trajectories(series: Sequence[TrackSeries], *, tank_length_m: float | None = 2.5,
@@ -61,10 +66,11 @@ def figure_trajectories(series: Sequence[TrackSeries], *, tank_length_m: float |
     camera sees it. Diamonds mark the position every ``markers_every_s`` seconds (the paper's Fig. 4
     marks the mid-body with white diamonds).
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(9, 3.6), constrained_layout=True)
+    from matplotlib.patches import Rectangle
+
+    fig, ax = _figure((9, 3.6))
     if tank_length_m and tank_width_m and units == "m":
-        ax.add_patch(plt.Rectangle((0, 0), tank_length_m, tank_width_m, fill=False, lw=1.5, ec="0.4"))
+        ax.add_patch(Rectangle((0, 0), tank_length_m, tank_width_m, fill=False, lw=1.5, ec="0.4"))
     for s in series:
         ok = np.isfinite(s.x) & np.isfinite(s.y)
         (line,) = ax.plot(s.x[ok], s.y[ok], s.style, lw=1.6, label=s.label)
@@ -85,8 +91,7 @@ def figure_trajectories(series: Sequence[TrackSeries], *, tank_length_m: float |
 
 def figure_headings(series: Sequence[TrackSeries], *, title: str = ""):
     """Heading (orientation) against time, in degrees, as the paper's Fig. 6 and 8."""
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(7, 3.6), constrained_layout=True)
+    fig, ax = _figure((7, 3.6))
     for s in series:
         heading = unwrap_angle(s.heading)
         ax.plot(s.t, np.degrees(heading), s.style, lw=1.4, label=s.label)
@@ -109,8 +114,7 @@ def figure_tail_angle_sweep(tail_angle_deg: np.ndarray, values: np.ndarray, *, q
     it is drawn as a shaded box because the paper gives ranges, not the individual points.
     ``paper_points`` adds single reported values ``(tail angle, value, label)``.
     """
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6.5, 4), constrained_layout=True)
+    fig, ax = _figure((6.5, 4))
     finite = np.isfinite(values)
     ax.plot(np.asarray(tail_angle_deg)[finite], np.asarray(values)[finite], "o-", label="thunnus model")
     if measured_range and measured_tail_angles:
@@ -129,8 +133,7 @@ def figure_tail_angle_sweep(tail_angle_deg: np.ndarray, values: np.ndarray, *, q
 
 
 def save_figure(fig, path: str | os.PathLike[str], dpi: int = 120) -> Path:
-    """Save a figure as PNG through a temporary name and a rename, then close it."""
-    plt = _pyplot()
+    """Save a figure as PNG through a temporary name and a rename, then close it (if ``pyplot`` made it)."""
     final = Path(path)
     final.parent.mkdir(parents=True, exist_ok=True)
     tmp = final.with_name(f".{final.stem}.tmp{final.suffix}")
@@ -138,7 +141,10 @@ def save_figure(fig, path: str | os.PathLike[str], dpi: int = 120) -> Path:
         fig.savefig(tmp, dpi=dpi)
         os.replace(tmp, final)
     finally:
-        plt.close(fig)
+        if getattr(fig.canvas, "manager", None) is not None:  # a pyplot figure: release it from pyplot
+            import matplotlib.pyplot as plt
+
+            plt.close(fig)
         if tmp.exists():
             tmp.unlink()
     return final
