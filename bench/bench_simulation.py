@@ -68,7 +68,7 @@ def main() -> None:
         ])
         text = args.write.read_text() if args.write.exists() else "# Performance\n\n"
         if "## Simulation" in text:
-            text = re.sub(r"## Simulation\n.*?(?=\n## |\Z)", section.rstrip() + "\n", text, flags=re.S)
+            text = re.sub(r"## Simulation\n.*?(?=\n## |\n### |\Z)", section.rstrip() + "\n", text, flags=re.S)
         else:
             text = text.rstrip() + "\n\n" + section
         args.write.write_text(text)
