@@ -168,9 +168,9 @@ def main() -> None:
         if HEADING in text:
             text = re.sub(re.escape(HEADING) + r"\n.*?(?=\n## |\n### |\Z)", lambda _: part.rstrip() + "\n", text,
                           flags=re.S)
-        elif "## Simulation" in text:
-            text = re.sub(r"(## Simulation\n.*?)(?=\n## |\Z)", lambda m: m[1].rstrip() + "\n\n" + part.rstrip() + "\n",
-                          text, count=1, flags=re.S)
+        elif "## Simulation" in text:  # after the section's own text, before its other subsections
+            text = re.sub(r"(## Simulation\n.*?)(?=\n### |\n## |\Z)",
+                          lambda m: m[1].rstrip() + "\n\n" + part.rstrip() + "\n", text, count=1, flags=re.S)
         else:
             text = text.rstrip() + "\n\n## Simulation\n\n" + part
         args.write.write_text(text)
