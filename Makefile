@@ -1,6 +1,6 @@
 # thunnus: the two commands a newcomer needs.
 #   make reproduce   create .venv, install, run the paper reproduction, write reports/reproduction
-#   make test        create .venv, install, lint with ruff, run the whole test suite
+#   make test        create .venv, install, lint with ruff, run the whole test suite (2 pytest workers)
 #   make mutation    mutation testing of the core with mutmut (slow; not part of `make test` or CI);
 #                    scope it with MODULE=thunnus/gaits.py or MODULE=thunnus/hydro (docs/testing.md)
 #   make fuzz        the property-based input tests with FUZZ_EXAMPLES (300) examples each
@@ -15,7 +15,7 @@ OUT    ?= reports/reproduction
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --quiet -e '.[dev,distributed]'
 	touch $(STAMP)
 
 reproduce: $(STAMP)
@@ -25,7 +25,7 @@ lint: $(STAMP)
 	$(BIN)/ruff check src tests examples bench
 
 test: lint
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n 2
 
 bench: $(STAMP)
 	$(BIN)/python bench/bench_simulation.py --write docs/performance.md
