@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike
 
 from thunnus.hydro.tail import TailResponse, tail_response
 from thunnus.hydro.thrust import lighthill_mean_thrust
+from thunnus.models import mass_matrix
 from thunnus.parameters import RobotParameters
 
 __all__ = [
@@ -160,16 +161,6 @@ class ManeuveringModel:
         th = np.asarray(tail_angle, dtype=float)
         reach = 0.5 * (p.body_length - p.actuation_from_nose)
         return self.hinge_x() - reach * np.cos(th), reach * np.sin(th)
-
-
-def mass_matrix(parameters: RobotParameters) -> np.ndarray:
-    """Rigid-body plus added mass matrix ``M`` (3 x 3) of the planar model [kg, kg m, kg m^2]."""
-    p = parameters
-    return np.array([
-        [p.m + p.m11, 0.0, 0.0],
-        [0.0, p.m + p.m22, p.m26],
-        [0.0, p.m26, p.Izz + p.m66],
-    ])
 
 
 def coriolis_matrix(parameters: RobotParameters, nu: ArrayLike) -> np.ndarray:

@@ -9,11 +9,8 @@ are written by :func:`write_table` and read by :func:`read_table` (from :mod:`th
 
 from __future__ import annotations
 
-import contextlib
 import json
-import math
 import os
-import tempfile
 import tomllib
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -27,9 +24,12 @@ from thunnus.outputs import (
     atomic_output_dir,
     atomic_output_file,
     atomic_output_files,
+    atomic_write_text,
     check_output_dir,
     check_output_file,
+    json_ready,
     read_manifest,
+    write_json,
 )
 from thunnus.tables import metadata_path, read_table, write_table
 
@@ -65,55 +65,6 @@ def read_toml(path: str | os.PathLike[str]) -> dict[str, Any]:
         raise InputFileError(f"{path}: malformed TOML: {exc}") from None
     except (OSError, UnicodeDecodeError) as exc:
         raise InputFileError(f"{path}: cannot read: {exc}") from None
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
-    """Write ``text`` to ``path`` through a temporary sibling and a rename."""
-    final = Path(path)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
-            handle.write(text)
-        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the usual permissions
-        os.replace(tmp, final)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return final
-
-
-def json_ready(value: Any) -> Any:
-    """Convert NumPy scalars and arrays to plain Python, and non-finite floats to ``None``."""
-    if isinstance(value, Mapping):
-        return {str(k): json_ready(v) for k, v in value.items()}
-    if isinstance(value, np.ndarray):
-        return [json_ready(v) for v in value.tolist()]
-    if isinstance(value, (list, tuple)):
-        return [json_ready(v) for v in value]
-    if isinstance(value, (np.bool_, bool)):
-        return bool(value)
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        value = float(value)
-        return value if math.isfinite(value) else None
-    if isinstance(value, Path):
-        return str(value)
-    return value
-
-
-def write_json(path: str | os.PathLike[str], payload: Any) -> Path:
-    """Write ``payload`` as indented JSON (strict: non-finite numbers become ``null``)."""
-    text = json.dumps(json_ready(payload), indent=2, allow_nan=False) + "\n"
-    return atomic_write_text(path, text)
 
 
 def write_csv_columns(

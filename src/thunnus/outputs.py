@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import math
 import os
 import shutil
 import signal
@@ -35,10 +36,12 @@ import stat
 import sys
 import tempfile
 import threading
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from thunnus.errors import OutputError
 
@@ -47,9 +50,12 @@ __all__ = [
     "atomic_output_dir",
     "atomic_output_file",
     "atomic_output_files",
+    "atomic_write_text",
     "check_output_dir",
     "check_output_file",
+    "json_ready",
     "read_manifest",
+    "write_json",
 ]
 
 #: File that marks a directory as a thunnus output (command, version, the files written).
@@ -508,3 +514,50 @@ def atomic_output_file(
     with atomic_output_files([path], inputs=inputs, overwrite=overwrite, options=[option]) as staged:
         yield staged[0]
 
+
+# ------------------------------------------------------------------------------------------------
+# single files inside a staging directory
+# ------------------------------------------------------------------------------------------------
+
+
+def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+    """Write ``text`` to ``path`` through a temporary sibling and a rename."""
+    final = Path(path)
+    final.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{final.name}.", suffix=".tmp", dir=final.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="") as handle:
+            handle.write(text)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp creates 0600; give the usual permissions
+        os.replace(tmp, final)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+    return final
+
+
+def json_ready(value: Any) -> Any:
+    """Convert NumPy scalars and arrays to plain Python, and non-finite floats to ``None``."""
+    if isinstance(value, Mapping):
+        return {str(k): json_ready(v) for k, v in value.items()}
+    if isinstance(value, np.ndarray):
+        return [json_ready(v) for v in value.tolist()]
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    if isinstance(value, (np.bool_, bool)):
+        return bool(value)
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (float, np.floating)):
+        value = float(value)
+        return value if math.isfinite(value) else None
+    if isinstance(value, Path):
+        return str(value)
+    return value
+
+
+def write_json(path: str | os.PathLike[str], payload: Any) -> Path:
+    """Write ``payload`` as indented JSON (strict: non-finite numbers become ``null``)."""
+    text = json.dumps(json_ready(payload), indent=2, allow_nan=False) + "\n"
+    return atomic_write_text(path, text)

@@ -92,7 +92,7 @@ def write_table(
     Path
         ``path``.
     """
-    from thunnus.io import atomic_write_text, write_json
+    from thunnus.outputs import atomic_write_text, write_json
 
     text = table_text(columns, float_format)
     path = Path(path)

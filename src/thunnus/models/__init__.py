@@ -128,6 +128,7 @@ from thunnus.models.layout import (
     THRUST_TIME_RESOLVED,
 )
 from thunnus.models.rhs import body_forces, coriolis_terms, derivative, rhs, tail_angle_in_force
+from thunnus.parameters import RobotParameters
 
 __all__ = [
     "CONSISTENT_ONLY_PARAMETERS",
@@ -138,6 +139,7 @@ __all__ = [
     "body_forces",
     "coriolis_terms",
     "derivative",
+    "mass_matrix",
     "model_code",
     "pack_parameters",
     "rhs",
@@ -221,6 +223,16 @@ def model_code(model_name: str) -> int:
         raise ParameterError(f"model.name = {model_name!r}: unknown model (one of {', '.join(MODEL_NAMES)})") from None
 
 
+def mass_matrix(parameters: RobotParameters) -> np.ndarray:
+    """Rigid-body plus added mass matrix ``M`` (3 x 3) of the planar model [kg, kg m, kg m^2]."""
+    p = parameters
+    return np.array([
+        [p.m + p.m11, 0.0, 0.0],
+        [0.0, p.m + p.m22, p.m26],
+        [0.0, p.m26, p.Izz + p.m66],
+    ])
+
+
 def pack_parameters(parameters, model_name: str = DEFAULT_MODEL, thrust_model: str = "mean") -> np.ndarray:
     """The flat float64 parameter vector of a model (layout in this module's docstring).
 
@@ -237,7 +249,6 @@ def pack_parameters(parameters, model_name: str = DEFAULT_MODEL, thrust_model: s
     -------
     ndarray, shape (PACKED_SIZE,)
     """
-    from thunnus.dynamics import mass_matrix
     from thunnus.hydro.drag import crossflow_quadrature
     from thunnus.hydro.outline import default_body_outline
     from thunnus.hydro.rudder import helmbold_lift_slope
