@@ -33,6 +33,8 @@ from collections import defaultdict
 from datetime import UTC, datetime
 from pathlib import Path
 
+from _common import cpu_model  # bench/_common.py, beside this script
+
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIO = ROOT / "examples" / "coasted.toml"
 HEADING = "### `thunnus simulate` end to end"
@@ -84,16 +86,6 @@ def import_breakdown(stderr: str) -> tuple[float, list[tuple[str, float]], list[
 def numba_cache_counts(stderr: str) -> tuple[int, int]:
     """(functions loaded from the cache, functions compiled and saved) from NUMBA_DEBUG_CACHE output."""
     return stderr.count("[cache] data loaded"), stderr.count("[cache] data saved")
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main() -> None:

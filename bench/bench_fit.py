@@ -9,13 +9,13 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import re
 import statistics
 import time
 from datetime import date
 from pathlib import Path
 
 import numpy as np
+from _common import cpu_model, write_section  # bench/_common.py, beside this script
 
 from thunnus.fit import Experiment, FitProblem, MeasuredTrajectory, Noise, fit
 from thunnus.parameters import default_parameters
@@ -24,16 +24,6 @@ from thunnus.simulation import simulate
 
 HIDDEN = {"k": 3.6, "Cdx": 0.18, "Cdy": 1.5}
 MODEL = "consistent"
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def problem() -> FitProblem:
@@ -94,12 +84,7 @@ def main() -> None:
                         "standard errors)" for k, e in errors.items())
             + ". Target: under 30 s on 2 cores.", "",
         ])
-        text = args.write.read_text() if args.write.exists() else "# Performance\n\n"
-        if "## Fit" in text:
-            text = re.sub(r"## Fit\n.*?(?=\n## |\Z)", section.rstrip() + "\n", text, flags=re.S)
-        else:
-            text = text.rstrip() + "\n\n" + section
-        args.write.write_text(text)
+        write_section(args.write, "## Fit", section)
 
 
 if __name__ == "__main__":

@@ -7,10 +7,11 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import re
 import time
 from datetime import date
 from pathlib import Path
+
+from _common import cpu_model, write_section  # bench/_common.py, beside this script
 
 from thunnus.reproduce import BIASED_TAIL_ANGLES_DEG, reproduce_paper
 from thunnus.scenarios import biased_turn, coasted_turn
@@ -24,16 +25,6 @@ def best_of(fn, repeat: int = 3) -> float:
         fn()
         times.append(time.perf_counter() - t0)
     return min(times)
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 def main() -> None:
@@ -66,12 +57,7 @@ def main() -> None:
             "rtol 1e-9; most of a reproduction's time is the polynomial metrics, not the integration. For "
             "many runs at once, `thunnus.batch` integrates the same right-hand side in compiled code.", "",
         ])
-        text = args.write.read_text() if args.write.exists() else "# Performance\n\n"
-        if "## Simulation" in text:
-            text = re.sub(r"## Simulation\n.*?(?=\n## |\n### |\Z)", section.rstrip() + "\n", text, flags=re.S)
-        else:
-            text = text.rstrip() + "\n\n" + section
-        args.write.write_text(text)
+        write_section(args.write, "## Simulation", section, keep_subsections=True)
 
 
 if __name__ == "__main__":

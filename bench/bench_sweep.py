@@ -25,7 +25,6 @@ import argparse
 import json
 import os
 import platform
-import re
 import resource
 import shutil
 import statistics
@@ -38,20 +37,11 @@ from datetime import date
 from pathlib import Path
 
 import numpy as np
+from _common import cpu_model, write_section  # bench/_common.py, beside this script
 
 HERE = Path(__file__).resolve().parent
 THUNNUS = [sys.executable, "-c", "import sys; from thunnus.cli import main; sys.exit(main(sys.argv[1:]))"]
 MODEL_TABLE = '[model]\nname = "paper"'  # the C yardstick's equations
-
-
-def cpu_model() -> str:
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                return line.split(":", 1)[1].strip()
-    except OSError:
-        pass
-    return platform.processor() or "unknown"
 
 
 CPU: dict[str, float] = {}  # CPU seconds (user + system) of the last subprocess and its children
@@ -321,12 +311,7 @@ def main() -> None:
     ])
     print(text)
     if args.write:
-        doc = args.write.read_text() if args.write.exists() else "# Performance\n\n"
-        if "## Sweeps" in doc:
-            doc = re.sub(r"## Sweeps\n.*?(?=\n## |\Z)", text.rstrip() + "\n", doc, flags=re.S)
-        else:
-            doc = doc.rstrip() + "\n\n" + text
-        args.write.write_text(doc)
+        write_section(args.write, "## Sweeps", text)
 
 
 if __name__ == "__main__":

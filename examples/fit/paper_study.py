@@ -2,8 +2,8 @@
 turn at 12.5 (and 3) degrees and set the prediction beside the measurement and the unfitted model's.
 
 The paper states no uncertainty for its measurements; the noise levels below are our assumption
-(stated, so the standard errors follow from them). Run it with the paper's results where
-``thunnus.report`` finds them (``../shared/reference/paper_results.json`` or ``THUNNUS_SHARED``)::
+(stated, so the standard errors follow from them). The paper's numbers are the copy shipped in the
+package (``thunnus.report.load_paper_results``)::
 
     python examples/fit/paper_study.py                      # print the table
     python examples/fit/paper_study.py --write docs/fit.md  # and refresh the table in docs/fit.md
