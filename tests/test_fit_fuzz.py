@@ -5,7 +5,6 @@ output directory. Never a traceback, never a partial output."""
 from __future__ import annotations
 
 import json
-import math
 import tempfile
 from pathlib import Path
 
@@ -13,6 +12,7 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from fuzz.strategies import toml_value
 from thunnus.cli import main
 from thunnus.io import read_parameters
 
@@ -36,34 +36,14 @@ def _tracks(directory: Path) -> None:
     (directory / "nan.csv").write_text("t,x,y,psi\n" + "\n".join(f"{a:.6f},,0.3,0.0" for a in t) + "\n")
 
 
-def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
-        if math.isnan(value):
-            return "nan"
-        if math.isinf(value):
-            return "inf" if value > 0 else "-inf"
-        return repr(value)
-    if isinstance(value, str):
-        return json.dumps(value)
-    if isinstance(value, list):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
-    if isinstance(value, dict):
-        return "{ " + ", ".join(f"{json.dumps(k)} = {_toml_value(v)}" for k, v in value.items()) + " }"
-    raise TypeError(value)
-
-
 def _toml(doc: dict) -> str:
     lines = []
     if "fit" in doc:
         lines.append("[fit]")
-        lines += [f"{json.dumps(k)} = {_toml_value(v)}" for k, v in doc["fit"].items()]
+        lines += [f"{json.dumps(k)} = {toml_value(v)}" for k, v in doc["fit"].items()]
     for entry in doc.get("experiment", []):
         lines.append("[[experiment]]")
-        lines += [f"{json.dumps(k)} = {_toml_value(v)}" for k, v in entry.items()]
+        lines += [f"{json.dumps(k)} = {toml_value(v)}" for k, v in entry.items()]
     return "\n".join(lines) + "\n"
 
 

@@ -61,7 +61,8 @@ def _key(key: str) -> str:
     return key if _BARE_KEY.match(key) else '"' + key.replace("\\", "\\\\").replace('"', '\\"') + '"'
 
 
-def _scalar(value: Any) -> str:
+def toml_value(value: Any) -> str:
+    """The TOML form of one value (numbers, strings, arrays, inline tables; nan and inf as TOML writes them)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, int):
@@ -77,19 +78,19 @@ def _scalar(value: Any) -> str:
         escaped = "".join(c if c.isprintable() else f"\\u{ord(c):04x}" for c in escaped)
         return f'"{escaped}"'
     if isinstance(value, Sequence):
-        return "[" + ", ".join(_scalar(v) for v in value) + "]"
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
     if isinstance(value, Mapping):
-        return "{" + ", ".join(f"{_key(k)} = {_scalar(v)}" for k, v in value.items()) + "}"
+        return "{" + ", ".join(f"{_key(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
     raise TypeError(f"no TOML form for {value!r}")
 
 
 def toml_text(table: Mapping[str, Any]) -> str:
     """TOML text of ``table``: top-level scalars first, then one ``[section]`` per sub-table."""
-    lines = [f"{_key(k)} = {_scalar(v)}" for k, v in table.items() if not isinstance(v, Mapping)]
+    lines = [f"{_key(k)} = {toml_value(v)}" for k, v in table.items() if not isinstance(v, Mapping)]
     for name, sub in table.items():
         if isinstance(sub, Mapping):
             lines.append(f"[{_key(name)}]")
-            lines.extend(f"{_key(k)} = {_scalar(v)}" for k, v in sub.items())
+            lines.extend(f"{_key(k)} = {toml_value(v)}" for k, v in sub.items())
     return "\n".join(lines) + "\n"
 
 
