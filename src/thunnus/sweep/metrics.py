@@ -14,11 +14,10 @@ noisy video and costs most of a point's time).
 
 from __future__ import annotations
 
-import math
 from functools import lru_cache
 
-__all__ = ["DEFAULT_METRIC_SET", "METRIC_SETS", "METRIC_SET_NOTES", "STATUS_CODES", "TANK_COLUMNS", "empty_metrics",
-           "exact_columns", "metric_columns", "point_metrics", "polyfit_columns", "tank_columns"]
+__all__ = ["DEFAULT_METRIC_SET", "METRIC_SETS", "METRIC_SET_NOTES", "STATUS_CODES", "TANK_COLUMNS", "exact_columns",
+           "metric_columns", "polyfit_columns"]
 
 #: Whether the run leaves the tank (as ``metrics.json``'s ``tank`` says): 1 or 0, and the first exit [s].
 TANK_COLUMNS: tuple[str, ...] = ("leaves_tank", "tank_exit_s")
@@ -62,30 +61,3 @@ def exact_columns() -> tuple[str, ...]:
 def polyfit_columns(polyfit) -> dict[str, float]:
     """The ``*_polyfit`` columns of the paper's polynomial-method metrics of a run, as floats."""
     return {f"{k}_polyfit": float(v) for k, v in polyfit.to_dict().items() if k != "n_samples"}
-
-
-def tank_columns(result, parameters) -> dict[str, float]:
-    """``leaves_tank`` and ``tank_exit_s`` of a run, from the same check as ``metrics.json``'s ``tank``."""
-    from thunnus.tank import run_tank_check
-
-    check = run_tank_check(result, parameters)
-    return {"leaves_tank": 0.0 if check.inside else 1.0,
-            "tank_exit_s": math.nan if check.first_exit_s is None else float(check.first_exit_s)}
-
-
-def point_metrics(result, scenario, which: str = "all", parameters=None) -> dict[str, float]:
-    """The metric columns of one simulated run (``metrics.json``'s values, as floats)."""
-    from thunnus.reproduce import measure, measure_polyfit, with_polyfit
-
-    exact = measure(result, scenario)
-    values = exact.to_dict() if which == "exact" else with_polyfit(exact, measure_polyfit(result, scenario))
-    if parameters is not None:
-        values.update(tank_columns(result, parameters))
-    else:
-        values.update(dict.fromkeys(TANK_COLUMNS, math.nan))
-    return {key: float(values[key]) for key in metric_columns(which)}
-
-
-def empty_metrics(which: str = "all") -> dict[str, float]:
-    """NaN in every metric column (a point that could not be computed)."""
-    return dict.fromkeys(metric_columns(which), math.nan)
