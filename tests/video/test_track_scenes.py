@@ -175,3 +175,16 @@ def test_an_empty_tank_image_as_the_background(tmp_path: Path) -> None:
     metrics = json.loads((out / "metrics.json").read_text())
     assert metrics["segmentation"]["chosen_by"] == "--background"
     assert metrics["tracking"]["frames_found"] == len(frames)
+
+
+def test_a_held_tail_deflection_is_not_read_as_a_tail_beat() -> None:
+    """A coasted turn's tail angle (a 2 Hz beat, then held at 23 deg for 7.5 s, as examples/coasted.toml):
+    the step is no beat, so no frame-rate warning for a correct rate (the README's render-track walk)."""
+    from thunnus.video.tracking.framerate import tail_beat_frequency
+
+    fps = 29.97
+    t = np.arange(int(12.47 * fps)) / fps
+    tail = np.where(t < 5.0, np.radians(8.0) * np.sin(2 * np.pi * 2.0 * t), np.radians(23.0))
+    per_frame, amplitude = tail_beat_frequency(tail, np.ones(t.size, dtype=bool))
+    assert per_frame is None or 0.5 <= per_frame * fps <= 30.0
+    assert amplitude > np.radians(3.0)

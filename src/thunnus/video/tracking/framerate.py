@@ -22,13 +22,15 @@ __all__ = ["MAX_SPEED_BL_PER_S", "TAIL_BEAT_RANGE_HZ", "frame_rate_check", "tail
 TAIL_BEAT_RANGE_HZ = (0.5, 30.0)
 #: Faster than this (median over the track) is implausible for a fish [body lengths per second].
 MAX_SPEED_BL_PER_S = 30.0
-_MIN_CYCLES = 1.5  # a tail beat is measured only when the record shows at least this many cycles
+# a tail beat is measured only when the record shows at least this many cycles: a held deflection or a
+# turn (a step or a ramp of the tail angle, as in a coasted turn) puts its spectral peak below 2 cycles
+_MIN_CYCLES = 2.0
 _MIN_AMPLITUDE_RAD = math.radians(3.0)  # ... and its amplitude is at least this
 
 
 def tail_beat_frequency(tail_angle: np.ndarray, found: np.ndarray) -> tuple[float | None, float]:
     """Dominant frequency of the tail angle [cycles per frame] and its amplitude [rad]; None when the
-    record shows no clear beat (fewer than 1.5 cycles, or less than 3 degrees)."""
+    record shows no clear beat (fewer than 2 cycles, or less than 3 degrees)."""
     idx = np.flatnonzero(found & np.isfinite(tail_angle))
     if idx.size < 8:
         return None, 0.0
