@@ -1,8 +1,5 @@
 """thunnus: compliant-body robotic fish, modelled, simulated and measured."""
 
-from importlib.metadata import PackageNotFoundError, version
+from thunnus._version import __version__
 
-try:
-    __version__ = version("thunnus")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree without installing
-    __version__ = "0+unknown"
+__all__ = ["__version__"]

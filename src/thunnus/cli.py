@@ -358,13 +358,20 @@ def parameters_command(
         typer.echo(f"{key:24s} {value:<12.6g} {i.unit if i else '':10s} {i.source if i else ''}")
 
 
-# Modules whose import registers further commands on ``app`` (video edge commands).
-_COMMAND_MODULES = ("thunnus.video.render_cli", "thunnus.video.track_cli", "thunnus.sweep.cli", "thunnus.fit_cli")
+# Modules whose import registers further commands on ``app`` (video edge commands), and the commands
+# each registers: a command line imports only its own command's module.
+_COMMAND_MODULES = {
+    "thunnus.video.render_cli": ("render",),
+    "thunnus.video.track_cli": ("track", "analyze", "compare"),
+    "thunnus.sweep.cli": ("sweep",),
+    "thunnus.fit_cli": ("fit",),
+}
 
 
-def _register_command_modules() -> None:
-    """Import every command module of ``_COMMAND_MODULES`` (their import registers their commands)."""
-    for name in _COMMAND_MODULES:
+def _register_command_modules(names: tuple[str, ...] | None = None) -> None:
+    """Import the command modules ``names`` (all of ``_COMMAND_MODULES`` if None); their import
+    registers their commands."""
+    for name in _COMMAND_MODULES if names is None else names:
         try:
             importlib.import_module(name)
         except ModuleNotFoundError as exc:
@@ -372,16 +379,21 @@ def _register_command_modules() -> None:
                 raise
 
 
-def _needs_command_modules(argv: list[str] | None) -> bool:
-    """Whether a command line needs the command modules registered: False only when its first word is a
-    command defined in this module (``thunnus simulate ...``), so such a command does not import what
-    the other commands' modules import (the sweep's statistics, the fit, video). Help of the whole
-    app, an unknown command (for the nearest-name hint) and the modules' own commands register them all.
+def _command_modules_needed(argv: list[str] | None) -> tuple[str, ...] | None:
+    """The command modules a command line needs: none when its first word is a command defined in this
+    module (``thunnus simulate ...``), the one module that defines it for a command of another module
+    (``thunnus sweep ...`` imports neither the fit nor video), and all of them (None) for help of the
+    whole app or an unknown command (for the nearest-name hint).
     """
     args = sys.argv[1:] if argv is None else argv
     if not args or args[0].startswith("-"):
-        return True
-    return args[0] not in {info.name for info in app.registered_commands}
+        return None
+    if args[0] in {info.name for info in app.registered_commands}:
+        return ()
+    for module, commands in _COMMAND_MODULES.items():
+        if args[0] in commands:
+            return (module,)
+    return None
 
 
 def _click_exceptions():
@@ -435,8 +447,9 @@ def main(argv: list[str] | None = None) -> int:
     errors = _click_exceptions()
     UsageError, NoArgsIsHelpError = errors.UsageError, getattr(errors, "NoArgsIsHelpError", ())
 
-    if _needs_command_modules(argv):
-        _register_command_modules()
+    needed = _command_modules_needed(argv)
+    if needed != ():
+        _register_command_modules(needed)
     try:
         code = app(args=argv, prog_name="thunnus", standalone_mode=False)
     except ThunnusError as exc:

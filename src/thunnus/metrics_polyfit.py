@@ -17,8 +17,6 @@ import numpy as np
 from numpy.polynomial import Chebyshev
 from numpy.polynomial import chebyshev as cheb
 from numpy.typing import ArrayLike, NDArray
-from scipy.optimize import minimize_scalar
-from scipy.signal import savgol_filter
 
 from thunnus.errors import ParameterError
 from thunnus.geometry import unwrap_angle
@@ -32,6 +30,7 @@ from thunnus.metrics_base import (
     _vector,
 )
 from thunnus.metrics_exact import NO_TURN_THRESHOLD_RAD, circle_fit_radius
+from thunnus.numerics import minimize_bounded, savgol_derivative
 
 __all__ = ["DEGREES_PER_SECOND", "MAX_POLYNOMIAL_DEGREE", "MIN_POLYNOMIAL_DEGREE", "default_polynomial_degree",
            "instantaneous_turning_rate", "maneuver_metrics"]
@@ -201,8 +200,7 @@ def _detect_oscillation(
         return _least_squares(columns - basis @ (basis.T @ columns), residual)[1]
 
     lower, upper = max(f_low, f_peak - 1.0 / duration), min(f_high, f_peak + 1.0 / duration)
-    best = minimize_scalar(rss, bounds=(lower, upper), method="bounded", options={"xatol": 1e-3 / duration})
-    frequency, rss_full = float(best.x), float(best.fun)
+    frequency, rss_full = minimize_bounded(rss, lower, upper, xatol=1e-3 / duration)
     if rss_full > 0.0:
         extra = n_params - trend.shape[1]
         f_statistic = ((rss_trend - rss_full) / extra) / (rss_full / (n - n_params))
@@ -293,7 +291,7 @@ def _rate_on_grid(
     half_window = min(half_window, (n_grid - 1) // 2)
     window = 2 * half_window + 1
     polyorder = min(_SAVGOL_POLYORDER, window - 1)
-    rate = savgol_filter(values, window, polyorder, deriv=1, delta=delta, mode="interp")
+    rate = savgol_derivative(values, window, polyorder, delta=delta)
 
     reach += half_window * delta
     supported = (grid >= grid[0] + reach) & (grid <= grid[-1] - reach)

@@ -166,12 +166,8 @@ class SweepSpec:
         (as exact float64 bytes) and the thunnus version. Plots and the chunk size do not enter: changing them
         between a run and its resume is allowed.
         """
-        from importlib.metadata import PackageNotFoundError, version
+        from thunnus import __version__ as thunnus_version
 
-        try:
-            thunnus_version = version("thunnus")
-        except PackageNotFoundError:  # pragma: no cover - running from a source tree
-            thunnus_version = "unknown"
         h = hashlib.sha256()
         header = {"scenario": self.scenario.to_mapping(), "parameters": self.parameters.as_dict(),
                   "method": self.plan.method, "keys": list(self.keys), "metrics": self.metrics,
