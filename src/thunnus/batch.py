@@ -116,6 +116,7 @@ def _member(y0, p, starts, ends, modes, thetas, n_phases, t_out, n_out, rtol, at
     tmp = np.empty(6)
     K = np.empty((7, 6))
     f1 = np.empty(6)
+    dense = np.empty((6, 4))
     nfev = 0
     steps = 0
     j = 0
@@ -176,18 +177,20 @@ def _member(y0, p, starts, ends, modes, thetas, n_phases, t_out, n_out, rtol, at
             if not math.isfinite(err):
                 return STATUS_NOT_FINITE, nfev, steps
             if err < 1.0:
-                # samples in (t, t_new]: the fourth-order dense output of the step
+                # samples in (t, t_new]: the fourth-order dense output of the step, its polynomial's
+                # coefficients in x = (t - t_step) / h formed once per step (a step spans many samples)
+                if j < n_out and t_out[j] <= t_new + 1e-12:
+                    for q in range(6):
+                        for c in range(4):
+                            acc = 0.0
+                            for s in range(7):
+                                acc += K[s, q] * _P[s, c]
+                            dense[q, c] = h * acc
                 while j < n_out and t_out[j] <= t_new + 1e-12:
                     x = (t_out[j] - t) / h
                     x = min(max(x, 0.0), 1.0)
-                    x2 = x * x
-                    x3 = x2 * x
-                    x4 = x3 * x
                     for q in range(6):
-                        acc = 0.0
-                        for s in range(7):
-                            acc += K[s, q] * (_P[s, 0] * x + _P[s, 1] * x2 + _P[s, 2] * x3 + _P[s, 3] * x4)
-                        out[q, j] = y[q] + h * acc
+                        out[q, j] = y[q] + x * (dense[q, 0] + x * (dense[q, 1] + x * (dense[q, 2] + x * dense[q, 3])))
                     j += 1
                 t = t_new
                 for q in range(6):

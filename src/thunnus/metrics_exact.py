@@ -247,6 +247,10 @@ def circle_fit_radius(x, y, fallback_sign):
                 continue
             sx = -(b22 * g1 - a12 * g2) / det
             sy = -(b11 * g2 - a12 * g1) / det
+            if math.hypot(sx, sy) <= _LM_TOL * (math.hypot(cx, cy) + 1.0):
+                # converged: a step below the tolerance (rounding alone may make it no better)
+                done = True
+                break
             nx = cx + sx
             ny = cy + sy
             new_cost, new_rho = _circle_cost(u, v, nx, ny, rho)
