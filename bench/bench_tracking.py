@@ -223,10 +223,10 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "instead of some twenty NumPy calls per frame. The overlay video (`--overlay mp4`, the default) does "
         "not decode the input again: a half-size grey copy of every frame is kept as the tracker takes it "
         "(at most 768 MiB; beyond that the overlay decodes the video again); the overlay is drawn and encoded "
-        "(MPEG-4 Part 2, at half the input's size, at least 320 px wide) by a forked worker process (Linux; "
-        "it inherits the track and the frames without copying) while the command writes the tables and the "
-        "metrics, and inside it the encoder runs in a second thread while the next frame is drawn. The "
-        "encoder alone costs about 0.4 ms per frame at 360 x 263: the overlay's floor at this size.",
+        "(MPEG-4 Part 2, at half the input's size, at least 320 px wide) by a background thread while the "
+        "command writes the tables and the metrics (OpenCV's drawing and encoding release the GIL), and the "
+        "encoder runs in a further thread while the next frame is drawn. The encoder alone costs about 0.3 to "
+        "0.4 ms of CPU per frame at 360 x 258: the overlay's floor at this size.",
         "",
         "Not in these figures: a fresh process pays once for importing thunnus and loading the compiled "
         "centreline from Numba's cache (about 0.5 s together, measured at this load); the benchmark warms "

@@ -113,3 +113,43 @@ def test_a_stuck_overlay_worker_is_stopped_and_the_overlay_written_here(tmp_path
         job.wait()
     assert time.perf_counter() - started < 60
     assert len(_frames(tmp_path / "overlay.mp4")) == len(track.frame)
+
+
+def test_overlay_job_in_a_background_thread_writes_the_same_video_and_reports_failures(tmp_path: Path) -> None:
+    """The default job (a background thread): frame for frame the video written inline; a failure in the
+    thread comes back from wait() as one line naming the file; cancel() leaves no thread running."""
+    import time
+
+    import pytest
+
+    from thunnus.errors import InputFileError
+    from thunnus.video.overlay import OverlayJob
+
+    spec = CameraSpec(width_px=360, height_px=240)
+    render_video(synthetic_result(1.0, start_xy_m=(1.0, 0.3)), tmp_path / "in.mp4", spec)
+    source = open_source(tmp_path / "in.mp4")
+    kept = FrameStore(overlay_scale(360))
+    track = track_source(source, keep=kept)
+    before = threading.active_count()
+    with OverlayJob(source, track, tmp_path / "thread.mp4", frames=kept) as job:
+        assert not job.forked
+        assert any(t.name == "thunnus-overlay" for t in threading.enumerate())
+        assert job.wait() == tmp_path / "thread.mp4"
+    write_overlay_video(source, track, tmp_path / "inline.mp4", frames=kept)
+    a, b = _frames(tmp_path / "thread.mp4"), _frames(tmp_path / "inline.mp4")
+    assert len(a) == len(b) == len(track.frame)
+    assert max(int(np.abs(x.astype(int) - y).max()) for x, y in zip(a, b)) == 0
+
+    bad = tmp_path / "no such folder" / "overlay.mp4"
+    with OverlayJob(source, track, bad, frames=kept) as job, pytest.raises(InputFileError) as err:
+        job.wait()
+    assert str(bad) in str(err.value) and "\n" not in str(err.value)
+
+    # cancelled straight after starting (as on Ctrl-C while the tables are written): no thread of the
+    # job is left running
+    started = time.perf_counter()
+    with OverlayJob(source, track, tmp_path / "cancelled.mp4", frames=kept) as job:
+        job.cancel()
+    assert time.perf_counter() - started < 30
+    assert not any(t.name == "thunnus-overlay" for t in threading.enumerate())
+    assert threading.active_count() <= before

@@ -8,7 +8,7 @@ Two forms:
   (frame, time, and for problem frames what is wrong) and, in a bar under the frame, a key to the
   marks. By default it is drawn on the reduced grey copies of the frames kept while tracking
   (:class:`~thunnus.video.source.FrameStore`) and encoded in a second thread, so the video is not
-  decoded twice; :class:`OverlayJob` runs it in a forked worker process beside the caller's other
+  decoded twice; :class:`OverlayJob` runs it in a background thread beside the caller's other
   work (the default ``thunnus track`` writes its tables meanwhile);
 - :func:`write_overlay_strips`: ``overlay.png`` (one full frame with the whole trail and the key) and
   ``overlay_strip.png``, a grid of tiles around the fish at frames spread over the video (problem frames
@@ -246,12 +246,14 @@ def write_overlay_video(
     frames: FrameStore | None = None,
     trail_every_s: float = 0.5,
     progress: Callable[[int, int], None] | None = None,
+    stop: threading.Event | None = None,
 ) -> Path:
     """Write ``path`` (MP4, FourCC ``mp4v``): every frame with the trails, landmarks, label and key.
 
     With ``frames`` (a complete :class:`FrameStore` filled while tracking) the overlay is drawn on those
     reduced grey frames at their size; otherwise the video is decoded again in colour and reduced by
-    :func:`overlay_scale`. The encoder runs in a second thread.
+    :func:`overlay_scale`. The encoder runs in a second thread. Setting ``stop`` (from another thread)
+    ends the writing at the next frame, leaving an incomplete file.
 
     Raises
     ------
@@ -314,7 +316,7 @@ def write_overlay_video(
     empty = np.zeros(0, dtype=int)
     try:
         for index, frame in frame_iter():
-            if index >= total or failure:
+            if index >= total or failure or (stop is not None and stop.is_set()):
                 break
             out = ring[index % len(ring)]
             image = out[: size[1]]  # a contiguous view: the picture part of the output frame
@@ -348,17 +350,18 @@ def write_overlay_video(
 
 
 class OverlayJob:
-    """:func:`write_overlay_video` in a worker process, so that it runs beside the caller's other work.
+    """:func:`write_overlay_video` beside the caller's other work (``thunnus track`` writes its tables
+    and metrics meanwhile).
+
+    By default the overlay is drawn and encoded in a background thread of this process (OpenCV's
+    drawing and encoding release the GIL, so it runs on the other core); :meth:`wait` joins it and
+    raises its failure. With ``background=False`` it is written by :meth:`wait` itself.
 
     With ``fork=True``, on Linux, when the calling process has no other thread running, the worker is a
-    ``fork`` of the caller: it inherits the track and the kept frames (no copying, no pickling) and draws and encodes
-    the overlay on the other core while the caller writes its tables. Elsewhere (or with other threads
-    running, where forking is unsafe) the overlay is written in this process by :meth:`wait`.
-
-    ``fork`` is off by default, and ``thunnus track`` leaves it off: once, under the test suite, a run
-    with the forked worker stalled for longer than the worker's own stall limit and the cause was not
-    found (native thread pools of OpenCV, OpenBLAS or Numba are not fork-safe). A user who wants the
-    speed can pass ``fork=True`` from Python.
+    ``fork`` of the caller instead: it inherits the track and the kept frames (no copying, no pickling).
+    ``thunnus track`` does not use it: once, under the test suite, a run with the forked worker stalled
+    for longer than the worker's own stall limit and the cause was not found (native thread pools of
+    OpenCV, OpenBLAS or Numba are not fork-safe).
 
     Use as a context manager: leaving it on an exception (including ``KeyboardInterrupt``) stops the
     worker, so nothing keeps writing into a directory being cleaned up.
@@ -376,14 +379,27 @@ class OverlayJob:
         frames: FrameStore | None = None,
         trail_every_s: float = 0.5,
         fork: bool = False,
+        background: bool = True,
     ) -> None:
         self.path = Path(path)
         self._call = (source, tracks, self.path, frames, trail_every_s)
         self._pid: int | None = None
         self._pipe: int | None = None
+        self._thread: threading.Thread | None = None
+        self._stop = threading.Event()
+        self._failure: list[BaseException] = []
         self.forked = False
         if fork and sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1:
             self._fork()
+        elif background:
+            self._thread = threading.Thread(target=self._run_thread, name="thunnus-overlay", daemon=True)
+            self._thread.start()
+
+    def _run_thread(self) -> None:
+        try:
+            self._write()
+        except BaseException as exc:  # noqa: BLE001 - forwarded to the caller by wait()
+            self._failure.append(exc)
 
     def _fork(self) -> None:
         read_end, write_end = os.pipe()
@@ -410,14 +426,22 @@ class OverlayJob:
 
     def _write(self, progress: Callable[[int, int], object] | None = None) -> None:
         source, tracks, path, frames, every = self._call
-        write_overlay_video(source, tracks, path, frames=frames, trail_every_s=every, progress=progress)
+        write_overlay_video(source, tracks, path, frames=frames, trail_every_s=every, progress=progress,
+                            stop=self._stop)
 
     def wait(self) -> Path:
-        """Wait for the overlay (or write it now when not forked); raise the worker's failure.
+        """Wait for the overlay (or write it now when it has no worker); raise the worker's failure.
 
-        The worker reports every 25 frames; one that reports nothing for :data:`STALL_S` seconds is
+        A forked worker reports every 25 frames; one that reports nothing for :data:`STALL_S` seconds is
         stopped and the overlay is written in this process instead.
         """
+        if self._thread is not None:
+            while self._thread.is_alive():  # in steps, so that Ctrl-C reaches this (the main) thread
+                self._thread.join(0.1)
+            self._thread = None
+            if self._failure:
+                raise self._failure[0]
+            return self.path
         if self._pid is None:
             self._write()
             return self.path
@@ -453,6 +477,10 @@ class OverlayJob:
 
     def cancel(self) -> None:
         """Stop the worker (if any) and wait for it to end."""
+        if self._thread is not None:
+            self._stop.set()
+            self._thread.join()
+            self._thread = None
         if self._pid is not None:
             try:
                 os.kill(self._pid, signal.SIGKILL)

@@ -166,7 +166,7 @@ def track_command(
         contextlib.ExitStack() as jobs,
     ):
         job = None
-        if overlay == "mp4":  # drawn and encoded in a worker process while the tables are written
+        if overlay == "mp4":  # drawn and encoded in a background thread while the tables are written
             from thunnus.video.overlay import OverlayJob
 
             job = jobs.enter_context(OverlayJob(source, tracks, staging / "overlay.mp4", frames=keep))
