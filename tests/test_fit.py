@@ -339,7 +339,7 @@ def test_cli_fits_a_simulate_output_directory(tmp_path, capsys):
 
 def test_track_columns_with_unit_suffixes_and_pixels(tmp_path):
     from thunnus.errors import InputFileError
-    from thunnus.fit_cli import read_measured_trajectory
+    from thunnus.fit_files import read_measured_trajectory
 
     (tmp_path / "a.csv").write_text("t_s,mid_x_m,mid_y_m,heading_rad\n0,1,2,0.5\n0.1,1.1,2,0.5\n")
     tr = read_measured_trajectory(tmp_path / "a.csv")

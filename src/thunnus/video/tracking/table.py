@@ -18,7 +18,8 @@ import numpy as np
 
 from thunnus.errors import InputFileError
 
-__all__ = ["TrackTable", "column_descriptions", "read_track_table", "track_metadata"]
+__all__ = ["TrackTable", "column_descriptions", "is_track_table", "read_track_table", "track_metadata",
+           "track_table_from_columns"]
 
 
 def column_descriptions(units: str) -> dict[str, str]:
@@ -153,6 +154,11 @@ def _old_metadata(comments: list[str]) -> tuple[str, dict[str, Any]]:
     return units, meta
 
 
+def is_track_table(columns: dict[str, np.ndarray]) -> bool:
+    """Whether a table's columns are a ``track.csv``'s (current or previous format)."""
+    return any(f"mid_x_{u}" in columns for u in ("m", "px")) or ("t" in columns and "mid_x" in columns)
+
+
 def read_track_table(path: str | Path) -> TrackTable:
     """Read a ``track.csv`` (or the folder holding it), current or previous format.
 
@@ -167,6 +173,18 @@ def read_track_table(path: str | Path) -> TrackTable:
     if path.is_dir():
         path = path / "track.csv"
     raw, meta = read_table(path)
+    return track_table_from_columns(path, raw, meta)
+
+
+def track_table_from_columns(path: Path, raw: dict[str, np.ndarray], meta: dict[str, Any]) -> TrackTable:
+    """A :class:`TrackTable` from a ``track.csv``'s columns and metadata as
+    :func:`thunnus.tables.read_table` returns them (``path`` names the file in errors).
+
+    Raises
+    ------
+    InputFileError
+        Unknown units, a required column (time, mid-body, heading) missing.
+    """
     if "t" in raw and "t_s" not in raw:  # the previous format
         units, meta = _old_metadata(list(meta.get("comments", [])))
         if units not in ("m", "px"):

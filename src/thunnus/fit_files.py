@@ -1,0 +1,311 @@
+"""Fit files: reading a FIT file (``docs/fit.md``) with its scenarios and measured runs into a
+:class:`~thunnus.fit.FitProblem`, and writing ``fitted_parameters.toml``.
+
+An edge module (files in, files out); the estimation itself is :mod:`thunnus.fit`, the command
+``thunnus fit`` is :mod:`thunnus.fit_cli`. A measured run's ``track.csv`` is read by the tracker's own
+reader (:func:`thunnus.video.tracking.table.track_table_from_columns`), both formats; a
+``trajectory.csv`` of ``thunnus simulate`` by :func:`read_measured_trajectory` here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from thunnus.errors import InputFileError, ParameterError, ThunnusError
+from thunnus.fit import DEFAULT_NOISE, Experiment, FitProblem, FitResult, MeasuredTrajectory, Noise
+
+__all__ = ["read_fit_file", "read_measured_trajectory", "write_fitted_parameters"]
+
+_FIT_KEYS = {"free", "model", "bounds", "start", "position_noise_m", "heading_noise_rad", "metric_noise",
+             "max_evaluations", "metrics_method", "starts", "seed"}
+_EXPERIMENT_KEYS = {"name", "scenario", "track", "metrics", "alignment", "time_offset_s", "max_time_shift_s",
+                    "point", "position_noise_m", "heading_noise_rad", "metric_noise", "metrics_window_s"}
+# column names of a trajectory.csv (centre of mass), with or without the unit suffixes of the io conventions
+_CG_COLUMNS = (("t", "t_s"), ("x", "x_m"), ("y", "y_m"), ("psi", "psi_rad"))
+
+
+def _pick(columns: Mapping[str, np.ndarray], options: tuple[tuple[str, ...], ...]) -> list[np.ndarray] | None:
+    out = []
+    for names in options:
+        found = next((columns[n] for n in names if n in columns), None)
+        if found is None:
+            return None
+        out.append(found)
+    return out
+
+
+def read_measured_trajectory(path: Path, point: str | None = None) -> MeasuredTrajectory:
+    """Read a measured run: a thunnus ``track.csv`` (mid-body) or a ``trajectory.csv`` (centre of mass).
+
+    A directory is searched for ``track.csv``, then ``trajectory.csv``. ``point`` overrides which body
+    point the positions are of. A track's truncated frames (a silhouette cut by the frame's edge) are
+    left out: their landmarks are not measurements.
+
+    Raises
+    ------
+    InputFileError
+        Missing file, no recognisable columns, a track in pixels, time not increasing.
+    """
+    from thunnus.io import read_table
+    from thunnus.video.tracking.table import is_track_table, track_table_from_columns
+
+    path = Path(path)
+    if path.is_dir():
+        for name in ("track.csv", "trajectory.csv"):
+            if (path / name).is_file():
+                path = path / name
+                break
+        else:
+            raise InputFileError(f"{path}: no track.csv or trajectory.csv in this directory")
+    if not path.is_file():
+        raise InputFileError(f"{path}: file not found")
+    columns, metadata = read_table(path)
+    if is_track_table(columns):
+        track = track_table_from_columns(path, columns, metadata)
+        if track.units == "px":
+            raise InputFileError(f"{path}: the track is in pixels; a fit needs positions in metres (track it "
+                                 "with --tank-corners or --px-per-m)")
+        t, x, y, psi, found_point = track.t, track.x, track.y, track.heading, "mid"
+        columns = track.columns
+    else:
+        picked = _pick(columns, _CG_COLUMNS)
+        if picked is None:
+            raise InputFileError(f"{path}: expected columns t_s, mid_x_m, mid_y_m, heading_rad (a track.csv) or "
+                                 f"t_s, x_m, y_m, psi_rad (a trajectory.csv); has {', '.join(columns)}")
+        (t, x, y, psi), found_point = picked, "cg"
+    dropped = 0
+    if "truncated" in columns:
+        bad = np.nan_to_num(columns["truncated"]) > 0
+        dropped = int(np.count_nonzero(bad & np.isfinite(x)))
+        x, y, psi = (np.where(bad, np.nan, a) for a in (x, y, psi))
+    finite_t = t[np.isfinite(t)]
+    if finite_t.size > 1 and not np.all(np.diff(finite_t) > 0):
+        raise InputFileError(f"{path}: column t must be strictly increasing")
+    source = str(path) + (f" ({dropped} truncated samples left out)" if dropped else "")
+    try:
+        return MeasuredTrajectory(t, x, y, psi, point=point or found_point, source=source)
+    except ParameterError as exc:
+        raise InputFileError(str(exc)) from None
+
+
+def _number(where: str, value: Any, positive: bool = False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ParameterError(f"{where} = {value!r}: must be a finite number")
+    if positive and value <= 0:
+        raise ParameterError(f"{where} = {value!r}: must be positive")
+    return float(value)
+
+
+def _table(where: str, value: Any) -> Mapping[str, Any]:
+    if not isinstance(value, Mapping):
+        raise ParameterError(f"{where}: must be a table")
+    return value
+
+
+def _noise(where: str, table: Mapping[str, Any], fit_table: Mapping[str, Any],
+           metric_keys: list[str] | None) -> Noise:
+    """An experiment's noise: its own levels, else the [fit] ones, else the defaults.
+
+    ``stated`` is True when every level the experiment uses was given: position and heading noise
+    for a track (``metric_keys`` None), the noise of each of ``metric_keys`` for metrics.
+    """
+    levels, given = {}, []
+    for key, attr in (("position_noise_m", "position_m"), ("heading_noise_rad", "heading_rad")):
+        if key in table:
+            levels[attr] = _number(f"{where}.{key}", table[key], positive=True)
+        elif key in fit_table:
+            levels[attr] = _number(f"fit.{key}", fit_table[key], positive=True)
+        else:
+            levels[attr] = getattr(DEFAULT_NOISE, attr)
+            continue
+        given.append(key)
+    own = _table(f"{where}.metric_noise", table.get("metric_noise", {}))
+    common = _table("fit.metric_noise", fit_table.get("metric_noise", {}))
+    metrics = dict(DEFAULT_NOISE.metrics)
+    for origin, values in ((f"{where}.metric_noise", own), ("fit.metric_noise", common)):
+        for key in values:
+            if key not in metrics:
+                raise ParameterError(f"{origin}.{key}: not a fittable metric")
+    for key in metrics:
+        if key in own:
+            metrics[key] = _number(f"{where}.metric_noise.{key}", own[key], positive=True)
+        elif key in common:
+            metrics[key] = _number(f"fit.metric_noise.{key}", common[key], positive=True)
+    if metric_keys is None:
+        stated = len(given) == 2
+    else:
+        stated = all(k in own or k in common for k in metric_keys)
+    return Noise(metrics=metrics, stated=stated, **levels)
+
+
+def read_fit_file(path: Path, parameters=None) -> tuple[FitProblem, dict[str, Any]]:
+    """Read a FIT file into a :class:`~thunnus.fit.FitProblem` (paths relative to the file).
+
+    Returns the problem and a description of its inputs (for ``fit.json``) including every file read.
+
+    Raises
+    ------
+    InputFileError, ParameterError, ScenarioError
+        One line naming the file and the key.
+    """
+    from thunnus.io import read_toml
+    from thunnus.parameters import default_parameters
+
+    path = Path(path)
+    table = read_toml(path)
+    try:
+        return _read_fit_table(path, table, parameters or default_parameters())
+    except ThunnusError as exc:
+        message = str(exc)
+        if message.startswith(str(path)):
+            raise
+        raise type(exc)(f"{path}: {message}") from None
+
+
+def _read_fit_table(path: Path, table: Mapping[str, Any], base):
+    from thunnus.parameters import with_overrides
+
+    for key in table:
+        if key not in ("fit", "experiment"):
+            raise ParameterError(f"unknown table [{key}] (expected [fit] and [[experiment]])")
+    if "fit" not in table:
+        raise ParameterError("missing table [fit]")
+    fit_table = _table("[fit]", table["fit"])
+    for key in fit_table:
+        if key not in _FIT_KEYS:
+            raise ParameterError(f"fit.{key}: unknown key")
+    free = fit_table.get("free")
+    if not isinstance(free, list) or not free or not all(isinstance(k, str) for k in free):
+        raise ParameterError("fit.free: must be a non-empty list of parameter names")
+    model = fit_table.get("model")
+    if model is not None and not isinstance(model, str):
+        raise ParameterError("fit.model: must be a string")
+    metrics_method = fit_table.get("metrics_method", "exact")
+    if not isinstance(metrics_method, str):
+        raise ParameterError("fit.metrics_method: must be a string")
+    bounds = {}
+    for key, value in _table("fit.bounds", fit_table.get("bounds", {})).items():
+        if not isinstance(value, list) or len(value) != 2:
+            raise ParameterError(f"fit.bounds.{key}: must be [low, high]")
+        bounds[key] = (_number(f"fit.bounds.{key}", value[0]), _number(f"fit.bounds.{key}", value[1]))
+    start = {k: _number(f"fit.start.{k}", v) for k, v in _table("fit.start", fit_table.get("start", {})).items()}
+    for key in start:
+        if key not in free:
+            raise ParameterError(f"fit.start.{key}: not a free parameter")
+    if start:
+        base = with_overrides(base, start, origin=f"{path}: fit.start")
+    counts = {}
+    for key, default, least in (("max_evaluations", 60, 1), ("starts", 1, 1), ("seed", 0, 0)):
+        value = fit_table.get(key, default)
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ParameterError(f"fit.{key}: must be an integer of at least {least}")
+        counts[key] = value
+    max_evaluations = counts["max_evaluations"]
+
+    entries = table.get("experiment")
+    if not isinstance(entries, list) or not entries:
+        raise ParameterError("no [[experiment]] tables")
+    experiments, inputs, described = [], [path], []
+    for n, entry in enumerate(entries, start=1):
+        where = f"experiment[{n}]"
+        entry = _table(where, entry)
+        for key in entry:
+            if key not in _EXPERIMENT_KEYS:
+                raise ParameterError(f"{where}.{key}: unknown key")
+        if not isinstance(entry.get("scenario"), str):
+            raise ParameterError(f"{where}.scenario: missing (a scenario file, relative to the fit file)")
+        if ("track" in entry) == ("metrics" in entry):
+            raise ParameterError(f"{where}: give either track or metrics")
+        scenario_path = path.parent / entry["scenario"]
+        scenario = _read_scenario(scenario_path, base)
+        inputs.append(scenario_path)
+        kwargs: dict[str, Any] = {}
+        for key in ("alignment", "point", "name"):
+            if key in entry and not isinstance(entry[key], str):
+                raise ParameterError(f"{where}.{key}: must be a string")
+        for key in ("time_offset_s",):
+            if key in entry:
+                kwargs[key] = _number(f"{where}.{key}", entry[key])
+        if "max_time_shift_s" in entry:
+            kwargs["max_time_shift_s"] = _number(f"{where}.max_time_shift_s", entry["max_time_shift_s"], True)
+        if "metrics_window_s" in entry:
+            w = entry["metrics_window_s"]
+            if not isinstance(w, list) or len(w) != 2:
+                raise ParameterError(f"{where}.metrics_window_s: must be [start, end] in seconds")
+            kwargs["metrics_window_s"] = (_number(f"{where}.metrics_window_s", w[0]),
+                                          _number(f"{where}.metrics_window_s", w[1]))
+        name = entry.get("name", scenario_path.stem)
+        if "track" in entry:
+            if not isinstance(entry["track"], str):
+                raise ParameterError(f"{where}.track: must be a path")
+            track_path = path.parent / entry["track"]
+            trajectory = read_measured_trajectory(track_path, entry.get("point"))
+            inputs.append(track_path)
+            noise = _noise(where, entry, fit_table, None)
+            experiment = Experiment(scenario, trajectory=trajectory, name=name, noise=noise,
+                                    alignment=entry.get("alignment", "time"), **kwargs)
+            described.append({"name": name, "scenario": str(scenario_path), "track": str(track_path)})
+        else:
+            if "alignment" in entry or "point" in entry:
+                raise ParameterError(f"{where}: alignment and point apply to a track, not to metrics")
+            metrics = {k: _number(f"{where}.metrics.{k}", v)
+                       for k, v in _table(f"{where}.metrics", entry["metrics"]).items()}
+            noise = _noise(where, entry, fit_table, list(metrics))
+            experiment = Experiment(scenario, metrics=metrics, name=name, noise=noise, **kwargs)
+            described.append({"name": name, "scenario": str(scenario_path), "metrics": metrics})
+        experiments.append(experiment)
+    problem = FitProblem(tuple(experiments), tuple(free), base, bounds=bounds, model=model,
+                         metrics_method=metrics_method)
+    return problem, {"fit_file": str(path), "experiments": described, "inputs": [str(p) for p in inputs],
+                     "max_evaluations": max_evaluations, "starts": counts["starts"], "seed": counts["seed"]}
+
+
+def _read_scenario(path: Path, base):
+    """A scenario file's scenario, its ``[parameters]`` kept (the fit applies them per experiment)."""
+    from thunnus.io import read_toml
+    from thunnus.parameters import with_overrides
+    from thunnus.scenarios import scenario_from_mapping
+
+    scenario = scenario_from_mapping(read_toml(path), origin=str(path))
+    scenario.phases(with_overrides(base, scenario.parameter_overrides, origin=f"{path}: [parameters]"))
+    return scenario
+
+
+def write_fitted_parameters(path: Path, result: FitResult, fit_file: Path) -> None:
+    """``fitted_parameters.toml``: the whole parameter set the fit used, the estimates in place.
+
+    Each entry is a table with ``value``, ``unit`` and ``source`` (how it was obtained), which
+    ``--params`` reads.
+    """
+    from thunnus.io import atomic_write_text
+    from thunnus.parameters import parameter_info
+
+    info = {i.key: i for i in parameter_info()}
+    by_name = {e.name: e for e in result.estimates}
+    lines = [f"# Parameters fitted by `thunnus fit {fit_file.name}` (model: {result.model}).",
+             "# Estimated keys come first; the others are the values the fit held fixed.",
+             f"# Standard errors: {result.covariance_rule}.", ""]
+    values = result.parameters.as_dict()
+    for key in [*by_name, *(k for k in values if k not in by_name)]:
+        unit = info[key].unit if key in info else ""
+        if key in by_name:
+            e = by_name[key]
+            source = (f"thunnus fit of {fit_file.name}: {e.value:.6g} +- {e.standard_error:.3g} (one standard "
+                      f"error, {result.covariance_rule})")
+            if not e.identifiable:
+                source += f"; NOT IDENTIFIABLE from these experiments: {e.note}"
+            elif e.bound_hit:
+                source += f"; on its {e.bound_hit} bound"
+        else:
+            source = "held fixed during the fit"
+        lines += [f"[{key}]", f"value = {values[key]!r}", f"unit = {_quote(unit)}", f"source = {_quote(source)}", ""]
+    atomic_write_text(path, "\n".join(lines))
+
+
+def _quote(text: str) -> str:
+    return '"' + text.replace("\\", "\\\\").replace('"', '\\"') + '"'
