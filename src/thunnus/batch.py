@@ -29,6 +29,7 @@ import numpy as np
 from numba import njit, prange
 
 from thunnus.errors import SimulationError, ThunnusError
+from thunnus.jit_cache import package_sources, refresh_stale_cache
 from thunnus.metrics_exact import N_EXACT, exact_metrics, tank_first_exit
 from thunnus.models import rhs
 
@@ -255,51 +256,9 @@ def _integrate_measured(Y0, P, starts, ends, modes, thetas, n_phases, T_out, n_o
         tank_exit[i] = math.nan if k < 0 else T_out[i, k]
 
 
-def _dependency_fingerprint() -> str:
-    """A hash of the sources the compiled integrator inlines: the models' right-hand side and the hydro terms."""
-    import hashlib
-    from pathlib import Path
-
-    import numba
-
-    root = Path(__file__).resolve().parent
-    h = hashlib.sha256(numba.__version__.encode())
-    for folder in ("models", "hydro"):
-        for path in sorted((root / folder).glob("*.py")):
-            h.update(path.name.encode())
-            h.update(path.read_bytes())
-    for name in ("metrics_exact.py",):  # the metric kernels the measured integrator inlines
-        h.update(name.encode())
-        h.update((root / name).read_bytes())
-    return h.hexdigest()
-
-
-def _refresh_stale_cache() -> None:
-    """Drop the integrator's cached machine code when a source it inlines has changed.
-
-    Numba's cache checks only the time stamp of the file that defines a function, not of the
-    functions it calls: after an edit of ``thunnus/models/rhs.py``, ``thunnus/hydro/*.py`` or the metric
-    kernels of ``thunnus/metrics_exact.py`` the
-    cached integrator would still run the old right-hand side (seen once, 0.3 % off ``simulate``).
-    A fingerprint of those sources is kept beside the cache; when it differs the cache is flushed
-    and the integrator compiles afresh on its first call.
-    """
-    from pathlib import Path
-
-    try:
-        stamp = Path(_integrate._cache._cache_path) / "thunnus_batch.dependencies"
-        current = _dependency_fingerprint()
-        if stamp.is_file() and stamp.read_text(encoding="utf-8") == current:
-            return
-        for dispatcher in (_initial_step, _member, _integrate, _integrate_measured):
-            dispatcher._cache.flush()
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        stamp.write_text(current, encoding="utf-8")
-    except (OSError, AttributeError):  # no cache directory we may write: Numba compiles in memory
-        pass
-
-
-_refresh_stale_cache()
+# Numba's cache does not notice edits of the sources the integrator inlines (thunnus.jit_cache)
+refresh_stale_cache((_initial_step, _member, _integrate, _integrate_measured),
+                    package_sources("models", "hydro", "metrics_exact.py", "batch.py"), "thunnus_batch.dependencies")
 
 
 @dataclass(frozen=True)
