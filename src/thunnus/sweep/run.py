@@ -106,11 +106,33 @@ def _columns(spec: SweepSpec, store: SweepStore) -> tuple[dict[str, np.ndarray],
     return columns, seconds
 
 
+def _arrow_column(values: np.ndarray):
+    """A pyarrow array of a numeric or text column, built from its buffers.
+
+    ``pyarrow.array`` asks pandas (when it is installed) whether its input is a pandas object, which
+    imports pandas: a fresh process's largest import here. Numbers are passed as their own buffer
+    (zero copy), text as UTF-8 bytes with 32-bit offsets (Arrow's string layout).
+    """
+    import pyarrow as pa
+
+    if values.dtype == object or values.dtype.kind == "U":
+        encoded = [str(v).encode("utf-8") for v in values]
+        offsets = np.zeros(len(encoded) + 1, dtype=np.int32)
+        np.cumsum([len(b) for b in encoded], out=offsets[1:])
+        return pa.Array.from_buffers(pa.string(), len(encoded),
+                                     [None, pa.py_buffer(offsets), pa.py_buffer(b"".join(encoded))])
+    kind = {"f": pa.float64(), "i": pa.int64(), "u": pa.int64(), "b": pa.bool_()}[values.dtype.kind]
+    if values.dtype.kind == "b":
+        return pa.Array.from_buffers(kind, values.size, [None, pa.py_buffer(np.packbits(values, bitorder="little"))])
+    target = np.float64 if values.dtype.kind == "f" else np.int64
+    return pa.Array.from_buffers(kind, values.size, [None, pa.py_buffer(np.ascontiguousarray(values, dtype=target))])
+
+
 def _write_parquet(path: Path, columns: Mapping[str, np.ndarray], metadata: Mapping) -> None:
     import pyarrow as pa
     import pyarrow.parquet as pq
 
-    table = pa.table({k: pa.array(list(v) if v.dtype == object else v) for k, v in columns.items()})
+    table = pa.Table.from_arrays([_arrow_column(np.asarray(v)) for v in columns.values()], names=list(columns))
     table = table.replace_schema_metadata({"thunnus": json.dumps(metadata, default=str)})
     pq.write_table(table, path)
 

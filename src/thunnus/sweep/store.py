@@ -87,7 +87,7 @@ def _write_json_durably(path: Path, payload: dict) -> None:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         with tmp.open("w", encoding="utf-8") as handle:
-            json.dump(payload, handle, allow_nan=True)
+            handle.write(json.dumps(payload, allow_nan=True))  # dumps: the C encoder (dump is pure Python)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
