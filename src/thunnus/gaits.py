@@ -11,8 +11,10 @@ behaviours are:
 
 A mean tail angle maps linearly to a servo bias: full servo travel (``servo_max_angle``) holds the
 tail at ``max_tail_deflection``. Servo angles are clipped to the travel, and the clipped frames are
-counted (:class:`ServoSaturation`): a biased gait whose bias plus swing exceeds the travel turns the
-real robot less than the simulation predicts. :func:`pulse_schedule`
+counted (:class:`ServoSaturation`). The mapping and the travel's threshold are those of
+:mod:`thunnus.hydro.servo`, which the consistent model's tail uses too: its biased beat beyond
+:func:`~thunnus.hydro.servo.clipping_tail_angle` is the clipped beat this gait plays (the paper model
+beats the full sinusoid about every bias, as the paper does). :func:`pulse_schedule`
 derives the pulses from any simulated run's tail command (``tail_angle`` and whether the tail beats).
 The same scenario therefore gives both the simulated maneuver and the PWM the robot must play for
 it, closed-loop runs included.
@@ -25,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from thunnus.hydro.servo import servo_angle_for_tail_angle, servo_travel_exceeded
 from thunnus.parameters import RobotParameters
 from thunnus.simulation import SimulationResult
 
@@ -72,12 +75,6 @@ class ServoSaturation:
                 "travel); the robot cannot follow the simulated tail command there")
 
 
-def servo_angle_for_tail_angle(tail_angle_rad: float | np.ndarray, parameters: RobotParameters) -> np.ndarray:
-    """Servo angle [deg] that holds a mean (or static) tail angle [rad], linear up to full travel."""
-    p = parameters
-    return np.degrees(np.asarray(tail_angle_rad, dtype=float)) * (p.servo_max_angle / p.max_tail_deflection)
-
-
 @dataclass(frozen=True)
 class PulseSchedule:
     """Servo pulses, one per PWM frame.
@@ -119,7 +116,7 @@ def pulse_schedule(result: SimulationResult, parameters: RobotParameters) -> Pul
     requested = bias + np.where(beating, swing, 0.0)
     angle = np.clip(requested, -p.servo_max_angle, p.servo_max_angle)
     pulse = np.rint(p.servo_neutral_pulse + p.servo_pulse_per_degree * angle).astype(int)
-    clipped = np.abs(requested) > p.servo_max_angle * (1 + 1e-12)
+    clipped = servo_travel_exceeded(requested, p.servo_max_angle)
     saturation = ServoSaturation(
         frames=int(clipped.sum()), total_frames=int(frames.size),
         max_requested_deg=float(np.max(np.abs(requested))) if requested.size else 0.0,

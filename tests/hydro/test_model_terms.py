@@ -135,38 +135,59 @@ RNG_STATES = [(0.115, 0.0, 0.0, math.radians(12.5)), (0.1, -0.04, 0.08, math.rad
               (0.2, 0.03, -0.5, -0.3), (0.05, 0.0, 1.2, 0.4)]
 
 
-def test_posture_of_a_biased_beat_in_straight_swimming_by_hand():
+def _played_servo_beat(tail_angle_rad, P, samples=200_000):
+    """The servo wave the gait plays for a mean tail angle, by brute force: the bias (full travel holds
+    max_tail_deflection) plus the swing, sampled densely and clipped to the travel; its mean mapped back
+    to a tail angle [rad] and its fundamental's amplitude over the swing."""
+    x = np.linspace(0.0, 2.0 * np.pi, samples, endpoint=False)
+    per_rad = P.servo_max_angle / math.radians(P.max_tail_deflection)
+    played = np.clip(tail_angle_rad * per_rad + P.servo_beat_amplitude * np.sin(x), -P.servo_max_angle,
+                     P.servo_max_angle)
+    fundamental = 2.0 * np.hypot(np.mean(played * np.sin(x)), np.mean(played * np.cos(x)))
+    return played.mean() / per_rad, fundamental / P.servo_beat_amplitude
+
+
+@pytest.mark.parametrize("travel", [None, 89.0], ids=["shipped servo (12.5 deg clips)", "servo never clips"])
+def test_posture_of_a_biased_beat_in_straight_swimming_by_hand(travel):
     """The consistent model's surge and sway force on a robot swimming straight at u with the tail
     deflected by theta, against a hand computation of the body's mean posture: the beat's thrust
     (eq. 7) along the deflected tail, the slender wing's induced drag 1/2 m(l) w0^2 of the trailing
     edge at incidence (w0 = u sin theta, U_t = u cos theta), whose lateral force is -m(l) U_t w0 along
     the tail's normal, and the cross-flow drag of the deflected rear body, whose sections beat: the
     brute-force geometry of the beating sections averaged over the beat (with the beat stopped, a flat
-    plate at incidence theta from the actuation point to the fin root: 1/2 rho Cdy A (u sin theta)^2)."""
+    plate at incidence theta from the actuation point to the fin root: 1/2 rho Cdy A (u sin theta)^2).
+    With the shipped servo the gait's beat at 12.5 degrees reaches the servo's travel: the tail's mean
+    angle and amplitude are then those of the clipped servo wave (by brute force here); with a servo
+    that never clips (89 degrees of travel) the full beat about every bias."""
     from thunnus import models
     from thunnus.hydro.outline import default_body_outline
     from thunnus.hydro.strip_theory import side_area_between
     from thunnus.hydro.tail import tail_response
     from thunnus.parameters import default_parameters
 
-    P = default_parameters()
+    P = default_parameters() if travel is None else default_parameters().replace(servo_max_angle=travel)
     p = models.pack_parameters(P, "consistent")
     nq = models.QUADRATURE_NODES
     x, w = p[models.P_Q0:models.P_Q0 + nq], p[models.P_Q0 + nq:models.P_Q0 + 2 * nq]
     tr = tail_response(P)
     hinge = P.cg_from_nose - P.actuation_from_nose
-    beat = {"H": tr.amplitude, "lt": P.body_length - P.actuation_from_nose, "n": P.tail_slope_factor,
-            "omega": tr.omega, "kappa": tr.wave_number, "hinge": hinge}
     u = 0.115
     outline = default_body_outline()
     scale = outline.length_m / P.body_length
     area = side_area_between(outline, P.actuation_from_nose * scale, P.fin_root_from_nose * scale) / scale**2
-    T7 = tr.tail_added_mass / 4 * (tr.amplitude**2 * (tr.omega**2 - tr.wave_number**2 * u**2) - u**2 * tr.slope**2)
     friction = -0.5 * P.rho * P.k * P.Cdx * P.wetted_area * u * u
     m_l = tr.tail_added_mass
     phases = np.linspace(0.0, 2 * np.pi, 360, endpoint=False)
     for deg in (3.0, 12.5):
-        th = math.radians(deg)
+        th, ratio = _played_servo_beat(math.radians(deg), P)
+        if deg == 3.0 or travel is not None:
+            assert th == pytest.approx(math.radians(deg), rel=1e-9) and ratio == pytest.approx(1.0, rel=1e-9)
+        else:
+            assert math.degrees(th) < 12.3 and ratio < 0.96            # the clipped beat
+        H, slope = tr.amplitude * ratio, tr.slope * ratio
+        beat = {"H": H, "lt": P.body_length - P.actuation_from_nose, "n": P.tail_slope_factor,
+                "omega": tr.omega, "kappa": tr.wave_number, "hinge": hinge}
+        T7 = m_l / 4 * (H**2 * (tr.omega**2 - tr.wave_number**2 * u**2) - u**2 * slope**2)
         c, s = math.cos(th), math.sin(th)
         w0, u_t = u * s, u * c
         plate = 0.5 * P.rho * P.Cdy * area * w0**2
@@ -177,7 +198,7 @@ def test_posture_of_a_biased_beat_in_straight_swimming_by_hand():
                            axis=0)
         X = friction + (T7 + 0.5 * m_l * w0**2) * c - m_l * u_t * w0 * s + sections[0]
         Y = -(T7 + 0.5 * m_l * w0**2) * s - m_l * u_t * w0 * c + sections[1]
-        got = models.body_forces(0.0, u, 0.0, 0.0, models.MODE_SWIM, th, 0.0, p)
+        got = models.body_forces(0.0, u, 0.0, 0.0, models.MODE_SWIM, math.radians(deg), 0.0, p)
         # (thrust and friction nearly cancel in X: compare to 1e-5 of the thrust)
         assert got[0] == pytest.approx(X, abs=1e-5 * T7)
         assert got[1] == pytest.approx(Y, rel=1e-4)

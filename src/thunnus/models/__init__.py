@@ -59,7 +59,15 @@ tail, ``tail_slope_factor``); and at ``P_Q0`` the cross-flow quadrature of the b
 ``QUADRATURE_NODES`` node positions then as many weights (packed for both models so that every
 vector has the same length). Entries a model does not use are NaN (for the consistent model:
 ``P_CLIFT``, ``P_PRESENTED_AREA``, the eq. (5) plates, both yaw-drag factors, ``P_TAIL_SIDE_AREA``,
-``P_TAIL_REACH``; for the paper model the fin-wing entries), so a misuse shows.
+``P_TAIL_REACH``; for the paper model the fin-wing entries and the servo's ``P_SERVO_GAIN``,
+``P_SERVO_SWING``, ``P_SERVO_TRAVEL``), so a misuse shows.
+
+The servo's travel. In the consistent model a swimming phase's tail beats as the servo plays it
+(``thunnus.hydro.servo.clipped_beat``, the same mapping and threshold as ``thunnus.gaits``): below
+``clipping_tail_angle`` exactly the unclipped beat; beyond, the mean tail angle and the beat's
+amplitude (``P_H``, ``P_HP``) of the clipped servo wave. The clipped beat depends on the phase's
+``tail_angle``, an argument of the right-hand side (a controller changes it per segment), so it is
+evaluated in the call: a comparison below the threshold, four elementary functions above it.
 
 To vary one parameter in a batch, pack each member's :class:`~thunnus.parameters.RobotParameters`
 (derived entries such as ``P_MINV`` and ``P_H`` depend on several keys).
@@ -113,6 +121,9 @@ from thunnus.models.layout import (
     P_PRESENTED_AREA,
     P_Q0,
     P_RHO,
+    P_SERVO_GAIN,
+    P_SERVO_SWING,
+    P_SERVO_TRAVEL,
     P_SWING_START,
     P_TAIL_LENGTH,
     P_TAIL_REACH,
@@ -127,7 +138,7 @@ from thunnus.models.layout import (
     THRUST_MEAN,
     THRUST_TIME_RESOLVED,
 )
-from thunnus.models.rhs import body_forces, coriolis_terms, derivative, rhs, tail_angle_in_force
+from thunnus.models.rhs import body_forces, coriolis_terms, derivative, played_beat, rhs, tail_angle_in_force
 from thunnus.parameters import RobotParameters
 
 __all__ = [
@@ -142,6 +153,7 @@ __all__ = [
     "mass_matrix",
     "model_code",
     "pack_parameters",
+    "played_beat",
     "rhs",
     "tail_angle_in_force",
     "MODEL_CONSISTENT",
@@ -185,6 +197,9 @@ __all__ = [
     "P_PRESENTED_AREA",
     "P_Q0",
     "P_RHO",
+    "P_SERVO_GAIN",
+    "P_SERVO_SWING",
+    "P_SERVO_TRAVEL",
     "P_SWING_START",
     "P_TAIL_LENGTH",
     "P_TAIL_REACH",
@@ -252,6 +267,7 @@ def pack_parameters(parameters, model_name: str = DEFAULT_MODEL, thrust_model: s
     from thunnus.hydro.drag import crossflow_quadrature
     from thunnus.hydro.outline import default_body_outline
     from thunnus.hydro.rudder import helmbold_lift_slope
+    from thunnus.hydro.servo import servo_degrees_per_radian
     from thunnus.hydro.tail import tail_response
 
     code = model_code(model_name)
@@ -287,6 +303,8 @@ def pack_parameters(parameters, model_name: str = DEFAULT_MODEL, thrust_model: s
         p[P_FIN_SLOPE] = helmbold_lift_slope(q.fin_span**2 / q.fin_area)
         p[P_FIN_STALL] = math.radians(q.fin_stall_angle)
         p[P_FIN_CN90] = q.fin_normal_coefficient
+        p[P_SERVO_GAIN] = servo_degrees_per_radian(q)
+        p[P_SERVO_SWING], p[P_SERVO_TRAVEL] = q.servo_beat_amplitude, q.servo_max_angle
     nodes, weights = crossflow_quadrature(default_body_outline(), q.body_length, q.cg_from_nose,
                                           q.fin_root_from_nose, q.rho, q.Cdy, QUADRATURE_NODES,
                                           q.actuation_from_nose)

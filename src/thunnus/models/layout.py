@@ -60,7 +60,10 @@ P_FIN_STALL = 46           # fin stall angle [rad]              (consistent mode
 P_FIN_CN90 = 47            # flat-plate normal-force coefficient [-] (consistent model only)
 P_NQ = 48                  # number of cross-flow quadrature nodes (QUADRATURE_NODES)
 P_ENVELOPE = 49            # exponent n of the beat's envelope A(d) = H (d / (l - a))^n, tail_slope_factor [-]
-P_Q0 = 50                  # nodes_x = p[P_Q0 : P_Q0 + NQ], weights = p[P_Q0 + NQ : P_Q0 + 2 NQ]
+P_SERVO_GAIN = 50          # servo angle per radian of mean tail angle [deg/rad] (consistent model only)
+P_SERVO_SWING = 51         # servo_beat_amplitude, the gait's swing [deg]         (consistent model only)
+P_SERVO_TRAVEL = 52        # servo_max_angle, the servo's travel [deg]            (consistent model only)
+P_Q0 = 53                  # nodes_x = p[P_Q0 : P_Q0 + NQ], weights = p[P_Q0 + NQ : P_Q0 + 2 NQ]
 
 #: Cross-flow quadrature nodes packed for every model (so every packed vector has the same length).
 QUADRATURE_NODES = 48

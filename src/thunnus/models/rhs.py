@@ -14,6 +14,7 @@ from numba import njit
 
 from thunnus.hydro.drag import crossflow_drag, quadratic_drag, sway_drag_yaw_moment, two_plate_yaw_moment
 from thunnus.hydro.rudder import deflected_tail_drag, fin_force, rudder_lift
+from thunnus.hydro.servo import clipped_beat
 from thunnus.hydro.thrust import (
     beat_kinematics,
     lighthill_mean_thrust,
@@ -60,6 +61,9 @@ from thunnus.models.layout import (
     P_PRESENTED_AREA,
     P_Q0,
     P_RHO,
+    P_SERVO_GAIN,
+    P_SERVO_SWING,
+    P_SERVO_TRAVEL,
     P_SWING_START,
     P_TAIL_LENGTH,
     P_TAIL_REACH,
@@ -72,7 +76,7 @@ from thunnus.models.layout import (
     THRUST_TIME_RESOLVED,
 )
 
-__all__ = ["body_forces", "coriolis_terms", "derivative", "rhs", "tail_angle_in_force"]
+__all__ = ["body_forces", "coriolis_terms", "derivative", "played_beat", "rhs", "tail_angle_in_force"]
 
 
 @njit(cache=True)
@@ -86,11 +90,37 @@ def coriolis_terms(m, m11, m22, m26, u, v, r):
 
 
 @njit(cache=True)
+def played_beat(tail_angle, p):
+    """The consistent model's beat about a mean tail angle as the servo plays it, within its travel.
+
+    The gait's servo bias of ``tail_angle`` plus its swing, clipped to the travel
+    (``thunnus.hydro.servo.clipped_beat``): the played mean maps back to the tail's mean angle, and the
+    compliant tail, driven by the played wave, beats with the amplitude of its fundamental (eq. 9 is
+    linear in the moment; the clipped wave's harmonics, filtered by the tail near its resonance, carry
+    under 1e-4 of the thrust at 12.5 degrees, docs/model.md).
+
+    Returns
+    -------
+    (theta, scale) : tuple of float
+        The mean tail angle in force [rad] and the factor on the beat's amplitude ``H``, ``H'`` [-];
+        exactly ``(tail_angle, 1.0)`` below the clipping threshold.
+    """
+    gain = p[P_SERVO_GAIN]
+    bias = tail_angle * gain
+    mean, scale = clipped_beat(bias, p[P_SERVO_SWING], p[P_SERVO_TRAVEL])
+    return (tail_angle if mean == bias else mean / gain), scale
+
+
+@njit(cache=True)
 def tail_angle_in_force(t, mode, tail_angle, phase_start, p):
-    """The tail's mean (or, during the consistent model's coast stroke, instantaneous) angle [rad]."""
-    if mode == MODE_COAST_IMPULSE and p[P_MODEL] != MODEL_PAPER:
-        start = 0.0 if tail_angle == 0.0 else -math.copysign(p[P_SWING_START], tail_angle)
-        return tail_swing(t - phase_start, p[P_IMPULSE_DURATION], start, tail_angle)[0]
+    """The tail's mean angle [rad] in force: during the consistent model's coast stroke the stroke's
+    instantaneous angle, while it swims the mean of the beat its servo plays (:func:`played_beat`)."""
+    if p[P_MODEL] != MODEL_PAPER:
+        if mode == MODE_COAST_IMPULSE:
+            start = 0.0 if tail_angle == 0.0 else -math.copysign(p[P_SWING_START], tail_angle)
+            return tail_swing(t - phase_start, p[P_IMPULSE_DURATION], start, tail_angle)[0]
+        if mode == MODE_SWIM:
+            return played_beat(tail_angle, p)[0]
     return tail_angle
 
 
@@ -135,7 +165,11 @@ def _consistent_forces(t, u, v, r, mode, theta, t0, p):
     rho = p[P_RHO]
     k = p[P_K] if mode == MODE_SWIM else 1.0
     theta_dot = 0.0
-    if mode == MODE_COAST_IMPULSE:
+    scale = 1.0
+    if mode == MODE_SWIM:
+        # the beat the servo plays within its travel: its mean angle and the tail's amplitude
+        theta, scale = played_beat(theta, p)
+    elif mode == MODE_COAST_IMPULSE:
         start = 0.0 if theta == 0.0 else -math.copysign(p[P_SWING_START], theta)
         theta, theta_dot = tail_swing(t - t0, p[P_IMPULSE_DURATION], start, theta)
     # skin friction in surge (k while the tail beats) and the cross-flow drag of the outline
@@ -144,7 +178,8 @@ def _consistent_forces(t, u, v, r, mode, theta, t0, p):
     xh = p[P_X_HINGE]
     # the same integral in every regime; the tail sections' own velocity is what the tail does: the
     # beat (eq. 6, beat-averaged or, time-resolved, at its phase), the stroke, or nothing
-    beat = p[P_H] if mode == MODE_SWIM else 0.0
+    H, Hp = p[P_H] * scale, p[P_HP] * scale
+    beat = H if mode == MODE_SWIM else 0.0
     resolved = p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED
     cx, cy, cn = crossflow_drag(u, v, r, theta, xh, p[P_Q0:P_Q0 + nq], p[P_Q0 + nq:P_Q0 + 2 * nq], theta_dot,
                                 beat, p[P_TAIL_LENGTH], p[P_ENVELOPE], p[P_OMEGA], p[P_KAPPA],
@@ -162,11 +197,11 @@ def _consistent_forces(t, u, v, r, mode, theta, t0, p):
             # the straight tail swings as a whole: in its own frame the trailing edge has no slope
             T, F = reactive_trailing_edge_force(m_l, u_t, p[P_TAIL_LENGTH] * theta_dot + w0, 0.0)
         elif p[P_THRUST_MODEL] == THRUST_TIME_RESOLVED:
-            h_t, w = beat_kinematics(t - t0, p[P_OMEGA], p[P_PHI], p[P_H], p[P_HP], p[P_KAPPA], u)
+            h_t, w = beat_kinematics(t - t0, p[P_OMEGA], p[P_PHI], H, Hp, p[P_KAPPA], u)
             T, F = reactive_trailing_edge_force(m_l, u_t, w + w0, w - h_t)
         else:
             T, F = reactive_trailing_edge_force(m_l, u_t, w0, 0.0)
-            T += lighthill_mean_thrust(m_l, p[P_H], p[P_HP], p[P_OMEGA], p[P_KAPPA], u)
+            T += lighthill_mean_thrust(m_l, H, Hp, p[P_OMEGA], p[P_KAPPA], u)
         fx, fy, fn = tail_frame_force(T, F, theta, tx, ty)
     else:
         # the tail held still: the fin as a low-aspect-ratio wing in its local flow
