@@ -109,8 +109,9 @@ def test_metrics_of_the_track_match_the_truth(rendered, name: str) -> None:
     assert abs(errors["speed_BL_per_s"]) < 3.0, errors
     if name != "steady":  # a straight run has no turn: its radius is infinite and its rate zero
         # a real turn, so that the relative errors mean something (the consistent model turns the biased
-        # run by 44 degrees since the beating tail sections damp it; 46 before)
-        assert abs(errors["heading_change_deg"]) > 40.0, errors
+        # run by 27 degrees since its beat at 20 degrees is clipped at the servo's travel; 44 before, when
+        # it beat the full sinusoid about any bias)
+        assert abs(errors["heading_change_deg"]) > (20.0 if name == "biased" else 40.0), errors
         assert abs(errors["average_turning_rate_deg_per_s"]) < 3.0, errors
         assert abs(errors["turning_radius_BL"]) < 3.0, errors
 
