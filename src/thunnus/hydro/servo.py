@@ -13,9 +13,13 @@ has a smaller mean and a smaller fundamental (:func:`clipped_beat`, in closed fo
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numba import njit
+
+if TYPE_CHECKING:
+    from thunnus.parameters import RobotParameters
 
 __all__ = [
     "SERVO_TRAVEL_TOLERANCE",
@@ -31,7 +35,7 @@ __all__ = [
 SERVO_TRAVEL_TOLERANCE = 1e-12
 
 
-def servo_degrees_per_radian(parameters) -> float:
+def servo_degrees_per_radian(parameters: RobotParameters) -> float:
     """Servo angle per radian of mean tail angle [deg/rad]: full travel holds ``max_tail_deflection``.
 
     Parameters
@@ -42,10 +46,10 @@ def servo_degrees_per_radian(parameters) -> float:
     return parameters.servo_max_angle / math.radians(parameters.max_tail_deflection)
 
 
-def servo_angle_for_tail_angle(tail_angle_rad: float | np.ndarray, parameters) -> np.ndarray:
-    """Servo angle [deg] that holds a mean (or static) tail angle [rad], linear up to full travel."""
-    p = parameters
-    return np.degrees(np.asarray(tail_angle_rad, dtype=float)) * (p.servo_max_angle / p.max_tail_deflection)
+def servo_angle_for_tail_angle(tail_angle_rad: float | np.ndarray, parameters: RobotParameters) -> np.ndarray:
+    """Servo angle [deg] that holds a mean (or static) tail angle [rad], linear up to full travel (the
+    gait's bias; the consistent model's packed ``P_SERVO_GAIN`` is the same factor)."""
+    return np.asarray(tail_angle_rad, dtype=float) * servo_degrees_per_radian(parameters)
 
 
 @njit(cache=True)
@@ -54,7 +58,7 @@ def servo_travel_exceeded(angle_deg, travel_deg):
     return np.abs(angle_deg) > travel_deg * (1.0 + SERVO_TRAVEL_TOLERANCE)
 
 
-def clipping_tail_angle(parameters) -> float:
+def clipping_tail_angle(parameters: RobotParameters) -> float:
     """The mean tail angle [rad] above which the swimming gait's beat reaches the servo's travel.
 
     ``|b| + A = S`` with ``b`` the bias of the tail angle: ``(S - A) / servo_degrees_per_radian``
