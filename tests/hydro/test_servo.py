@@ -86,11 +86,11 @@ def test_gait_saturation_and_model_clipping_start_at_one_threshold():
     for factor, clips in ((1 - 1e-7, False), (1 + 1e-7, True)):
         angle = threshold * factor
         run = simulate(biased_turn(math.degrees(angle), 1.0, model="consistent"), params)
-        assert pulse_schedule(run, params).saturation.saturated is clips
+        assert bool(pulse_schedule(run, params).saturation.saturated) == clips
         theta, scale = models.played_beat(angle, p)
-        assert (scale < 1.0) is clips and (theta < angle) is clips
+        assert bool(scale < 1.0) == clips and bool(theta < angle) == clips
         theta, scale = models.played_beat(-angle, p)
-        assert (scale < 1.0) is clips and (theta > -angle) is clips
+        assert bool(scale < 1.0) == clips and bool(theta > -angle) == clips
 
 
 @pytest.mark.parametrize("thrust_model", models.THRUST_MODELS)
@@ -204,3 +204,23 @@ def test_clipping_slows_the_biased_turn_at_12_5_degrees_and_batch_agrees():
         assert getattr(batch, key) == pytest.approx(getattr(mc, key), rel=5e-3)
     below = biased_turn(9.0, 4.0, model="consistent")
     np.testing.assert_array_equal(simulate(below, P).psi, simulate(below, NEVER_CLIPS).psi)
+
+
+def test_the_travel_itself_is_not_beyond_the_travel():
+    """A coast holds exactly full travel: its pulses are not counted as saturated, and a request within
+    the rounding margin (1e-12 of the travel) is not beyond it, one just outside it is."""
+    from thunnus.gaits import pulse_schedule
+    from thunnus.hydro.servo import SERVO_TRAVEL_TOLERANCE, servo_travel_exceeded
+    from thunnus.scenarios import coasted_turn
+    from thunnus.simulation import simulate
+
+    S = P.servo_max_angle
+    assert servo_angle_for_tail_angle(math.radians(P.max_tail_deflection), P) == pytest.approx(S, rel=1e-15)
+    run = simulate(coasted_turn(P.max_tail_deflection, turn_at_s=0.5, coast_duration_s=1.0, model="consistent"), P)
+    schedule = pulse_schedule(run, P)
+    assert not schedule.saturation.saturated and schedule.saturation.max_played_deg == pytest.approx(S)
+    edge = S * (1.0 + SERVO_TRAVEL_TOLERANCE)
+    assert not servo_travel_exceeded(edge, S) and not servo_travel_exceeded(-S * (1 + 0.5e-12), S)
+    assert servo_travel_exceeded(S * (1 + 2e-12), S) and servo_travel_exceeded(-S * (1 + 2e-12), S)
+    assert list(servo_travel_exceeded(np.array([S, -S, S * 1.01]), S)) == [False, False, True]
+    assert clipped_beat(S - 20.0, 20.0, S) == (S - 20.0, 1.0)
