@@ -321,3 +321,36 @@ def test_beat_average_with_a_period_far_below_the_frame_interval_keeps_every_sam
     np.testing.assert_allclose(out[finite][:4], y[finite][:4], rtol=1e-3)
     assert np.isnan(out[~finite]).all()
     assert math.isnan(out[6])  # a run of one sample has no segment to average over
+
+
+def test_beat_average_of_two_samples_and_of_a_lone_sample_before_a_run() -> None:
+    # exactly two finite samples, a window within the tolerance: both are their own averages
+    np.testing.assert_allclose(beat_average([0.0, 1.0], [2.0, 6.0], 1e-12), [2.0, 6.0], rtol=1e-3)
+    # a lone sample, a gap, then a run: the lone one is NaN, the run is still averaged
+    t = np.arange(8.0)
+    y = np.array([7.0, np.nan, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0])
+    out = beat_average(t, y, 2.0)
+    assert np.isnan(out[:3]).all() and math.isnan(out[-1])
+    np.testing.assert_allclose(out[3:7], y[3:7], atol=1e-12)
+
+
+def test_beat_average_window_starting_a_rounding_error_before_the_first_sample() -> None:
+    # t = 0.3, 0.6, 0.9, ...: 0.9 - 0.6 falls 6e-17 below 0.3 in floating point, inside the tolerance; the
+    # sample at 0.9 s is averaged over [0.3, 1.5] and a line averages to itself
+    t = 0.3 + 0.3 * np.arange(10)
+    assert t[2] - 0.6 < t[0]
+    y = 2.0 + 3.0 * t
+    out = beat_average(t, y, 1.2)
+    assert math.isnan(out[1])
+    np.testing.assert_allclose(out[2:8], y[2:8], atol=1e-12)
+
+
+def test_integer_pixel_input_gives_float_results() -> None:
+    # integer pixel midlines and samples: the landmarks and averages are floats (NaN can be stored)
+    line = np.array([[0, 0], [4, 0], [8, 0], [12, 0], [16, 0]])
+    marks = landmark_arrays(line[None])
+    for key in ("nose", "tail", "mid", "p75"):
+        assert marks[key].dtype == np.float64, key
+    np.testing.assert_array_equal(marks["nose"][0], [0.0, 0.0])
+    out = beat_average(np.arange(4), np.array([1, 2, 3, 4]), None)
+    assert out.dtype == np.float64
