@@ -343,6 +343,9 @@ def test_beat_average_window_starting_a_rounding_error_before_the_first_sample()
     out = beat_average(t, y, 1.2)
     assert math.isnan(out[1])
     np.testing.assert_allclose(out[2:8], y[2:8], atol=1e-12)
+    # y = t^2: at 0.9 s the trapezoids over 0.3 .. 1.5 s, 0.3 (0.09 / 2 + 0.36 + 0.81 + 1.44 + 2.25 / 2)
+    # = 1.134, over the 1.2 s period: 0.945
+    assert beat_average(t, t**2, 1.2)[2] == pytest.approx(0.945, abs=1e-12)
 
 
 def test_integer_pixel_input_gives_float_results() -> None:
