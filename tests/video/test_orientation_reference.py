@@ -23,14 +23,16 @@ L = 100.0  # body length [px]
 FPS = 10.0  # max gap round(0.5 fps) = 5 frames
 
 
-def _line(x: float, y: float, psi: float = 0.0, tip: float = 0.0) -> np.ndarray:
-    """Centreline from the nose at (x, y) backwards along heading psi, length L; the last fifth bends
-    sideways so that the tail tip is ``tip`` px to starboard (the first 4/5 stay on the axis)."""
+def _line(x: float, y: float, psi: float = 0.0, tip: float = 0.0, nose: float = 0.0, length: float = L) -> np.ndarray:
+    """Centreline from the nose at (x, y) backwards along heading psi, ``length`` long; the last fifth
+    bends sideways so that the tail tip is ``tip`` px to starboard, the first fifth so that the nose is
+    ``nose`` px to starboard (from 0.2 to 0.8 of the length the line stays on the axis)."""
     s = np.linspace(0.0, 1.0, POLYLINE_POINTS)
     lateral = np.where(s > 0.8, tip * ((s - 0.8) / 0.2) ** 2, 0.0)
+    lateral += np.where(s < 0.2, nose * ((0.2 - s) / 0.2) ** 2, 0.0)
     d = np.array([math.cos(psi), math.sin(psi)])
     n = np.array([-d[1], d[0]])
-    return np.array([x, y]) - (s * L)[:, None] * d + lateral[:, None] * n
+    return np.array([x, y]) - (s * length)[:, None] * d + lateral[:, None] * n
 
 
 def _m(line: np.ndarray, evidence: float) -> Measurement:
@@ -73,23 +75,43 @@ def test_end_order_that_flips_between_frames_is_followed() -> None:
     assert np.all(out.motion_evidence > 0)
 
 
-def test_tail_tip_swing_alone_tells_the_tail() -> None:
-    # no width evidence, no travel; the tail tip swings +-0.5 px: 1 px a frame, under the 0.02 L = 2 px a
-    # frame floor, so the motion share is 11 / max(11, 2 x 11) = 0.5 and the score 0.05 x 12 x 0.5 = 0.3.
-    # Per frame, the swings summed over the 11-frame window (cut at the ends) over the floor 2 x 11 px.
-    n = 12
-    ms = [_m(_line(40.0, 50.0, tip=0.5 * (-1) ** i), 0.0) for i in range(n)]
-    out = resolve_orientation(ms, FPS, L)
+@pytest.mark.parametrize("scale", [1.0, 0.005])
+def test_tail_tip_swing_alone_tells_the_tail(scale: float) -> None:
+    # no width evidence, no travel; the tail tip swings +-0.005 L: 0.01 L a frame, under the 0.02 L a
+    # frame floor, so the motion share is 13 / max(13, 2 x 13) = 0.5 and the score 0.05 x 14 x 0.5 = 0.35.
+    # Per frame, the swings summed over the 11-frame window (cut at the ends) over the floor 0.02 L x 11.
+    # The cues are in body lengths: a 0.5 px body (scale 0.005) gives the same answer as a 100 px one.
+    n, length = 14, L * scale
+    ms = [_m(_line(40.0, 50.0, tip=0.005 * length * (-1) ** i, length=length), 0.0) for i in range(n)]
+    out = resolve_orientation(ms, FPS, length)
     np.testing.assert_array_equal(out.sign, 1)
-    np.testing.assert_allclose(out.confidence, _conf(0.3), rtol=1e-12)
-    window_sums = np.array([5, 6, 7, 8, 9, 10, 11, 10, 9, 8, 7, 6], float)
-    np.testing.assert_allclose(out.motion_evidence, window_sums / 22.0, rtol=1e-12)
+    assert out.sign.dtype.kind == "i"
+    np.testing.assert_allclose(out.confidence, _conf(0.35), rtol=1e-9)
+    window_sums = np.array([5, 6, 7, 8, 9, 10, 11, 11, 11, 10, 9, 8, 7, 6], float)
+    np.testing.assert_allclose(out.motion_evidence, window_sums / 22.0, rtol=1e-9)
     np.testing.assert_allclose(out.width_evidence, 0.0)
     # listed tail first: the other end, with the same evidence for it
     ms = [_m(m.polyline[::-1].copy(), 0.0) for m in ms]
-    out = resolve_orientation(ms, FPS, L)
+    out = resolve_orientation(ms, FPS, length)
     np.testing.assert_array_equal(out.sign, -1)
-    np.testing.assert_allclose(out.motion_evidence, window_sums / 22.0, rtol=1e-12)
+    np.testing.assert_allclose(out.motion_evidence, window_sums / 22.0, rtol=1e-9)
+
+
+def test_body_kinked_at_mid_body_swings_both_ends_alike() -> None:
+    # the back half turned by +-beta about the mid-body each frame: measured from the chord between the
+    # quarter points (the bisector of the kink), nose and tail tip are both 0.5 L sin(beta / 2) out of
+    # line and swing alike: no motion evidence, the width evidence alone decides
+    def kinked(beta: float) -> np.ndarray:
+        s = np.linspace(0.0, 1.0, POLYLINE_POINTS)
+        mid = np.array([60.0, 50.0])
+        front = mid + (0.5 - s[s <= 0.5])[:, None] * L * np.array([1.0, 0.0])
+        back = mid - (s[s > 0.5] - 0.5)[:, None] * L * np.array([math.cos(beta), math.sin(beta)])
+        return np.concatenate([front, back])
+
+    ms = [_m(kinked(0.3 * (-1) ** i), 0.01) for i in range(12)]
+    out = resolve_orientation(ms, FPS, L)
+    np.testing.assert_allclose(out.motion_evidence, 0.0, atol=1e-9)
+    np.testing.assert_allclose(out.confidence, _conf(0.12), rtol=1e-9)
 
 
 def test_strong_tail_swing_share_is_one() -> None:
@@ -110,24 +132,58 @@ def test_short_segment_motion_window_shrinks_to_the_segment() -> None:
     np.testing.assert_allclose(out.confidence, _conf(0.05 * 5 * 4 / 8), rtol=1e-12)  # share 4 / max(4, 8)
 
 
-def test_direction_of_travel_alone_picks_the_leading_end() -> None:
-    # a straight fish gliding head first at 5 px a frame for 10 frames: 10 x 5 / 100 = 0.5 body lengths
-    # travelled head first, score 0.05 x 0.5 = 0.025
-    ms = [_m(_line(50.0 + 5.0 * i, 60.0), 0.0) for i in range(10)]
-    out = resolve_orientation(ms, FPS, L)
+@pytest.mark.parametrize("scale", [1.0, 0.005])
+def test_direction_of_travel_alone_picks_the_leading_end(scale: float) -> None:
+    # a straight fish gliding head first at 0.05 L a frame for 10 frames: 0.5 body lengths travelled
+    # head first, score 0.05 x 0.5 = 0.025 (the same for a 0.5 px body: the cue is in body lengths)
+    length = L * scale
+    v = 0.05 * length
+    ms = [_m(_line(50.0 + v * i, 60.0, length=length), 0.0) for i in range(10)]
+    out = resolve_orientation(ms, FPS, length)
     np.testing.assert_array_equal(out.sign, 1)
     np.testing.assert_allclose(out.confidence, _conf(0.025), rtol=1e-9)
     # backing up (tail first) at the same speed: the tail end is taken for the head (a weak cue)
-    ms = [_m(_line(50.0 - 5.0 * i, 60.0), 0.0) for i in range(10)]
-    out = resolve_orientation(ms, FPS, L)
+    ms = [_m(_line(50.0 - v * i, 60.0, length=length), 0.0) for i in range(10)]
+    out = resolve_orientation(ms, FPS, length)
     np.testing.assert_array_equal(out.sign, -1)
     np.testing.assert_allclose(out.confidence, _conf(0.025), rtol=1e-9)
-    # diagonally, psi = 0.6 rad, 5 px a frame along the heading: the same
+    # diagonally, psi = 0.6 rad, along the heading: the same
     d = np.array([math.cos(0.6), math.sin(0.6)])
-    ms = [_m(_line(*(np.array([50.0, 60.0]) + 5.0 * i * d), psi=0.6), 0.0) for i in range(10)]
-    out = resolve_orientation(ms, FPS, L)
+    ms = [_m(_line(*(np.array([50.0, 60.0]) + v * i * d), psi=0.6, length=length), 0.0) for i in range(10)]
+    out = resolve_orientation(ms, FPS, length)
     np.testing.assert_allclose(out.confidence, _conf(0.025), rtol=1e-9)
     assert np.all(out.sign == 1)
+
+
+def test_travel_counts_the_velocity_along_mid_body_to_nose() -> None:
+    # gliding along +x at 5 px a frame with the head turned 10 px to starboard (the line from mid-body,
+    # 0.5 L behind, to the nose is at atan(10 / 50) to the path): 10 x 5 cos(atan(0.2)) / 100 body lengths
+    ms = [_m(_line(50.0 + 5.0 * i, 60.0, nose=10.0), 0.0) for i in range(10)]
+    out = resolve_orientation(ms, FPS, L)
+    travelled = 10 * 5.0 * math.cos(math.atan(10.0 / 50.0)) / L
+    np.testing.assert_allclose(out.confidence, _conf(0.05 * travelled), rtol=1e-9)
+
+
+def test_travel_across_a_one_frame_hole_uses_the_frame_times() -> None:
+    # 5 px a frame with frame 4 missing: the speed is still 5 px a frame at every measured frame (9 of
+    # them): 9 x 5 / 100 body lengths
+    ms: list[Measurement | None] = [_m(_line(50.0 + 5.0 * i, 60.0), 0.0) for i in range(10)]
+    ms[4] = None
+    out = resolve_orientation(ms, FPS, L)
+    np.testing.assert_allclose(out.confidence[out.sign != 0], _conf(0.05 * 0.45), rtol=1e-9)
+
+
+def test_motion_and_travel_need_three_frames() -> None:
+    # two frames are too few for the motion and travel cues: only the width evidence counts (0.04);
+    # with three, a tail swinging 10 px a frame adds 0.05 x 3 x 1 and travel 3 x 5 / 100 x 0.05
+    two = [_m(_line(50.0 + 5.0 * i, 60.0, tip=5.0 * (-1) ** i), 0.02) for i in range(2)]
+    out = resolve_orientation(two, FPS, L)
+    np.testing.assert_allclose(out.confidence, _conf(0.04), rtol=1e-12)
+    np.testing.assert_allclose(out.motion_evidence, 0.0)
+    three = [_m(_line(50.0 + 5.0 * i, 60.0, tip=5.0 * (-1) ** i), 0.02) for i in range(3)]
+    out = resolve_orientation(three, FPS, L)
+    np.testing.assert_allclose(out.confidence, _conf(0.06 + 0.15 + 0.05 * 0.15), rtol=1e-9)
+    np.testing.assert_allclose(out.motion_evidence, 1.0)
 
 
 def test_tail_motion_outweighs_a_weak_contrary_width_profile() -> None:
@@ -157,10 +213,10 @@ def test_truncated_silhouettes_count_less() -> None:
     # score 3 x 0.02 = 0.06; the cut frames x 0.45, and x 0.6 for disagreeing
     ev = [-0.05, -0.05, 0.02, 0.02, 0.02]
     ms = [_m(_line(50.0, 50.0), e) for e in ev]
-    cut = np.array([True, True, False, False, False])
-    out = resolve_orientation(ms, FPS, L, truncated=cut)
-    np.testing.assert_array_equal(out.sign, 1)
-    np.testing.assert_allclose(out.confidence, _conf(0.06) * np.array([0.27, 0.27, 1, 1, 1]), rtol=1e-12)
+    for cut in (np.array([True, True, False, False, False]), [1, 1, 0, 0, 0]):  # flags or 0/1
+        out = resolve_orientation(ms, FPS, L, truncated=cut)
+        np.testing.assert_array_equal(out.sign, 1)
+        np.testing.assert_allclose(out.confidence, _conf(0.06) * np.array([0.27, 0.27, 1, 1, 1]), rtol=1e-12)
     # every frame cut: half of their summed evidence, 0.5 x 0.1 = 0.05, and all x 0.45
     ms = [_m(_line(50.0, 50.0), 0.02) for _ in range(5)]
     out = resolve_orientation(ms, FPS, L, truncated=np.ones(5, bool))
@@ -214,25 +270,26 @@ def _rotation_for_strength(strength: float) -> float:
     return 2.0 * (math.acos(strength / 4.0 / math.sqrt(2.0)) - math.pi / 4)
 
 
-def _turned(phi: float) -> np.ndarray:
+def _turned(phi: float, length: float = L) -> np.ndarray:
     centre = np.array([60.0, 60.0])
     d = np.array([math.cos(phi), math.sin(phi)])
-    return centre + 0.5 * L * d - (np.linspace(0.0, 1.0, POLYLINE_POINTS) * L)[:, None] * d
+    return centre + 0.5 * length * d - (np.linspace(0.0, 1.0, POLYLINE_POINTS) * length)[:, None] * d
 
 
-def test_a_weak_link_lowers_the_confidence_and_a_broken_one_splits() -> None:
+@pytest.mark.parametrize("length", [L, 0.5])
+def test_a_weak_link_lowers_the_confidence_and_a_broken_one_splits(length: float) -> None:
     # strength 0.3: the second frame x (0.5 + 0.3); both frames one segment of score 0.04
     phi = _rotation_for_strength(0.3)
-    out = resolve_orientation([_m(_turned(0.0), 0.02), _m(_turned(phi), 0.02)], FPS, L)
+    out = resolve_orientation([_m(_turned(0.0, length), 0.02), _m(_turned(phi, length), 0.02)], FPS, length)
     np.testing.assert_allclose(out.confidence, _conf(0.04) * np.array([1.0, 0.8]), rtol=1e-9)
     # strength 0.2 (below 0.25): two segments of one frame each, score 0.02 each
     phi = _rotation_for_strength(0.2)
-    out = resolve_orientation([_m(_turned(0.0), 0.02), _m(_turned(phi), -0.02)], FPS, L)
+    out = resolve_orientation([_m(_turned(0.0, length), 0.02), _m(_turned(phi, length), -0.02)], FPS, length)
     np.testing.assert_allclose(out.confidence, _conf(0.02), rtol=1e-9)
     np.testing.assert_array_equal(out.sign, [1, -1])
     # strength 0.3 again with contrary evidence: one segment, evidence cancels
     phi = _rotation_for_strength(0.3)
-    out = resolve_orientation([_m(_turned(0.0), 0.02), _m(_turned(phi), -0.02)], FPS, L)
+    out = resolve_orientation([_m(_turned(0.0, length), 0.02), _m(_turned(phi, length), -0.02)], FPS, length)
     np.testing.assert_allclose(out.confidence, 0.0, atol=1e-12)
 
 
@@ -250,10 +307,13 @@ def test_link_through_a_half_turn_follows_the_ends() -> None:
 
 @pytest.mark.parametrize("gap_at", [3, 6])
 def test_motion_across_a_one_frame_hole_uses_only_consecutive_frames(gap_at: int) -> None:
-    # the tail swings 10 px a frame; a one-frame hole inside the segment adds no swing across it: the
-    # share stays 1 (both ends' swings across the hole are ignored, not doubled)
+    # the tail swings 10 px a frame; during a one-frame hole the nose turns 3 px to starboard (and stays):
+    # the step across the hole is not a frame-to-frame swing, so the nose never counts as moving and the
+    # share stays 1
     n = 12
-    ms: list[Measurement | None] = [_m(_line(40.0, 50.0, tip=5.0 * (-1) ** i), 0.0) for i in range(n)]
+    ms: list[Measurement | None] = [
+        _m(_line(40.0, 50.0, tip=5.0 * (-1) ** i, nose=3.0 if i > gap_at else 0.0), 0.0) for i in range(n)
+    ]
     ms[gap_at] = None
     out = resolve_orientation(ms, FPS, L)
     got = np.flatnonzero(out.sign != 0)
