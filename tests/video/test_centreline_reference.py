@@ -267,3 +267,105 @@ def test_warp_helper_agrees_with_opencv_moments_convention() -> None:
     mom = cv2.moments(_blocks(FISH, 34.0, (70, 90)), binaryImage=False)
     assert mom["m10"] / mom["m00"] == pytest.approx(34.0, abs=1e-5)
     assert mom["m01"] / mom["m00"] == pytest.approx(34.0, abs=1e-5)
+
+
+def test_transposed_parabolic_band_gives_the_transposed_centreline() -> None:
+    # the band of the parabola test turned to run along y (x and y swapped): the same curve, swapped
+    k, cx = 0.008, 60.0
+    weights = np.ascontiguousarray(_parabolic_band(k, 25.3, 6.0, cx, 30.0, (50, 120)).T)
+    pts, arc, _ = centreline(weights)
+    xe = 25.0 + (4.8 - 0.5) / 4.8
+    exact = xe * math.sqrt(1 + 4 * k * k * xe * xe) + math.asinh(2 * k * xe) / (2 * k)
+    assert arc == pytest.approx(exact, abs=0.02)
+    np.testing.assert_allclose(pts[:, 0], 30.0 + k * (pts[:, 1] - cx) ** 2 + k / 12, atol=0.03)
+
+
+def test_faint_weight_beyond_the_end_does_not_move_the_centreline() -> None:
+    # a faint pixel (0.3, under the 0.5 px end width) two columns past each end and 3 px off the curve:
+    # outside the body, so the centreline is the same as without it
+    k, cx = 0.008, 60.0
+    band = _parabolic_band(k, 25.3, 6.0, cx, 30.0, (50, 120))
+    faint = band.copy()
+    row = int(round(30.0 + k * 27**2)) + 3
+    faint[row, int(cx) + 27] = faint[row, int(cx) - 27] = 0.3
+    pts, arc, _ = centreline(faint)
+    ref, ref_arc, _ = centreline(band)
+    np.testing.assert_allclose(pts, ref, atol=2e-3)
+    assert arc == pytest.approx(ref_arc, abs=2e-3)
+
+
+def _quartic_band(k2: float, k4: float, x_half: float, thickness: float, cx: float, base: float,
+                  shape: tuple[int, int]) -> np.ndarray:
+    """Coverage of |y - (base + k2 u^2 + k4 u^4)| <= thickness / 2, u = x - cx, |u| <= x_half (64
+    sub-columns per pixel, exact in y)."""
+    h, w = shape
+    out = np.zeros(shape)
+    sub = (np.arange(64) + 0.5) / 64 - 0.5
+    for j in range(w):
+        xs = j + sub
+        xs = xs[np.abs(xs - cx) <= x_half]
+        for x in xs:
+            u = x - cx
+            yc = base + k2 * u * u + k4 * u**4
+            out[:, j] += _overlap(yc - 0.5 * thickness, yc + 0.5 * thickness, h) / 64
+    return out.astype(np.float32)
+
+
+def test_body_of_30_px_or_more_follows_a_quartic() -> None:
+    # a 0.9 px thin band along y = 20 + k2 u^2 + k4 u^4, full columns out to u = +-15: the ends at
+    # 15 + (0.9 - 0.5) / 0.9, a span of 30.9 px (degree 5). The mean of the curve over a column j is
+    # k2 (j^2 + 1/12) + k4 (j^4 + j^2 / 2 + 1/80): a quartic too, which a cubic would miss by ~0.2 px
+    k2, k4, cx = 0.004, 2e-5, 40.0
+    weights = _quartic_band(k2, k4, 15.5, 0.9, cx, 20.0, (40, 80))
+    pts, arc, _ = centreline(weights)
+    assert 30.0 <= 2 * (15 + 0.4 / 0.9) < 31.0
+    u = pts[:, 0] - cx
+    expected = 20.0 + k2 * (u * u + 1 / 12) + k4 * (u**4 + u * u / 2 + 1 / 80)
+    np.testing.assert_allclose(pts[:, 1], expected, atol=0.03)
+    # arc length of the curve between the ends, by a fine chord sum (independent of the code's 60 chords)
+    ue = 15 + 0.4 / 0.9
+    uu = np.linspace(-ue, ue, 200001)
+    yy = k2 * (uu * uu + 1 / 12) + k4 * (uu**4 + uu * uu / 2 + 1 / 80)
+    assert arc == pytest.approx(float(np.hypot(np.diff(uu), np.diff(yy)).sum()), abs=0.02)
+
+
+def test_body_of_12_to_13_px_still_follows_a_curve() -> None:
+    # a 0.9 px band along a parabola with full columns out to +-6: span 2 (6 + 0.4 / 0.9) = 12.9 px, so a
+    # cubic (not a line): the points follow the parabola (raised by k / 12, the column mean)
+    k, cx = 0.05, 30.0
+    weights = _parabolic_band(k, 6.5, 0.9, cx, 20.0, (40, 60))
+    pts, _, _ = centreline(weights)
+    assert 12.0 <= 2 * (6 + 0.4 / 0.9) < 13.0
+    np.testing.assert_allclose(pts[:, 1], 20.0 + k * (pts[:, 0] - cx) ** 2 + k / 12, atol=0.03)
+    assert np.ptp(pts[:, 1]) > 1.5  # bent: 0.05 x 6.4^2 = 2 px from the middle to the ends
+
+
+def test_tight_crop_keeps_the_whole_body() -> None:
+    # the two-block fish in its own bounding box (as the tracker crops it): the ends touch the crop's
+    # sides and are found where they are in the larger image, shifted by the crop's origin (10, 29)
+    weights = _blocks([(x0 - 10.0, x1 - 10.0, hh) for x0, x1, hh in FISH], 5.0, (11, 62))
+    pts, arc, evidence = centreline(weights)
+    assert arc == pytest.approx(TAIL_END - HEAD_END, abs=1e-5)
+    np.testing.assert_allclose(pts[[0, -1]], [[TAIL_END - 10.0, 5.0], [HEAD_END - 10.0, 5.0]], atol=1e-4)
+    assert evidence == pytest.approx((34.0 - 0.5 * (TAIL_END + HEAD_END)) / (TAIL_END - HEAD_END), abs=1e-5)
+
+
+def test_smallest_measurable_silhouettes() -> None:
+    # two half-weight pixels two columns apart: total weight 1, widths reaching exactly 0.5 px at
+    # columns 9 and 11, a span of exactly 2 px: measured, along the row, from x = 11 to x = 9
+    pair = np.zeros((21, 21), np.float32)
+    pair[10, 9] = pair[10, 11] = 0.5
+    got = centreline(pair)
+    assert got is not None and got[1] == pytest.approx(2.0, abs=1e-9)
+    np.testing.assert_allclose(got[0][[0, -1]], [[11.0, 10.0], [9.0, 10.0]], atol=1e-9)
+    # a width of exactly 0.5 px reaches the end width
+    end_a, end_b, found = _outer_ends(np.array([0.2, 0.5, 0.2], np.float32))
+    assert found and (end_a, end_b) == (1.0, 1.0)
+
+
+def test_two_specks_far_apart_have_no_centreline() -> None:
+    # single pixels at (0, 10) and (16, 10) of a 17 x 21 image: a span of 17 px asks for a cubic, but
+    # only two columns carry weight; the fit is singular and there is no centreline
+    specks = np.zeros((21, 17), np.float32)
+    specks[10, 0] = specks[10, 16] = 1.0
+    assert centreline(specks) is None
