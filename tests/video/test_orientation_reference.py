@@ -319,3 +319,21 @@ def test_motion_across_a_one_frame_hole_uses_only_consecutive_frames(gap_at: int
     got = np.flatnonzero(out.sign != 0)
     assert got.size == n - 1
     np.testing.assert_allclose(out.confidence[got], _conf(0.05 * (n - 1)), rtol=1e-12)
+
+
+def test_sideways_motion_is_measured_from_the_middle_point() -> None:
+    # the tail tip swings +-5 px (10 px a frame) and a point at 0.35 of the length wobbles with it; the
+    # middle point, the quarter points and the nose stay on the axis. Measured from the middle point
+    # the nose never moves: share 1, end A is the nose (a reference point that wobbled with the tail
+    # would see the tail still and the nose swinging)
+    n = 12
+    ms = []
+    for i in range(n):
+        t = 5.0 * (-1) ** i
+        line = _line(40.0, 50.0, tip=t)
+        line[7, 1] += t  # 0.35 L from the nose (psi = 0: starboard is +y)
+        ms.append(_m(line, 0.0))
+    out = resolve_orientation(ms, FPS, L)
+    np.testing.assert_array_equal(out.sign, 1)
+    np.testing.assert_allclose(out.confidence, _conf(0.05 * n), rtol=1e-12)
+    np.testing.assert_allclose(out.motion_evidence, 1.0)
