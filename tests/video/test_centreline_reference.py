@@ -365,7 +365,10 @@ def test_smallest_measurable_silhouettes() -> None:
 
 def test_two_specks_far_apart_have_no_centreline() -> None:
     # single pixels at (0, 10) and (16, 10) of a 17 x 21 image: a span of 17 px asks for a cubic, but
-    # only two columns carry weight; the fit is singular and there is no centreline
+    # only two columns carry weight; the fit is singular and there is no centreline. (Here the columns
+    # sit at x = +-0.5 of the fit's scaled axis, so every moment is an exact binary fraction and the
+    # elimination meets an exact zero pivot; at other distances rounding leaves a tiny pivot and the
+    # fit returns the straight line through the two specks.)
     specks = np.zeros((21, 17), np.float32)
     specks[10, 0] = specks[10, 16] = 1.0
     assert centreline(specks) is None
