@@ -261,7 +261,7 @@ def test_solve_small_against_numpy() -> None:
     assert not _solve_small(np.array([[np.nan, 0.0], [0.0, 1.0]]), np.array([1.0, 1.0]))
 
 
-def test_warp_helper_agrees_with_opencv_moments_convention() -> None:
+def test_fish_centroid_by_hand_matches_opencv_moments() -> None:
     # pixel centres at integer coordinates, as the weights above assume: cv2.moments of the fish puts
     # its centroid at x = 34 (hand value), y = 34
     mom = cv2.moments(_blocks(FISH, 34.0, (70, 90)), binaryImage=False)
