@@ -338,10 +338,15 @@ def _broadcast(name: str, values, n: int | None) -> list:
 def _packed(params, model: str, thrust_model: str, cache: dict) -> np.ndarray:
     from thunnus.models import pack_parameters
 
+    fast = (id(params), model, thrust_model)  # the same object again (a sweep's members share them)
+    hit = cache.get(fast)
+    if hit is not None and hit[0] is params:
+        return hit[1]
     key = (tuple(params.as_dict().values()), model, thrust_model)
     vec = cache.get(key)
     if vec is None:
         vec = cache[key] = pack_parameters(params, model, thrust_model)
+    cache[fast] = (params, vec)
     return vec
 
 
@@ -437,9 +442,14 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
         param_list = [parameters] * n
     cache: dict = {}
     members = []
+    resolved: dict = {}  # members that share a scenario and a parameter set (a sweep's) share their phases
     for sc, base in zip(scenario_list, param_list):
-        params = _resolve_parameters(sc, base)
-        members.append((sc, params, sc.phases(params)))
+        key = (id(sc), id(base))
+        known = resolved.get(key)
+        if known is None or known[0] is not sc or known[1] is not base:
+            params = _resolve_parameters(sc, base)
+            known = resolved[key] = (sc, base, params, sc.phases(params))
+        members.append((sc, known[2], known[3]))
 
     results: list[Any] = [None] * n
     errors: list[ThunnusError | None] = [None] * n
@@ -472,7 +482,13 @@ def simulate_batch(scenarios, parameters=None, *, options: BatchOptions | None =
 
     m = len(compiled)
     max_phases = max(len(members[i][2]) for i in compiled)
-    grids = [_output_grid(members[i][0].duration_s, members[i][0].output_rate_hz) for i in compiled]
+    grid_of: dict[tuple[float, float], np.ndarray] = {}  # one output grid per duration and rate
+    grids = []
+    for i in compiled:
+        timing = (members[i][0].duration_s, members[i][0].output_rate_hz)
+        if timing not in grid_of:
+            grid_of[timing] = _output_grid(*timing)
+        grids.append(grid_of[timing])
     max_out = max(g.size for g in grids)
     from thunnus.models import PACKED_SIZE
 

@@ -161,7 +161,11 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
     messages: dict[int, str] = {}
     members: list[int] = []
     scenarios, params = [], []
-    built: dict[tuple[float, ...], Any] = {}  # one parameter set per distinct combination of values
+    # one parameter set per distinct combination of parameter values, one scenario per distinct
+    # combination of scenario values, each pair checked once (the batch then shares their phases)
+    built: dict[tuple[float, ...], Any] = {}
+    built_scenarios: dict[tuple[float, ...], Any] = {}
+    checked: set[tuple[tuple[float, ...], tuple[float, ...]]] = set()
     parameter_columns = [c for c, k in enumerate(job.keys) if k not in SCENARIO_FIELDS]
     scenario_columns = [c for c, k in enumerate(job.keys) if k in SCENARIO_FIELDS]
     for i in range(n):
@@ -173,9 +177,15 @@ def compute_chunk(job: ChunkJob) -> ChunkRows:
                 p = built[key] = apply_point(base_scenario, base_params,
                                              {job.keys[c]: row[c] for c in parameter_columns},
                                              origin=f"sweep point {job.start + i}")[1]
-            sc, _ = apply_point(base_scenario, p, {job.keys[c]: row[c] for c in scenario_columns},
-                                origin=f"sweep point {job.start + i}")
-            sc.phases(p)
+            sc_key = tuple(float(row[c]) for c in scenario_columns)
+            sc = built_scenarios.get(sc_key)
+            if sc is None:
+                sc = built_scenarios[sc_key] = apply_point(
+                    base_scenario, p, {job.keys[c]: row[c] for c in scenario_columns},
+                    origin=f"sweep point {job.start + i}")[0]
+            if (sc_key, key) not in checked:
+                sc.phases(p)
+                checked.add((sc_key, key))
         except ThunnusError as exc:
             status[i] = STATUS_CODES["invalid_point"]
             messages[job.start + i] = str(exc)

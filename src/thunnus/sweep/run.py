@@ -37,9 +37,10 @@ RESULTS_PARQUET = "results.parquet"
 RESULTS_CSV = "results.csv"
 SWEEP_JSON = "results.json"
 
-#: The largest automatic chunk: big enough to keep the batch integrator busy, small enough that an
-#: interruption loses little work.
-MAX_AUTO_CHUNK = 256
+#: The largest automatic chunk: big enough that the per-chunk costs (setting up the batch, a durable
+#: commit: two fsyncs, about 7 ms here) stay small against its points (about 0.2 ms each), small
+#: enough that an interruption loses little work (a second or so).
+MAX_AUTO_CHUNK = 2048
 
 
 @dataclass(frozen=True)
@@ -68,7 +69,7 @@ def load_sweep(path: Path, params_file: Path | None = None,
 
 
 def auto_chunk_size(n_points: int, parallelism: int) -> int:
-    """Points per chunk when the file does not say: about 4 chunks per worker, at most 256."""
+    """Points per chunk when the file does not say: about 4 chunks per worker, at most :data:`MAX_AUTO_CHUNK`."""
     return max(1, min(MAX_AUTO_CHUNK, math.ceil(n_points / (4 * max(1, parallelism)))))
 
 
