@@ -168,7 +168,12 @@ def simulate_command(
     from thunnus.tank import run_tank_check
 
     inputs = (scenario_file, params_file)
-    with atomic_output_dir(out, command="simulate", inputs=inputs, overwrite=overwrite) as staging:
+    figures = contextlib.ExitStack()
+    if plots:  # matplotlib is imported in a second process while this one simulates
+        from thunnus.figure_worker import FigureWorker
+
+        worker = figures.enter_context(FigureWorker())
+    with figures, atomic_output_dir(out, command="simulate", inputs=inputs, overwrite=overwrite) as staging:
         scenario, params = scenario_and_parameters(scenario_file, params_file, assignments, model)
         with progress_bar("simulating"):
             result = simulate(scenario, params)
@@ -183,11 +188,11 @@ def simulate_command(
                                               **_control_figures(scenario, result),
                                               "tank": tank.to_dict(), "warnings": warnings})
         if plots:
-            from thunnus.plotting import figure_headings, figure_trajectories, save_figure, series_from_result
+            from thunnus.plotting import series_from_result
 
             series = [series_from_result(result, scenario.name)]
-            save_figure(figure_trajectories(series, title=scenario.name), staging / "trajectory.png")
-            save_figure(figure_headings(series, title=scenario.name), staging / "heading.png")
+            worker.draw([("figure_trajectories", (series,), {"title": scenario.name}, staging / "trajectory.png"),
+                         ("figure_headings", (series,), {"title": scenario.name}, staging / "heading.png")])
     for warning in warnings:
         typer.echo(f"thunnus: warning: {scenario_file}: {warning}", err=True)
     typer.echo(f"wrote {out}: distance {metrics.distance_m:.3f} m, speed {metrics.speed_BL_per_s:.3f} BL/s, "
