@@ -484,12 +484,12 @@ def _commit_files(stagings: dict[Path, Path], finals: list[Path], inputs, overwr
             done.append((target, aside))
             os.rename(src, target)
     except BaseException as exc:
-        for target, aside in reversed(done):
+        for moved, kept in reversed(done):  # not ``target``: the message below names the failed one
             with contextlib.suppress(OSError):
-                if aside is not None:
-                    os.replace(aside, target)
-                elif os.path.lexists(target):
-                    os.unlink(target)
+                if kept is not None:
+                    os.replace(kept, moved)
+                elif os.path.lexists(moved):
+                    os.unlink(moved)
         if isinstance(exc, OSError):
             raise OutputError(f"{target}: cannot move the output into place: {exc.strerror or exc}") from None
         raise
