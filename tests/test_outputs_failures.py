@@ -218,3 +218,308 @@ def test_options_name_the_refused_output_in_the_message(tmp_path):
         with atomic_output_files([tmp_path / "t.csv"], options=["--truth"]):
             pass
     assert sorted(os.listdir(tmp_path)) == ["t.json", "v.avi"]
+
+
+# ------------------------------------------------------------------------------------------------
+# directories: the commit
+# ------------------------------------------------------------------------------------------------
+def _write_dir(path: Path, text: str = "one", **kwargs) -> Path:
+    with atomic_output_dir(path, command="test", **kwargs) as staging:
+        (staging / "a.txt").write_text(text)
+    return path
+
+
+@pytest.mark.parametrize("state", ["new", "empty"])
+def test_a_new_output_whose_move_fails_leaves_nothing(tmp_path, monkeypatch, state):
+    out = tmp_path / "p" / "q" / "out"
+    if state == "empty":
+        out.mkdir(parents=True)
+    _fail_once(monkeypatch, "rename", lambda args: Path(args[1]) == out)
+    with pytest.raises(OutputError, match=rf"^{out}: cannot move the output into place: Input/output error$"):
+        _write_dir(out)
+    expected = {"p/": b"", "p/q/": b"", "p/q/out/": b""} if state == "empty" else {}
+    assert snapshot(tmp_path) == expected
+
+
+def test_previous_output_that_cannot_be_moved_aside_is_kept_and_no_placeholder_remains(tmp_path, monkeypatch):
+    out = _write_dir(tmp_path / "out", "old")
+    before = snapshot(tmp_path)
+    _fail_once(monkeypatch, "rename", lambda args: Path(args[0]) == out)
+    with pytest.raises(OutputError, match=rf"^{out}: cannot move the previous output aside: Input/output error$"):
+        _write_dir(out, "new", overwrite=True)
+    assert snapshot(tmp_path) == before
+
+
+def test_ctrl_c_raised_by_the_move_into_place_restores_the_previous_output(tmp_path, monkeypatch):
+    out = _write_dir(tmp_path / "out", "old")
+    before = snapshot(tmp_path)
+    _fail_once(monkeypatch, "rename", lambda args: Path(args[1]) == out and "staging" in str(args[0]),
+               KeyboardInterrupt())
+    with pytest.raises(KeyboardInterrupt):
+        _write_dir(out, "new", overwrite=True)
+    assert snapshot(tmp_path) == before
+
+
+def test_replacing_a_previous_output_leaves_exactly_the_new_one(tmp_path):
+    out = tmp_path / "out"
+    with atomic_output_dir(out, command="first") as staging:
+        (staging / "old-only.txt").write_text("old")
+        (staging / "a.txt").write_text("old")
+    with atomic_output_dir(out, command="second", overwrite=True) as staging:
+        (staging / "a.txt").write_text("new")
+    assert sorted(os.listdir(tmp_path)) == ["out"]
+    assert sorted(os.listdir(out)) == ["a.txt", MANIFEST_NAME] and (out / "a.txt").read_text() == "new"
+    assert read_manifest(out)["command"] == "second"
+
+
+def test_manifest_lists_exactly_what_was_written(tmp_path):
+    out = tmp_path / "out"
+    start = datetime.now(UTC).replace(microsecond=0)
+    with atomic_output_dir(out, command="simulate") as staging:
+        (staging / "z.csv").write_text("t_s\n")
+        (staging / "figs" / "deep").mkdir(parents=True)
+        (staging / "figs" / "deep" / "p.png").write_bytes(b"png")
+        (staging / "figs" / "empty").mkdir()
+        (staging / "figs" / "linked").symlink_to(staging / "figs" / "deep", target_is_directory=True)
+        (staging / ".hidden").write_text("h")
+    end = datetime.now(UTC)
+    text = (out / MANIFEST_NAME).read_text(encoding="utf-8")
+    manifest = json.loads(text)
+    assert set(manifest) == {"written_by", "version", "command", "created_utc", "files"}
+    assert manifest["written_by"] == "thunnus" and manifest["command"] == "simulate"
+    assert manifest["version"] == thunnus.__version__
+    assert manifest["files"] == [".hidden", "figs/deep/p.png", "figs/linked", "z.csv"]
+    created = datetime.strptime(manifest["created_utc"], "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=UTC)
+    assert start <= created <= end
+    assert text.startswith('{\n  "written_by": "thunnus",\n') and text.endswith("}\n")  # indented, one per line
+    assert read_manifest(out) == manifest
+
+
+def test_output_directory_gets_the_usual_permissions(tmp_path, umask_022):
+    out = _write_dir(tmp_path / "out")
+    assert stat.S_IMODE(os.stat(out).st_mode) == 0o755  # mkdtemp alone would give 0o700
+
+
+def test_a_folder_that_cannot_be_created_is_named_and_the_folders_made_are_removed(tmp_path, monkeypatch):
+    out = tmp_path / "a" / "b" / "out"
+    _fail_once(monkeypatch, "mkdir", lambda args: Path(args[0]) == tmp_path / "a" / "b",
+               OSError(errno.EDQUOT, "Disk quota exceeded"))
+    message = rf"^{out.parent}: cannot create the folder {out.parent}: Disk quota exceeded$"
+    with pytest.raises(OutputError, match=message):
+        _write_dir(out)
+    assert os.listdir(tmp_path) == []
+
+
+def test_an_os_error_inside_the_block_names_the_output_and_the_file(tmp_path):
+    out = tmp_path / "out"
+    missing = tmp_path / "no-such-input.csv"
+    with pytest.raises(OutputError, match=rf"^{out}: writing the output failed, nothing was written: "
+                                          rf"No such file or directory \({missing}\)$"):
+        with atomic_output_dir(out, command="test"):
+            missing.read_text()
+    assert os.listdir(tmp_path) == []
+
+
+def test_the_outputs_work_from_a_worker_thread(tmp_path):
+    errors = []
+
+    def work():
+        try:
+            _write_dir(tmp_path / "out")
+            with atomic_output_file(tmp_path / "f.txt") as staged:
+                staged.write_text("x")
+        except BaseException as exc:  # pragma: no cover - reported below
+            errors.append(exc)
+
+    thread = threading.Thread(target=work)
+    thread.start()
+    thread.join()
+    assert errors == [] and (tmp_path / "out" / "a.txt").read_text() == "one"
+    assert sorted(os.listdir(tmp_path)) == ["f.txt", "out"]
+
+
+# ------------------------------------------------------------------------------------------------
+# directories: the refusals
+# ------------------------------------------------------------------------------------------------
+def test_a_directory_that_cannot_be_listed_is_refused(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    out.mkdir()
+    real = os.listdir
+    monkeypatch.setattr(outputs.os, "listdir",
+                        lambda p=".": (_ for _ in ()).throw(PermissionError(errno.EACCES, "Permission denied"))
+                        if Path(p) == out else real(p))
+    with pytest.raises(OutputError, match=rf"^{out}: cannot read: Permission denied$"):
+        _write_dir(out)
+    monkeypatch.undo()
+    assert os.listdir(tmp_path) == ["out"] and os.listdir(out) == []
+
+
+def test_an_empty_directory_that_cannot_be_written_is_refused(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    out.mkdir()
+    real = os.access
+    monkeypatch.setattr(outputs.os, "access", lambda p, mode: False if Path(p) == out else real(p, mode))
+    with pytest.raises(OutputError, match=rf"^{out}: cannot write: permission denied$"):
+        _write_dir(out)
+    assert os.listdir(tmp_path) == ["out"] and os.listdir(out) == []
+
+
+@pytest.mark.parametrize("manifest", [
+    {"written_by": "someone else", "files": ["a.txt"]},
+    {"written_by": "thunnus", "files": "a.txt"},
+    {"written_by": "thunnus"},
+    ["thunnus", "a.txt"],
+])
+def test_a_manifest_not_written_by_thunnus_does_not_make_a_folder_replaceable(tmp_path, manifest):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "a.txt").write_text("mine")
+    (out / MANIFEST_NAME).write_text(json.dumps(manifest))
+    before = snapshot(tmp_path)
+    assert read_manifest(out) is None
+    with pytest.raises(OutputError, match=rf"^{out}: exists, is not empty and was not written by thunnus; "
+                                          r"choose a new --tracks$"):
+        with atomic_output_dir(out, command="test", overwrite=True, option="--tracks"):
+            pass
+    assert snapshot(tmp_path) == before
+
+
+def test_a_link_to_a_folder_added_to_a_previous_output_is_not_thunnus_output(tmp_path):
+    out = _write_dir(tmp_path / "out")
+    (tmp_path / "photos").mkdir()
+    (tmp_path / "photos" / "p.jpg").write_bytes(b"jpg")
+    (out / "photos").symlink_to(tmp_path / "photos", target_is_directory=True)
+    before = snapshot(tmp_path)
+    with pytest.raises(OutputError, match=r"holds 1 file\(s\) thunnus did not write \(e.g. photos\); "
+                                          r"choose a new --out$"):
+        _write_dir(out, "two", overwrite=True)
+    assert snapshot(tmp_path) == before
+
+
+def test_messages_name_the_option(tmp_path):
+    out = _write_dir(tmp_path / "out")
+    with pytest.raises(OutputError, match=rf"^{out}: exists and is not empty; choose a new --tracks or pass "
+                                          r"--overwrite$"):
+        with atomic_output_dir(out, command="test", option="--tracks"):
+            pass
+    (out / "mine.txt").write_text("x")
+    with pytest.raises(OutputError, match=r"\(e.g. mine.txt\); choose a new --tracks$"):
+        with atomic_output_dir(out, command="test", option="--tracks", overwrite=True):
+            pass
+    with pytest.raises(OutputError, match=rf"^{out}: contains the input {out / 'mine.txt'}; choose a new --tracks$"):
+        with atomic_output_dir(out, command="test", option="--tracks", inputs=[None, "", out / "mine.txt"]):
+            pass
+    (tmp_path / "f").write_text("x")
+    with pytest.raises(OutputError, match=r"f: is a file, not a directory; choose a new --tracks$"):
+        with atomic_output_dir(tmp_path / "f", command="test", option="--tracks"):
+            pass
+    (tmp_path / "ln").symlink_to(out)
+    with pytest.raises(OutputError, match=r"ln: is a symbolic link; name a real directory for --tracks$"):
+        with atomic_output_dir(tmp_path / "ln", command="test", option="--tracks"):
+            pass
+
+
+def test_a_dangling_link_above_the_output_names_its_target(tmp_path):
+    (tmp_path / "usb").symlink_to(tmp_path / "media" / "usb")
+    out = tmp_path / "usb" / "out"
+    with pytest.raises(OutputError, match=rf"^{out}: {tmp_path / 'usb'} links to {tmp_path / 'media' / 'usb'}, "
+                                          r"which does not exist \(a drive or share not mounted\?\)$"):
+        _write_dir(out)
+
+
+def test_no_home_directory_known_is_not_an_error(tmp_path, monkeypatch):
+    def no_home(cls=None):
+        raise RuntimeError("Could not determine home directory.")
+
+    monkeypatch.setattr(outputs.Path, "home", classmethod(no_home))
+    _write_dir(tmp_path / "out")
+    assert (tmp_path / "out" / "a.txt").read_text() == "one"
+
+
+def test_a_hand_edited_utf8_manifest_is_read_whatever_the_locale(tmp_path):
+    import locale
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "tr\u00e4ger.txt").write_text("old")
+    (out / MANIFEST_NAME).write_bytes('{"written_by": "thunnus", "files": ["tr\u00e4ger.txt"]}'.encode())
+    previous = locale.setlocale(locale.LC_CTYPE)
+    try:
+        locale.setlocale(locale.LC_CTYPE, "C")  # an ASCII locale: a plain read_text() fails on the umlaut
+        assert read_manifest(out) == {"written_by": "thunnus", "files": ["tr\u00e4ger.txt"]}
+    finally:
+        locale.setlocale(locale.LC_CTYPE, previous)
+
+
+# ------------------------------------------------------------------------------------------------
+# files: the refusals, called directly
+# ------------------------------------------------------------------------------------------------
+def test_check_output_file_refuses_an_existing_file_by_default(tmp_path):
+    target = tmp_path / "g.csv"
+    assert outputs.check_output_file(target) == (target, False)
+    target.write_text("old")
+    with pytest.raises(OutputError, match=rf"^{target}: exists; choose another --out or pass --overwrite$"):
+        outputs.check_output_file(target)
+    assert outputs.check_output_file(target, overwrite=True) == (target, True)
+    with pytest.raises(OutputError, match=rf"^{target}: is an input of this command; choose another --out$"):
+        outputs.check_output_file(target, inputs=[target], overwrite=True)
+    with pytest.raises(OutputError, match=rf"^{tmp_path}: is a directory, not a file name; name a file for --out$"):
+        outputs.check_output_file(tmp_path)
+
+
+def test_an_input_named_as_the_output_is_refused_even_before_it_exists(tmp_path):
+    target = tmp_path / "later.csv"
+    with pytest.raises(OutputError, match="is an input of this command"):
+        outputs.check_output_file(target, inputs=[target])
+
+
+def test_a_fifo_is_not_overwritten(tmp_path):
+    fifo = tmp_path / "pipe.csv"
+    os.mkfifo(fifo)
+    with pytest.raises(OutputError, match=rf"^{fifo}: exists and is not a regular file; choose another --truth$"):
+        with atomic_output_file(fifo, overwrite=True, option="--truth"):
+            pass
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and os.listdir(tmp_path) == ["pipe.csv"]
+
+
+def test_a_link_named_as_an_output_file_is_refused(tmp_path):
+    (tmp_path / "real.csv").write_text("mine")
+    (tmp_path / "ln.csv").symlink_to(tmp_path / "real.csv")
+    with pytest.raises(OutputError, match=r"ln.csv: is a symbolic link; name a real file for --truth$"):
+        with atomic_output_file(tmp_path / "ln.csv", overwrite=True, option="--truth"):
+            pass
+    assert (tmp_path / "real.csv").read_text() == "mine"
+
+
+# ------------------------------------------------------------------------------------------------
+# single files and JSON
+# ------------------------------------------------------------------------------------------------
+def test_atomic_write_text_makes_the_folders_and_gives_the_usual_permissions(tmp_path, umask_022):
+    target = tmp_path / "a" / "b" / "notes.txt"
+    assert outputs.atomic_write_text(target, "line 1\r\nline 2\n") == target
+    assert target.read_bytes() == b"line 1\r\nline 2\n"  # written as given, no newline translation
+    assert stat.S_IMODE(os.stat(target).st_mode) == 0o644  # mkstemp alone gives 0o600
+    assert os.listdir(target.parent) == ["notes.txt"]
+
+
+def test_json_ready_turns_numpy_and_paths_into_plain_json(tmp_path):
+    import numpy as np
+
+    value = {
+        1: np.float32(0.5), "nan": float("nan"), "inf": np.float64(-np.inf), "i": np.int16(-3),
+        "b": np.bool_(True), "flag": False, "arr": np.array([[1.0, np.nan], [2.0, 3.0]]),
+        "tup": (np.int64(2), Path("runs/a")), "s": "text", "none": None, "n": 7,
+    }
+    ready = outputs.json_ready(value)
+    assert ready == {"1": 0.5, "nan": None, "inf": None, "i": -3, "b": True, "flag": False,
+                     "arr": [[1.0, None], [2.0, 3.0]], "tup": [2, "runs/a"], "s": "text", "none": None, "n": 7}
+    assert type(ready["i"]) is int and type(ready["b"]) is bool and type(ready["1"]) is float
+    assert type(ready["n"]) is int and type(ready["flag"]) is bool
+
+
+def test_write_json_is_strict_indented_json_ending_in_a_newline(tmp_path):
+    import numpy as np
+
+    path = outputs.write_json(tmp_path / "m.json", {"speed": np.float64(0.25), "bad": np.nan, "list": [1]})
+    assert path == tmp_path / "m.json"
+    assert path.read_text() == '{\n  "speed": 0.25,\n  "bad": null,\n  "list": [\n    1\n  ]\n}\n'
