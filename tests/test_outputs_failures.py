@@ -523,3 +523,34 @@ def test_write_json_is_strict_indented_json_ending_in_a_newline(tmp_path):
     path = outputs.write_json(tmp_path / "m.json", {"speed": np.float64(0.25), "bad": np.nan, "list": [1]})
     assert path == tmp_path / "m.json"
     assert path.read_text() == '{\n  "speed": 0.25,\n  "bad": null,\n  "list": [\n    1\n  ]\n}\n'
+
+
+def _record_renames(monkeypatch, out: Path) -> list[tuple[Path, Path, bool]]:
+    """Record every rename (source, destination, whether ``out`` was a directory just before it)."""
+    real = os.rename
+    seen: list[tuple[Path, Path, bool]] = []
+
+    def rename(src, dst):
+        seen.append((Path(src), Path(dst), os.path.isdir(out)))
+        return real(src, dst)
+
+    monkeypatch.setattr(outputs.os, "rename", rename)
+    return seen
+
+
+def test_an_empty_directory_named_as_output_is_there_at_every_step(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    out.mkdir()
+    seen = _record_renames(monkeypatch, out)
+    _write_dir(out)
+    assert seen and all(was_there for _, _, was_there in seen)  # replaced in one rename, never absent
+    assert (out / "a.txt").read_text() == "one" and os.listdir(tmp_path) == ["out"]
+
+
+def test_the_previous_output_waits_under_a_hidden_name_beside_it(tmp_path, monkeypatch):
+    out = _write_dir(tmp_path / "out", "old")
+    seen = _record_renames(monkeypatch, out)
+    _write_dir(out, "new", overwrite=True)
+    aside = [dst for src, dst, _ in seen if src == out]
+    assert len(aside) == 1 and aside[0].parent == tmp_path and aside[0].name.startswith(".out.")
+    assert aside[0].name.endswith(".thunnus-previous") and not aside[0].exists()
