@@ -186,13 +186,13 @@ def test_output_files_in_two_folders_move_together(tmp_path):
 
 
 def test_failure_with_files_in_new_folders_removes_only_the_folders_it_made(tmp_path):
-    (tmp_path / "one").mkdir()
-    a, b = tmp_path / "one" / "a.bin", tmp_path / "two" / "deeper" / "b.bin"
+    (tmp_path / "keep").mkdir()
+    a, b, c = tmp_path / "one" / "a.bin", tmp_path / "two" / "deeper" / "b.bin", tmp_path / "keep" / "c.bin"
     with pytest.raises(RuntimeError, match="boom"):
-        with atomic_output_files([a, b]) as (sa, sb):
+        with atomic_output_files([a, b, c]) as (sa, sb, sc):
             sa.write_bytes(b"a")
             raise RuntimeError("boom")
-    assert sorted(os.listdir(tmp_path)) == ["one"] and os.listdir(tmp_path / "one") == []
+    assert sorted(os.listdir(tmp_path)) == ["keep"] and os.listdir(tmp_path / "keep") == []
 
 
 def test_failure_keeps_a_created_folder_that_received_a_users_file(tmp_path):
@@ -554,3 +554,143 @@ def test_the_previous_output_waits_under_a_hidden_name_beside_it(tmp_path, monke
     aside = [dst for src, dst, _ in seen if src == out]
     assert len(aside) == 1 and aside[0].parent == tmp_path and aside[0].name.startswith(".out.")
     assert aside[0].name.endswith(".thunnus-previous") and not aside[0].exists()
+
+
+# ------------------------------------------------------------------------------------------------
+# the names and messages the documentation gives
+# ------------------------------------------------------------------------------------------------
+def test_the_manifest_and_the_staging_have_the_documented_names(tmp_path):
+    out = tmp_path / "out"
+    with atomic_output_dir(out, command="test") as staging:
+        assert staging.parent == tmp_path and staging.name.startswith(".out.")
+        assert staging.name.endswith(".thunnus-staging")  # docs/cli.md: .NAME.*.thunnus-staging
+        (staging / "a.txt").write_text("x")
+    assert sorted(os.listdir(out)) == ["a.txt", "thunnus-output.json"]  # docs/data-formats.md
+    with atomic_output_file(tmp_path / "f.bin") as staged:
+        assert staged.parent.name.startswith(".f.bin.") and staged.parent.name.endswith(".thunnus-staging")
+        staged.write_bytes(b"x")
+
+
+def test_the_special_paths_are_refused_with_one_exact_line(tmp_path, monkeypatch):
+    with pytest.raises(OutputError, match=r"^'': the output path is empty; name an output$"):
+        outputs.check_output_dir("")
+    with pytest.raises(OutputError, match=r"^/: refusing to write an output directory at the file-system root$"):
+        outputs.check_output_dir("/")
+    home = tmp_path / "home"
+    home.mkdir()
+    monkeypatch.setenv("HOME", str(home))
+    with pytest.raises(OutputError, match=rf"^{home}: refusing to write an output directory over the home "
+                                          r"directory$"):
+        outputs.check_output_dir(home)
+    monkeypatch.chdir(home)
+    with pytest.raises(OutputError, match=rf"^{tmp_path}: refusing to write an output directory over the working "
+                                          r"directory or a folder above it$"):
+        outputs.check_output_dir(tmp_path)
+
+
+def test_check_output_dir_called_alone_names_out_and_needs_overwrite(tmp_path):
+    out = _write_dir(tmp_path / "out")
+    assert outputs.check_output_dir(tmp_path / "new") == (tmp_path / "new", "new")
+    (tmp_path / "empty").mkdir()
+    assert outputs.check_output_dir(tmp_path / "empty") == (tmp_path / "empty", "empty")
+    assert outputs.check_output_dir(out, overwrite=True) == (out, "previous")
+    with pytest.raises(OutputError, match=rf"^{out}: exists and is not empty; choose a new --out or pass --overwrite$"):
+        outputs.check_output_dir(out)
+
+
+def test_several_files_without_options_are_named_out(tmp_path):
+    (tmp_path / "b.bin").write_bytes(b"old")
+    with pytest.raises(OutputError, match=rf"^{tmp_path / 'b.bin'}: exists; choose another --out or pass --overwrite$"):
+        with atomic_output_files([tmp_path / "a.bin", tmp_path / "b.bin"]):
+            pass
+
+
+def test_parent_refusals_name_the_folder_exactly(tmp_path, monkeypatch):
+    (tmp_path / "f").write_text("x")
+    out = tmp_path / "f" / "deeper" / "out"
+    with pytest.raises(OutputError, match=rf"^{out}: {tmp_path / 'f'} is a file, not a folder$"):
+        outputs.check_output_dir(out)
+
+    class ReadOnly:
+        f_flag = os.ST_RDONLY
+
+    real_statvfs, real_access = os.statvfs, os.access
+    monkeypatch.setattr(outputs.os, "statvfs", lambda p: ReadOnly() if Path(p) == tmp_path else real_statvfs(p))
+    with pytest.raises(OutputError, match=rf"^{tmp_path / 'x.csv'}: cannot write in {tmp_path}: read-only file "
+                                          r"system$"):
+        outputs.check_output_file(tmp_path / "x.csv")
+    monkeypatch.undo()
+    monkeypatch.setattr(outputs.os, "access", lambda p, mode: False if Path(p) == tmp_path else real_access(p, mode))
+    with pytest.raises(OutputError, match=rf"^{tmp_path / 'x.csv'}: cannot write in {tmp_path}: permission denied$"):
+        outputs.check_output_file(tmp_path / "x.csv")
+
+
+def test_a_folder_writable_but_not_searchable_is_refused(tmp_path, monkeypatch):
+    """Writing in a folder needs both write and search (x) permission."""
+    real_access = os.access
+    monkeypatch.setattr(outputs.os, "access", lambda p, mode: (
+        not mode & os.X_OK) and real_access(p, mode) if Path(p) == tmp_path else real_access(p, mode))
+    with pytest.raises(OutputError, match="permission denied"):
+        outputs.check_output_file(tmp_path / "x.csv")
+    monkeypatch.setattr(outputs.os, "access", lambda p, mode: (
+        not mode & os.W_OK) and real_access(p, mode) if Path(p) == tmp_path else real_access(p, mode))
+    with pytest.raises(OutputError, match="permission denied"):
+        outputs.check_output_file(tmp_path / "x.csv")
+
+
+def test_the_ctrl_c_handler_is_restored_after_an_output(tmp_path):
+    import signal
+
+    before = signal.getsignal(signal.SIGINT)
+    _write_dir(tmp_path / "out")
+    with atomic_output_file(tmp_path / "f.bin") as staged:
+        staged.write_bytes(b"x")
+    with pytest.raises(RuntimeError):
+        with atomic_output_dir(tmp_path / "o2", command="test"):
+            raise RuntimeError("boom")
+    assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_staging_that_cannot_be_removed_is_reported_and_the_original_error_kept(tmp_path, monkeypatch, capsys):
+    real_rmtree = outputs.shutil.rmtree
+    calls = []
+
+    def stubborn_rmtree(path, ignore_errors=False, onerror=None):
+        calls.append(path)
+        if not ignore_errors:
+            raise OSError(errno.EBUSY, "Device or resource busy", str(path))
+        # ignore_errors: the busy staging stays (as a mount point or a file held open elsewhere would)
+
+    monkeypatch.setattr(outputs.shutil, "rmtree", stubborn_rmtree)
+    with pytest.raises(RuntimeError, match="the command's own error"):
+        with atomic_output_dir(tmp_path / "out", command="test") as staging:
+            (staging / "a.txt").write_text("x")
+            raise RuntimeError("the command's own error")
+    assert calls and "could not remove the temporary" in capsys.readouterr().err
+    monkeypatch.undo()
+    real_rmtree(calls[0])
+
+
+def test_atomic_write_text_writes_utf8_whatever_the_locale(tmp_path):
+    import locale
+
+    previous = locale.setlocale(locale.LC_CTYPE)
+    try:
+        locale.setlocale(locale.LC_CTYPE, "C")
+        outputs.atomic_write_text(tmp_path / "n.txt", "J\u00fcrgen \u2013 \u03c8\n")
+    finally:
+        locale.setlocale(locale.LC_CTYPE, previous)
+    assert (tmp_path / "n.txt").read_bytes() == "J\u00fcrgen \u2013 \u03c8\n".encode("utf-8")
+
+
+def test_atomic_write_text_stages_under_a_hidden_name_beside_the_file(tmp_path, monkeypatch):
+    real_fdopen = os.fdopen
+    seen = []
+
+    def fdopen(fd, *args, **kwargs):
+        seen.extend(os.listdir(tmp_path))
+        return real_fdopen(fd, *args, **kwargs)
+
+    monkeypatch.setattr(outputs.os, "fdopen", fdopen)
+    outputs.atomic_write_text(tmp_path / "t.csv", "t_s\n")
+    assert len(seen) == 1 and seen[0].startswith(".t.csv.") and not seen[0].endswith(".csv")  # not a *.csv
