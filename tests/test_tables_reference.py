@@ -247,9 +247,14 @@ def test_read_scenario_moves_its_parameter_overrides_into_the_parameters(tmp_pat
     path.write_text('[scenario]\nkind = "steady"\nduration_s = 2.0\n[parameters]\nk = "x"\n')
     with pytest.raises(ParameterError, match=rf"{path}: \[parameters\]"):
         read_scenario(path)
-    path.write_text('[scenario]\nkind = "coasted"\nduration_s = 2.0\ntail_angle_deg = 80.0\n')
-    with pytest.raises((ScenarioError, ParameterError)):  # beyond the robot's tail deflection
+    path.write_text('[scenario]\nkind = "steady"\nduration_s = 2.0\nspeed = 1\n')
+    with pytest.raises(ScenarioError, match=rf"^{path}: scenario.speed: unknown key$"):
         read_scenario(path)
+    path.write_text('[scenario]\nkind = "coasted"\nduration_s = 2.0\ntail_angle_deg = 30.0\nturn_at_s = 1.0\n')
+    with pytest.raises(ScenarioError, match="exceeds the robot's max_tail_deflection"):  # checked on reading
+        read_scenario(path)
+    scenario, _ = read_scenario(path, read_parameters(_toml(tmp_path, "m.toml", "max_tail_deflection = 35.0\n")))
+    assert scenario.tail_angle_deg == 30.0
 
 
 def _toml(folder: Path, name: str, text: str) -> Path:
@@ -291,7 +296,9 @@ def test_write_run_dir_writes_the_documented_columns_and_values(tmp_path):
     assert frame["phase"].tolist() == [0, 0, 1, 1] and frame["v_m_per_s"].tolist() == [-0.01] * 4
     meta = json.loads((run / "trajectory.json").read_text())
     assert meta["table"] == "trajectory.csv" and meta["columns"]["v_m_per_s"].startswith("sway velocity")
-    assert "docs/data-formats.md" in meta["description"]
+    assert set(meta) == {"table", "description", "columns"}  # docs/data-formats.md, DIR/trajectory.json
+    assert meta["description"] == ("thunnus simulated run: centre of mass in the tank frame (x along the tank, "
+                                   "y across, z down), body-frame velocities; docs/data-formats.md")
     assert json.loads((run / "run.json").read_text()) == {
         "tail_frequency_hz": 1.5, "tail_wave_number_rad_per_m": 7.25, "body_length_m": 0.31,
         "cg_from_nose_m": 0.12, "metadata": {"scenario": "hand-made"}}
