@@ -694,3 +694,48 @@ def test_atomic_write_text_stages_under_a_hidden_name_beside_the_file(tmp_path, 
     monkeypatch.setattr(outputs.os, "fdopen", fdopen)
     outputs.atomic_write_text(tmp_path / "t.csv", "t_s\n")
     assert len(seen) == 1 and seen[0].startswith(".t.csv.") and not seen[0].endswith(".csv")  # not a *.csv
+
+
+def test_a_staging_that_cannot_be_made_is_one_exact_line(tmp_path, monkeypatch):
+    out = tmp_path / "out"
+    monkeypatch.setattr(outputs.tempfile, "mkdtemp", lambda **kw: (_ for _ in ()).throw(
+        OSError(errno.ENOSPC, "No space left on device")))
+    with pytest.raises(OutputError, match=rf"^{out}: cannot write in {tmp_path}: No space left on device$"):
+        _write_dir(out)
+    assert os.listdir(tmp_path) == []
+
+
+def test_a_previous_output_whose_replacement_cannot_move_in_is_one_exact_line(tmp_path, monkeypatch):
+    out = _write_dir(tmp_path / "out", "old")
+    before = snapshot(tmp_path)
+    _fail_once(monkeypatch, "rename", lambda args: Path(args[1]) == out and "staging" in str(args[0]))
+    with pytest.raises(OutputError, match=rf"^{out}: cannot move the output into place: Input/output error$"):
+        _write_dir(out, "new", overwrite=True)
+    assert snapshot(tmp_path) == before
+
+
+def test_a_file_system_without_chmod_still_gets_the_output(tmp_path, monkeypatch):
+    """chmod can fail (EPERM on some shares and FAT drives): the output is written all the same."""
+    monkeypatch.setattr(outputs.os, "chmod", lambda *a, **k: (_ for _ in ()).throw(
+        PermissionError(errno.EPERM, "Operation not permitted")))
+    _write_dir(tmp_path / "out")
+    with atomic_output_file(tmp_path / "f.bin") as staged:
+        staged.write_bytes(b"x")
+    assert (tmp_path / "out" / "a.txt").read_text() == "one" and (tmp_path / "f.bin").read_bytes() == b"x"
+    assert sorted(os.listdir(tmp_path)) == ["f.bin", "out"]
+
+
+def test_the_manifest_time_is_utc_whatever_the_time_zone(tmp_path, monkeypatch):
+    import time
+
+    monkeypatch.setenv("TZ", "EST+05")  # five hours behind UTC, no daylight saving
+    time.tzset()
+    try:
+        start = datetime.now(UTC).replace(microsecond=0)
+        out = _write_dir(tmp_path / "out")
+        end = datetime.now(UTC)
+    finally:
+        monkeypatch.undo()
+        time.tzset()
+    created = datetime.strptime(read_manifest(out)["created_utc"], "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=UTC)
+    assert start <= created <= end
