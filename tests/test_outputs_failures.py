@@ -739,3 +739,18 @@ def test_the_manifest_time_is_utc_whatever_the_time_zone(tmp_path, monkeypatch):
         time.tzset()
     created = datetime.strptime(read_manifest(out)["created_utc"], "%Y-%m-%dT%H:%M:%SZ").replace(tzinfo=UTC)
     assert start <= created <= end
+
+
+def test_a_failed_write_whose_clean_up_also_fails_reports_the_write(tmp_path, monkeypatch):
+    """Disk full while writing, then the temporary cannot be removed: the disk-full error is what is raised."""
+    real_fdopen = os.fdopen
+
+    def fdopen(fd, *args, **kwargs):
+        real_fdopen(fd, *args, **kwargs).close()
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(outputs.os, "fdopen", fdopen)
+    _fail_once(monkeypatch, "unlink", lambda args: ".n.txt." in str(args[0]))
+    with pytest.raises(OSError, match="No space left on device"):
+        outputs.atomic_write_text(tmp_path / "n.txt", "text")
+    assert not (tmp_path / "n.txt").exists()
