@@ -358,7 +358,9 @@ def test_an_empty_directory_that_cannot_be_written_is_refused(tmp_path, monkeypa
     out = tmp_path / "out"
     out.mkdir()
     real = os.access
-    monkeypatch.setattr(outputs.os, "access", lambda p, mode: False if Path(p) == out else real(p, mode))
+    # a folder one may enter but not write in (the tests may run as root, which chmod cannot stop)
+    monkeypatch.setattr(outputs.os, "access",
+                        lambda p, mode: (not mode & os.W_OK) and real(p, mode) if Path(p) == out else real(p, mode))
     with pytest.raises(OutputError, match=rf"^{out}: cannot write: permission denied$"):
         _write_dir(out)
     assert os.listdir(tmp_path) == ["out"] and os.listdir(out) == []
@@ -427,9 +429,11 @@ def test_a_dangling_link_above_the_output_names_its_target(tmp_path):
         _write_dir(out)
 
 
-def test_no_home_directory_known_is_not_an_error(tmp_path, monkeypatch):
+@pytest.mark.parametrize("error", [RuntimeError("Could not determine home directory."), KeyError("getpwuid(): uid")])
+def test_no_home_directory_known_is_not_an_error(tmp_path, monkeypatch, error):
+    """No HOME and no password entry for the user (a container): Path.home() raises, the output is written."""
     def no_home(cls=None):
-        raise RuntimeError("Could not determine home directory.")
+        raise error
 
     monkeypatch.setattr(outputs.Path, "home", classmethod(no_home))
     _write_dir(tmp_path / "out")
@@ -754,3 +758,13 @@ def test_a_failed_write_whose_clean_up_also_fails_reports_the_write(tmp_path, mo
     with pytest.raises(OSError, match="No space left on device"):
         outputs.atomic_write_text(tmp_path / "n.txt", "text")
     assert not (tmp_path / "n.txt").exists()
+
+
+def test_a_file_system_that_cannot_report_its_flags_is_written_to(tmp_path, monkeypatch):
+    """statvfs fails (ENOSYS on some network file systems): not a reason to refuse the output."""
+    monkeypatch.setattr(outputs.os, "statvfs", lambda p: (_ for _ in ()).throw(
+        OSError(errno.ENOSYS, "Function not implemented")))
+    _write_dir(tmp_path / "out")
+    with atomic_output_file(tmp_path / "f.bin") as staged:
+        staged.write_bytes(b"x")
+    assert sorted(os.listdir(tmp_path)) == ["f.bin", "out"]
