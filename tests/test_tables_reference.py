@@ -352,3 +352,62 @@ def test_read_run_dir_errors(tmp_path):
     (run / "run.json").write_text("{broken")
     with pytest.raises(InputFileError, match=rf"^{run / 'run.json'}: malformed JSON: "):
         read_run_dir(run)
+
+
+def test_table_text_keeps_large_integers_and_float32_by_hand():
+    text = table_text({
+        "frame": np.array([12345678901, -2], dtype=np.int64),  # beyond nine significant digits
+        "x_m": np.array([0.1, np.nan], dtype=np.float32),
+        "X_px": [1.0, 2.0],  # capitals are fine in a name
+    })
+    assert text == "frame,x_m,X_px\n12345678901,0.100000001,1\n-2,,2\n"
+
+
+def test_table_text_refuses_a_column_of_two_dimensions():
+    with pytest.raises(ValueError, match=r"^column 'xy_m': must be one-dimensional, has shape \(2, 2\)$"):
+        table_text({"xy_m": np.zeros((2, 2))})
+    with pytest.raises(ValueError, match="must be one-dimensional"):
+        table_text({"t_s": [0.0, 1.0], "xy_m": np.zeros((2, 2))})
+
+
+def test_write_table_uses_its_float_format(tmp_path):
+    write_table(tmp_path / "a.csv", {"t_s": [1e-10, 1 / 3, math.inf]})
+    # a one-column row with an empty field is quoted, so that it is not a blank line (which readers skip)
+    assert (tmp_path / "a.csv").read_text() == 't_s\n1e-10\n0.333333333\n""\n'
+    assert len(pandas.read_csv(tmp_path / "a.csv")) == 3 and math.isnan(read_table(tmp_path / "a.csv")[0]["t_s"][2])
+    write_table(tmp_path / "b.csv", {"t_s": [1 / 3]}, float_format="%.3f")
+    assert (tmp_path / "b.csv").read_text() == "t_s\n0.333\n"
+
+
+def test_read_table_with_a_text_column_before_the_numbers(tmp_path):
+    path = _write(tmp_path, "kind,t_s,x_m\nstart,0,1.5\nend,2,\n")
+    cols, _ = read_table(path, text=("kind",))
+    assert cols["kind"].tolist() == ["start", "end"] and cols["kind"].dtype.kind == "U"
+    assert cols["t_s"].tolist() == [0.0, 2.0] and cols["x_m"][0] == 1.5 and math.isnan(cols["x_m"][1])
+    empty, _ = read_table(_write(tmp_path, "kind,t_s\n", "e.csv"), text=("kind",))
+    assert empty["kind"].dtype.kind == "U" and empty["t_s"].dtype == np.float64  # dtypes without rows too
+
+
+def test_read_table_keeps_a_one_column_row_with_an_empty_field(tmp_path):
+    """``""`` is a value (NaN), a blank line is not: pandas reads it so, and so must read_table."""
+    path = _write(tmp_path, 't_s\n1\n""\n\n3\n')
+    assert pandas.read_csv(path)["t_s"].isna().tolist() == [False, True, False]
+    cols, _ = read_table(path)
+    assert cols["t_s"][0] == 1.0 and math.isnan(cols["t_s"][1]) and cols["t_s"][2] == 3.0 and cols["t_s"].size == 3
+    text, _ = read_table(_write(tmp_path, 'note\na\n""\n', "n.csv"), text=("note",))
+    assert text["note"].tolist() == ["a", ""]
+
+
+def test_read_table_counts_the_lines_of_a_quoted_field_that_spans_two(tmp_path):
+    path = _write(tmp_path, 'note,t_s\n"two\nlines",1\nx,abc\n')
+    with pytest.raises(InputFileError, match=rf"^{path}: column 't_s', line 4: 'abc' is not a number$"):
+        read_table(path, text=("note",))
+    cols, _ = read_table(_write(tmp_path, 'note,t_s\n"two\nlines",1\n', "ok.csv"), text=("note",))
+    assert cols["note"].tolist() == ["two\nlines"] and cols["t_s"].tolist() == [1.0]
+
+
+def test_a_text_field_with_a_line_break_reads_back_as_written(tmp_path):
+    path = write_table(tmp_path / "p.csv", {"detail": ["two\nlines", "one"], "frame": [1, 2]})
+    assert pandas.read_csv(path)["detail"].tolist() == ["two\nlines", "one"]
+    cols, _ = read_table(path, text=("detail",))
+    assert cols["detail"].tolist() == ["two\nlines", "one"] and cols["frame"].tolist() == [1.0, 2.0]

@@ -49,7 +49,8 @@ def table_text(columns: Mapping[str, ArrayLike], float_format: str = "%.9g") -> 
     """The CSV text of equal-length columns: header line, then one line per row.
 
     Booleans are written as 0/1, integers as integers, non-finite floats as empty fields, anything else
-    as text (quoted where needed).
+    as text (quoted where needed). A scalar is a column of one row; a column of more dimensions is
+    refused (ValueError), as are column names plain CSV readers would misread.
     """
     names = [str(n) for n in columns]
     for name in names:
@@ -57,6 +58,9 @@ def table_text(columns: Mapping[str, ArrayLike], float_format: str = "%.9g") -> 
             raise ValueError(f"column name {name!r}: must be non-empty, without spaces around, ',', '\"', '#'")
     arrays = [np.asarray(columns[n]) for n in columns]
     arrays = [a.reshape(-1) if a.ndim == 0 else a for a in arrays]
+    for name, a in zip(names, arrays):
+        if a.ndim != 1:
+            raise ValueError(f"column {name!r}: must be one-dimensional, has shape {a.shape}")
     lengths = {len(a) for a in arrays}
     if len(lengths) > 1:
         raise ValueError(f"columns of unequal length: {dict(zip(names, map(len, arrays)))}")
@@ -133,7 +137,7 @@ def read_table(
     if not path.is_file():
         raise InputFileError(f"{path}: file not found")
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        lines = path.read_text(encoding="utf-8").splitlines(keepends=True)  # csv needs the ends in quotes
     except (OSError, UnicodeDecodeError) as exc:
         raise InputFileError(f"{path}: cannot read: {exc}") from None
     comments = []
@@ -144,15 +148,16 @@ def read_table(
         start += 1
     if start >= len(lines):
         raise InputFileError(f"{path}: no header row")
-    rows = list(csv.reader(lines[start:]))
-    header = [h.strip() for h in rows[0]]
+    reader = csv.reader(lines[start:])
+    header = [h.strip() for h in next(reader)]
     missing = [c for c in required if c not in header]
     if missing:
         raise InputFileError(f"{path}: missing column {missing[0]!r} (has {', '.join(header)})")
     values: list[list[Any]] = [[] for _ in header]
     keep_text = [name in text for name in header]
-    for lineno, row in enumerate(rows[1:], start=start + 2):
-        if not row or (len(row) == 1 and not row[0].strip()):
+    for row in reader:
+        lineno = start + reader.line_num  # the row's (last) line, counted from 1
+        if not lines[lineno - 1].strip():  # a blank line; a quoted empty field ("") is a value
             continue
         if len(row) != len(header):
             raise InputFileError(f"{path}: line {lineno} has {len(row)} fields, expected {len(header)}")
