@@ -411,3 +411,22 @@ def test_a_text_field_with_a_line_break_reads_back_as_written(tmp_path):
     assert pandas.read_csv(path)["detail"].tolist() == ["two\nlines", "one"]
     cols, _ = read_table(path, text=("detail",))
     assert cols["detail"].tolist() == ["two\nlines", "one"] and cols["frame"].tolist() == [1.0, 2.0]
+
+
+def test_write_csv_columns_default_format_and_large_integers(tmp_path):
+    path = write_csv_columns(tmp_path / "old.csv", {"t": [1e-10, math.inf], "frame": np.array([12345678901, 2])})
+    assert path.read_text() == "t,frame\n1e-10,12345678901\n,2\n"
+
+
+def test_read_run_dir_reads_a_hand_edited_utf8_run_json_whatever_the_locale(tmp_path):
+    import locale
+
+    run = write_run_dir(_result(), tmp_path / "run")
+    (run / "run.json").write_bytes('{"tail_frequency_hz": 1.5, "metadata": {"by": "J\u00fcrgen"}}'.encode())
+    previous = locale.setlocale(locale.LC_CTYPE)
+    try:
+        locale.setlocale(locale.LC_CTYPE, "C")
+        back = read_run_dir(run)
+    finally:
+        locale.setlocale(locale.LC_CTYPE, previous)
+    assert back.metadata == {"by": "J\u00fcrgen"} and back.tail_frequency_hz == 1.5
