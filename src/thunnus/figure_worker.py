@@ -48,6 +48,14 @@ def _worker_main() -> None:  # pragma: no cover - runs in the worker process (te
         from matplotlib.patches import Rectangle  # noqa: F401
 
         import thunnus.plotting  # noqa: F401
+
+        # the first drawing loads the fonts and the text machinery: done now, while the caller works
+        warm = Figure(figsize=(1, 1))
+        FigureCanvasAgg(warm)
+        axes = warm.add_subplot()
+        axes.plot([0, 1], [0, 1], "D-")
+        axes.set_title("warm")
+        warm.canvas.draw()
     except Exception as exc:  # noqa: BLE001
         sys.stderr.write(f"figure worker: {exc}\n")
         sys.exit(_CANNOT_IMPORT)
@@ -59,7 +67,9 @@ def _worker_main() -> None:  # pragma: no cover - runs in the worker process (te
         draw_figures(jobs)
     except Exception as exc:  # noqa: BLE001
         sys.stderr.write(" ".join(f"{exc}".split())[:2000] + "\n")
-        sys.exit(1)
+        sys.stderr.flush()
+        os._exit(1)
+    os._exit(0)  # the files are closed and renamed; skip the interpreter's tear-down (a tenth of a second)
 
 
 class FigureWorker:
