@@ -149,6 +149,6 @@ def _check_increasing(caller: str, t: FloatArray) -> None:
     if steps.size and not np.all(steps > 0.0):
         k = int(np.argmax(steps <= 0.0))
         raise ParameterError(
-            f"{caller}: t must be strictly increasing, but t = {finite_t[k + 1]!r} s follows "
-            f"t = {finite_t[k]!r} s"
+            f"{caller}: t must be strictly increasing, but t = {float(finite_t[k + 1])!r} s follows "
+            f"t = {float(finite_t[k])!r} s"
         )
