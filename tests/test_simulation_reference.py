@@ -132,11 +132,13 @@ def test_output_grid_ends_exactly_at_the_duration():
 
 
 def test_sweep_member_with_a_zero_angle_swims_straight_and_others_match_their_own_runs():
-    """A sweep of a coasted turn at -10, 0 and 15 deg: each member equals the RK4 of its own angle;
-    at 0 deg the robot keeps its line (no heading change from rest)."""
+    """A sweep of a coasted turn at -10, 0 and 15 deg with the parameters passed (k = 3.1, not the
+    default): each member equals the RK4 of its own angle with those parameters, carries its own
+    record (phase, tail angle, amplitude) and its own name; at 0 deg the robot keeps its line."""
+    mine = with_overrides(P, {"k": 3.1})
     sc = coasted_turn(5.0, turn_at_s=0.3, coast_duration_s=0.5, model="paper")
-    runs = simulate_tail_angle_sweep(sc, [-10.0, 0.0, 15.0], P)
-    model = ManeuveringModel.from_parameters(P, "paper")
+    runs = simulate_tail_angle_sweep(sc, [-10, 0, 15], mine)
+    model = ManeuveringModel.from_parameters(mine, "paper")
     for angle, run in zip([-10.0, 0.0, 15.0], runs):
         th = math.radians(angle)
         intervals = [(0.0, 0.3, models.MODE_SWIM, 0.0), (0.3, 0.55, models.MODE_COAST_IMPULSE, th),
@@ -144,6 +146,12 @@ def test_sweep_member_with_a_zero_angle_swims_straight_and_others_match_their_ow
         expected = _reference_open_loop(model, intervals, sc.initial.as_state(), run.t)
         np.testing.assert_allclose(_states(run), expected, rtol=0, atol=1e-6)
         assert run.metadata["scenario"]["scenario"]["tail_angle_deg"] == angle
+        assert run.metadata["scenario"]["scenario"]["name"] == f"coasted {angle:g} deg"
+        assert run.metadata["parameters"]["k"] == 3.1
+        t = run.t
+        np.testing.assert_array_equal(run.phase, np.where(t < 0.3 - 1e-9, 0, np.where(t < 0.55 - 1e-9, 1, 2)))
+        np.testing.assert_array_equal(run.tail_angle, np.where(t < 0.3 - 1e-9, 0.0, th))
+        np.testing.assert_array_equal(run.tail_amplitude, np.where(t < 0.55 - 1e-9, model.tail.amplitude, 0.0))
     np.testing.assert_array_equal(runs[1].psi, 0.0)
     assert runs[0].psi[-1] < -1e-3 and runs[2].psi[-1] > 1e-3
 
