@@ -353,3 +353,70 @@ def test_speed_and_columns_of_a_result():
     for name, values in cols.items():
         assert values is getattr(res, name)
     assert res.metadata == {}
+
+
+# ----------------------------------------------------------------------------------------------
+# injected solver failures (the solver's own outcome replaced, the real integration kept)
+# ----------------------------------------------------------------------------------------------
+
+def _inject(monkeypatch, change):
+    """Replace ``scipy.integrate.solve_ivp`` by the real one followed by ``change(solution, t_span)``."""
+    import scipy.integrate
+
+    real = scipy.integrate.solve_ivp
+
+    def failing(fun, t_span, y0, **kwargs):
+        sol = real(fun, t_span, y0, **kwargs)
+        change(sol, t_span)
+        return sol
+
+    monkeypatch.setattr(scipy.integrate, "solve_ivp", failing)
+
+
+def _swim():
+    return biased_turn(5.0, 0.5, model="paper")
+
+
+def test_a_failed_solver_status_is_an_error_even_with_every_sample(monkeypatch):
+    def change(sol, t_span):
+        sol.status, sol.message = -1, "Required step size is less than spacing between numbers."
+
+    _inject(monkeypatch, change)
+    with pytest.raises(SimulationError, match=r"diverged in phase 'swim' near t = 0\.5 s \(speed or yaw rate beyond "
+                                              r"50, or Required step size is less than spacing between "
+                                              r"numbers\); check the parameters$"):
+        simulate(_swim(), P)
+
+
+def test_a_non_finite_state_is_an_error_even_when_the_solver_reports_success(monkeypatch):
+    def change(sol, t_span):
+        sol.y[4, -1] = np.nan
+
+    _inject(monkeypatch, change)
+    with pytest.raises(SimulationError, match=r"near t = 0\.5 s .*reached the end of the integration "
+                                              r"interval\); check the parameters$"):
+        simulate(_swim(), P)
+
+
+def test_a_solver_that_returns_no_sample_reports_the_segments_start(monkeypatch):
+    def change(sol, t_span):
+        sol.t, sol.y, sol.status, sol.message = sol.t[:0], sol.y[:, :0], -1, "injected failure."
+
+    _inject(monkeypatch, change)
+    sc = coasted_turn(5.0, turn_at_s=0.25, coast_duration_s=0.5, model="paper")
+    with pytest.raises(SimulationError, match=r"diverged in phase 'swim' near t = 0 s .*injected failure\); "):
+        simulate(sc, P)
+
+
+def test_the_divergence_message_drops_the_solvers_full_stop(monkeypatch):
+    monkeypatch.setattr(simulation, "DIVERGENCE_LIMIT", 0.05)
+    with pytest.raises(SimulationError) as info:
+        simulate(_swim(), P)
+    assert str(info.value).endswith("beyond 0.05, or A termination event occurred); check the parameters")
+
+
+def test_the_initial_state_message_names_the_units_and_the_table():
+    with pytest.raises(SimulationError) as info:
+        simulate(glide(InitialState(r=51.0), duration_s=0.1, model="paper", name="fast spin"), P)
+    assert str(info.value) == ("fast spin: initial velocities exceed the divergence limit of 50 (m/s or rad/s); "
+                               "check [initial]")
