@@ -420,3 +420,44 @@ def test_the_initial_state_message_names_the_units_and_the_table():
         simulate(glide(InitialState(r=51.0), duration_s=0.1, model="paper", name="fast spin"), P)
     assert str(info.value) == ("fast spin: initial velocities exceed the divergence limit of 50 (m/s or rad/s); "
                                "check [initial]")
+
+
+class _RecordingController:
+    """A stand-in sampled controller: a tail angle that is a known function of the tick's time,
+    recording the times and states it is given."""
+
+    sample_time_s = 0.04
+
+    def __init__(self):
+        self.calls = []
+
+    def initial_memory(self):
+        return 0
+
+    def update(self, t, state, memory):
+        self.calls.append((t, np.array(state), memory))
+        return 0.2 * math.sin(5.0 * t), memory + 1
+
+
+def test_the_controller_is_given_each_ticks_time_state_and_memory(monkeypatch):
+    controller = _RecordingController()
+    monkeypatch.setattr(Scenario, "controller", lambda self, parameters=None: controller)
+    sc = heading_change(10.0, duration_s=0.5, model="paper", initial=InitialState(u=0.05))
+    run = simulate(sc, P)
+    times = [c[0] for c in controller.calls]
+    np.testing.assert_allclose(times, np.arange(13) * 0.04, rtol=0, atol=1e-15)
+    assert all(type(t) is float for t in times)
+    assert [c[2] for c in controller.calls] == list(range(13))
+    # each tick sees the state the run has at that time (a sample every 10 ms: ticks at 0, 0.04, ...)
+    for t, state, _ in controller.calls:
+        k = int(round(t * 100))
+        np.testing.assert_allclose(state, _states(run)[k], rtol=0, atol=1e-9)
+    expected = [0.2 * math.sin(5.0 * times[min(int((tt + 1e-9) // 0.04), 12)]) for tt in run.t]
+    np.testing.assert_allclose(run.tail_angle, expected, rtol=0, atol=1e-15)
+
+
+def test_a_closed_loop_run_that_crosses_the_limit_stops(monkeypatch):
+    monkeypatch.setattr(simulation, "DIVERGENCE_LIMIT", 0.1)
+    sc = heading_change(10.0, duration_s=3.0, model="paper", initial=InitialState(u=0.09))
+    with pytest.raises(SimulationError, match="diverged in phase 'swim'"):
+        simulate(sc, P)
