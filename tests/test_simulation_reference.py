@@ -459,5 +459,5 @@ def test_the_controller_is_given_each_ticks_time_state_and_memory(monkeypatch):
 def test_a_closed_loop_run_that_crosses_the_limit_stops(monkeypatch):
     monkeypatch.setattr(simulation, "DIVERGENCE_LIMIT", 0.1)
     sc = heading_change(10.0, duration_s=3.0, model="paper", initial=InitialState(u=0.09))
-    with pytest.raises(SimulationError, match="diverged in phase 'swim'"):
+    with pytest.raises(SimulationError, match=r"^heading to 10 deg: the simulation diverged in phase 'swim' near "):
         simulate(sc, P)
