@@ -25,7 +25,13 @@ from scipy.integrate import simpson
 from scipy.optimize import least_squares
 
 from thunnus.errors import ParameterError
-from thunnus.metrics import ManeuverMetrics, exact_from_values, maneuver_metrics, simulated_run_metrics
+from thunnus.metrics import (
+    ManeuverMetrics,
+    exact_from_values,
+    maneuver_metrics,
+    simulated_run_metrics,
+    unwrap_heading,
+)
 from thunnus.metrics_base import METRIC_KEYS
 from thunnus.metrics_exact import (
     N_EXACT,
@@ -313,7 +319,8 @@ def test_simulated_run_metrics_checks_the_body_length_and_the_times():
         simulated_run_metrics(*arrays, body_length_m=0)
     back = t.copy()
     back[6] = back[5]
-    with pytest.raises(ParameterError, match=r"t = 0\.5 s follows t = 0\.5 s"):
+    with pytest.raises(ParameterError, match=r"^simulated_run_metrics: t must be strictly increasing, but "
+                                             r"t = 0\.5 s follows t = 0\.5 s$"):
         simulated_run_metrics(back, *arrays[1:], body_length_m=BL)
 
 
@@ -426,3 +433,20 @@ def test_an_end_exactly_on_a_wall_is_inside():
     assert tank_first_exit(np.array([1.8]), np.array([0.25]), heading, 1, 0.2, 0.1, 2.0, 0.5) == -1
     assert tank_first_exit(np.array([0.1]), np.array([0.0]), heading, 1, 0.2, 0.1, 2.0, 0.5) == -1
     assert tank_first_exit(np.array([0.1]), np.array([0.5]), heading, 1, 0.2, 0.1, 2.0, 0.5) == -1
+
+
+def test_unwrap_heading_names_itself_and_the_heading_in_its_errors():
+    with pytest.raises(ParameterError, match=r"^unwrap_heading: heading must be one-dimensional, got shape \(2, 2\)$"):
+        unwrap_heading(np.zeros((2, 2)))
+    with pytest.raises(ParameterError, match=r"^unwrap_heading: heading is not an array of numbers$"):
+        unwrap_heading(["north", "south"])
+
+
+@pytest.mark.parametrize("name", ["t", "x", "y", "heading", "u", "v", "r"])
+def test_simulated_run_metrics_names_an_array_of_the_wrong_shape(name):
+    t = np.linspace(0.0, 1.0, 12)
+    arrays = dict(zip(["t", "x", "y", "heading", "u", "v", "r"], (t, *_circle(0.45, 0.4, t))))
+    arrays[name] = arrays[name].reshape(3, 4)
+    with pytest.raises(ParameterError, match=rf"^simulated_run_metrics: {name} must be one-dimensional, "
+                                             r"got shape \(3, 4\)$"):
+        simulated_run_metrics(*arrays.values(), body_length_m=BL)
