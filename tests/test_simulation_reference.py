@@ -461,3 +461,16 @@ def test_a_closed_loop_run_that_crosses_the_limit_stops(monkeypatch):
     sc = heading_change(10.0, duration_s=3.0, model="paper", initial=InitialState(u=0.09))
     with pytest.raises(SimulationError, match=r"^heading to 10 deg: the simulation diverged in phase 'swim' near "):
         simulate(sc, P)
+
+
+def test_a_coast_commanded_a_picosecond_after_the_start_owns_the_first_sample():
+    """turn_at_s = 1e-12: the swim phase [0, 1e-12) holds no sample (its samples end 1e-12 s before
+    its end), so t = 0 belongs to the stroke, whose samples start 1e-12 s before it: the first sample
+    is the stroke's (phase 1, no beat in the consistent model), finite, at the initial state."""
+    sc = coasted_turn(10.0, turn_at_s=1e-12, coast_duration_s=0.3, model="consistent",
+                      initial=InitialState(u=0.1))
+    run = simulate(sc, P)
+    assert run.phase[0] == 1 and run.tail_amplitude[0] == 0.0
+    assert np.all(np.isfinite(_states(run)))
+    np.testing.assert_allclose(_states(run)[0], sc.initial.as_state(), rtol=0, atol=1e-12)
+    assert run.tail_angle[0] < 0      # the stroke starts on the far side
