@@ -152,9 +152,11 @@ def _geometric_fit(x, y, guess):
     return np.hypot(x - sol.x[0], y - sol.x[1]).mean()
 
 
-@pytest.mark.parametrize(("sweep", "noise", "seed"), [(1.0, 0.01, 3), (0.6, 0.02, 4), (3.0, 0.05, 5),
-                                                      (-1.5, 0.02, 6)])
-def test_circle_fit_is_the_least_squares_geometric_circle_of_noisy_points(sweep, noise, seed):
+# the tolerance: the two solvers' measured agreement was 2e-10 to 4e-10 on the well-conditioned sets and
+# 2e-8 on the 0.6 rad arc (a flat minimum: the fits stop at slightly different centres)
+@pytest.mark.parametrize(("sweep", "noise", "seed", "rel"), [(1.0, 0.01, 3, 2e-9), (0.6, 0.02, 4, 1e-7),
+                                                             (3.0, 0.05, 5, 2e-9), (-1.5, 0.02, 6, 2e-9)])
+def test_circle_fit_is_the_least_squares_geometric_circle_of_noisy_points(sweep, noise, seed, rel):
     """The minimiser of the sum of squared distances (an independent solver), not the algebraic start."""
     rng = np.random.default_rng(seed)
     phi = 0.4 + np.linspace(0.0, sweep, 80)
@@ -162,9 +164,27 @@ def test_circle_fit_is_the_least_squares_geometric_circle_of_noisy_points(sweep,
     y = -2.0 + np.sin(phi) + rng.normal(0, noise, phi.size)
     want = _geometric_fit(x, y, np.array([3.0, -2.0]))
     got = circle_fit_radius(x, y, 1.0)
-    assert abs(got) == pytest.approx(want, rel=1e-7)
+    assert abs(got) == pytest.approx(want, rel=rel)
     assert math.copysign(1.0, got) == math.copysign(1.0, sweep)
     assert abs(want - 1.0) > 1e-4      # the noise moves the fit off the true circle
+
+
+@pytest.mark.parametrize("order", [[0, 1, 2, 3], [3, 2, 1, 0]])
+def test_circle_fit_of_a_squares_corners_is_its_circumcircle(order):
+    """The four corners (+-1, 0), (0, +-1): centre and radius exact from the start, nothing to refine."""
+    x = np.array([1.0, 0.0, -1.0, 0.0])[order]
+    y = np.array([0.0, 1.0, 0.0, -1.0])[order]
+    sense = 1.0 if order[0] == 0 else -1.0
+    assert circle_fit_radius(x, y, -sense) == pytest.approx(sense, rel=1e-12)
+
+
+def test_the_sign_is_the_net_sense_of_a_path_that_turns_back():
+    """Along a 2 m circle from 0 to 1 rad and back to -0.02 rad: net clockwise in x-y, so negative,
+    although most of the path's samples are on its counter-clockwise leg."""
+    phi = np.concatenate([np.linspace(0.0, 1.0, 60), np.linspace(1.0, -0.02, 61)[1:]])
+    x, y = 5.0 + 2.0 * np.cos(phi), 1.0 + 2.0 * np.sin(phi)
+    assert circle_fit_radius(x, y, 1.0) == pytest.approx(-2.0, rel=1e-9)
+    assert circle_fit_radius(x[::-1], y[::-1], -1.0) == pytest.approx(2.0, rel=1e-9)
 
 
 def test_circle_fit_of_too_few_coincident_or_collinear_points_is_infinite_with_the_fallback_sign():
@@ -211,6 +231,8 @@ def test_exact_metrics_of_a_window_count_its_samples_by_hand():
     assert exact_metrics(t, x, y, psi, u, v, r, t.size, 2.0 + 1e-8, 5.0, BL, out) == 30
     assert exact_metrics(t, x, y, psi, u, v, r, t.size, 2.0 + 1e-10, 5.0 - 1e-10, BL, out) == 31
     assert exact_metrics(t, x, y, psi, u, v, r, t.size, 2.0, 5.0 - 1e-8, BL, out) == 30
+    # a start 1e-9 s after the first sample still includes it (the window's edges are inclusive to 1e-9 s)
+    assert exact_metrics(t, x, y, psi, u, v, r, t.size, 1e-9, 5.0, BL, out) == 51
     # only the first n samples are read
     assert exact_metrics(t, x, y, psi, u, v, r, 41, 2.0, 5.0, BL, out) == 21
     assert out[1] == pytest.approx(2.0, rel=1e-13)
@@ -233,21 +255,28 @@ def test_peak_rate_is_the_extreme_in_the_direction_of_the_net_turn(sense):
     t = np.linspace(0.0, 4.0, 41)
     r = sense * np.where(t < 1.0, -0.9, np.where(t < 3.0, 0.7, 0.2))
     r[25] = sense * 0.75
+    r[1] = sense * 0.8          # the window's second sample: the peak
     psi = np.concatenate([[0.0], np.cumsum(0.5 * (r[1:] + r[:-1]) * np.diff(t))])  # net turn: sense * 0.7
     zeros = np.zeros_like(t)
     m = simulated_run_metrics(t, zeros, zeros, psi, zeros + 0.1, zeros, r, body_length_m=BL)
     assert math.copysign(1.0, m.heading_change_deg) == sense
-    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(sense * 0.75), rel=1e-12)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(sense * 0.8), rel=1e-12)
 
 
 def test_peak_rate_without_a_net_turn_is_the_largest_in_magnitude():
     t = np.linspace(0.0, 2.0, 21)
     psi = np.zeros_like(t)
     r = np.zeros_like(t)
-    r[3], r[9], r[15] = 0.2, -0.6, 0.5
+    r[3], r[9], r[15] = 0.2, -0.6, 0.7
     m = simulated_run_metrics(t, 0.1 * t, psi, psi, psi + 0.1, psi, r, body_length_m=BL)
     assert m.heading_change_deg == 0.0
-    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(-0.6), rel=1e-12)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(0.7), rel=1e-12)
+    # of two extremes of equal magnitude, the first (as the polynomial method's argmax takes it)
+    r[15] = 0.6
+    for first in (0.6, -0.6):
+        r[9], r[15] = first, -first
+        m = simulated_run_metrics(t, 0.1 * t, psi, psi, psi + 0.1, psi, r, body_length_m=BL)
+        assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(first), rel=1e-12)
     assert m.turning_radius_BL == math.inf and m.turning_radius_circle_fit_BL == math.inf
 
 
