@@ -27,7 +27,9 @@ from scipy.optimize import least_squares
 from thunnus.errors import ParameterError
 from thunnus.metrics import (
     ManeuverMetrics,
+    default_polynomial_degree,
     exact_from_values,
+    instantaneous_turning_rate,
     maneuver_metrics,
     simulated_run_metrics,
     unwrap_heading,
@@ -479,3 +481,95 @@ def test_simulated_run_metrics_names_an_array_of_the_wrong_shape(name):
     with pytest.raises(ParameterError, match=rf"^simulated_run_metrics: {name} must be one-dimensional, "
                                              r"got shape \(3, 4\)$"):
         simulated_run_metrics(*arrays.values(), body_length_m=BL)
+
+
+# ----------------------------------------------------------------------------------------------------
+# the paper's polynomial method (metrics_polyfit): its documented rules, and invariances
+# ----------------------------------------------------------------------------------------------------
+
+NTSC = 29.97
+
+
+def test_the_default_degree_is_at_most_the_samples_minus_one_even_for_two():
+    assert default_polynomial_degree(10.0, 2) == 1
+    assert default_polynomial_degree(10.0, 3) == 2
+    assert default_polynomial_degree(0.2, 100) == 3 and default_polynomial_degree(60.0, 100) == 12
+
+
+@pytest.mark.parametrize(("frequency_hz", "detected"), [(0.6, False), (1.2, True), (2.0, True)])
+def test_the_tail_beat_search_band_starts_at_3_n_over_pi_T_plus_2_over_T(frequency_hz, detected):
+    """A 10 s record (degree 10): the band starts at 3 * 10 / (pi * 9.98 s) = 0.957 Hz, and a line is
+    kept only 2 / T = 0.2 Hz above that. A 5-degree oscillation at 0.6 Hz is left to the trend (no
+    notch: the rate with and without ``remove_oscillation`` is the same); at 1.2 Hz (inside the band
+    by 0.24 Hz) and 2 Hz it is found and averaged out."""
+    t = np.arange(0.0, 10.0001, 1 / NTSC)
+    psi = 0.2 * t + math.radians(5.0) * np.sin(2 * np.pi * frequency_hz * t)
+    raw = instantaneous_turning_rate(t, psi)
+    clean = instantaneous_turning_rate(t, psi, remove_oscillation=True)
+    if detected:
+        inner = slice(60, -60)
+        assert np.max(np.abs(raw - clean)) > 0.1
+        np.testing.assert_allclose(clean[inner], 0.2, atol=0.02)
+    else:
+        np.testing.assert_array_equal(raw, clean)
+
+
+@pytest.mark.parametrize("shift", [100.0, -37.5])
+def test_metrics_and_rates_do_not_depend_on_where_the_clock_starts(shift):
+    """The same tracked turn (2 Hz beat, 0.15 rad/s turn, 1 mm noise) timed from 0 s or from ``shift``."""
+    rng = np.random.default_rng(11)
+    t = np.arange(0.0, 8.0, 1 / NTSC)
+    psi = 0.15 * t + math.radians(4.0) * np.sin(2 * np.pi * 2.0 * t + 0.3)
+    x = 0.8 * np.sin(0.15 * t) + rng.normal(0, 1e-3, t.size)
+    y = 0.8 * (1 - np.cos(0.15 * t)) + rng.normal(0, 1e-3, t.size)
+    a = maneuver_metrics(t, x, y, psi, body_length_m=0.267)
+    b = maneuver_metrics(t + shift, x, y, psi, body_length_m=0.267)
+    for key in METRIC_KEYS:
+        assert getattr(b, key) == pytest.approx(getattr(a, key), rel=1e-6, abs=1e-9), key
+    for remove in (False, True):
+        np.testing.assert_allclose(instantaneous_turning_rate(t + shift, psi, remove_oscillation=remove),
+                                   instantaneous_turning_rate(t, psi, remove_oscillation=remove), rtol=0, atol=1e-8)
+
+
+def test_a_smoothing_window_longer_than_the_record_uses_the_whole_record():
+    """A 2 s record at 0.3 rad/s with a 100 s window: the order-2 filter over all samples differentiates
+    a straight heading line exactly."""
+    t = np.arange(0.0, 2.0, 0.05)
+    psi = 0.3 * t
+    m = maneuver_metrics(t, 0.1 * t, 0.0 * t, psi, body_length_m=BL, smoothing_window_s=100.0)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(0.3), rel=1e-9)
+    np.testing.assert_allclose(instantaneous_turning_rate(t, psi, 100.0), 0.3, rtol=1e-9)
+
+
+def test_a_record_whose_every_rate_point_touches_a_long_gap_still_has_a_peak():
+    """Samples 0 - 0.2 s and 1.0 - 1.2 s (a 0.8 s gap): no grid point is two-sided and clear of the gap,
+    so the middle one is used; the heading is a line at 0.3 rad/s, so it reads 0.3 rad/s."""
+    t = np.array([0.0, 0.1, 0.2, 1.0, 1.1, 1.2])
+    m = maneuver_metrics(t, 0.1 * t, 0.0 * t, 0.3 * t, body_length_m=BL)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(0.3), rel=1e-9)
+
+
+def test_polyfit_messages_name_the_function_and_the_values():
+    t, x, y, psi = _line(5)
+    with pytest.raises(ParameterError, match=r"^instantaneous_turning_rate: t must be strictly increasing"):
+        instantaneous_turning_rate(t[::-1], psi)
+    with pytest.raises(ParameterError, match=r"^instantaneous_turning_rate: heading has 4 samples"):
+        instantaneous_turning_rate(t, psi[:4])
+    with pytest.raises(ParameterError, match=r"^maneuver_metrics: smoothing_window_s must be finite and > 0"):
+        maneuver_metrics(t, x, y, psi, body_length_m=BL, smoothing_window_s=0.0)
+    with pytest.raises(ParameterError, match=r"^maneuver_metrics: t_start = 3\.0 s is after t_end = 1\.0 s$"):
+        maneuver_metrics(t, x, y, psi, body_length_m=BL, t_start=3.0, t_end=1.0)
+    # an empty-width window is not "after": it holds one sample, and says so
+    with pytest.raises(ParameterError, match=r"^maneuver_metrics: only 1 valid samples"):
+        maneuver_metrics(t, x, y, psi, body_length_m=BL, t_start=2.0, t_end=2.0)
+    with pytest.raises(ParameterError, match=r"polynomial_degree = 5 must be between 1 and the number of valid "
+                                             r"samples minus one \(4\)$"):
+        maneuver_metrics(t, x, y, psi, body_length_m=BL, polynomial_degree=5)
+
+
+def test_the_largest_explicit_degree_is_the_samples_minus_one():
+    t = np.arange(5.0)
+    m = maneuver_metrics(t, t**4 / 100, 0.0 * t, 0.0 * t, body_length_m=1.0, polynomial_degree=4)
+    assert m.polynomial_degree == 4
+    # x = t^4 / 100 is fitted exactly by a quartic: arc length 256 / 100 along a straight line
+    assert m.distance_m == pytest.approx(2.56, rel=1e-9)
