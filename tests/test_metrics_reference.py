@@ -240,6 +240,32 @@ def test_exact_metrics_of_a_window_count_its_samples_by_hand():
     assert out[1] == pytest.approx(2.0, rel=1e-13)
 
 
+def test_exact_metrics_window_edges_at_exactly_1e_9_s_and_beyond_the_record():
+    t = np.array([-1.0, -0.5, 0.0, 1e-9, 0.5, 1.0])
+    x, y, psi, u, v, r = _circle(0.45, 0.4, t)
+    out = np.empty(N_EXACT)
+    # t_end = 0: the sample at 1e-9 s is inside the inclusive edge
+    assert exact_metrics(t, x, y, psi, u, v, r, t.size, -1.0, 0.0, BL, out) == 4
+    assert out[1] == pytest.approx(1.0 + 1e-9, rel=1e-15)
+    # a window that starts after the record holds nothing
+    assert exact_metrics(t, x, y, psi, u, v, r, t.size, 5.0, 6.0, BL, out) == 0
+    assert np.all(np.isnan(out))
+
+
+def test_the_peak_rate_is_taken_inside_the_window_only():
+    t = np.linspace(0.0, 4.0, 41)
+    psi = 0.2 * t
+    r = np.full(t.size, 0.2)
+    r[5], r[35] = 0.9, -0.9          # outside the window [1, 3]
+    r[20] = 0.3
+    zeros = np.zeros_like(t)
+    m = simulated_run_metrics(t, zeros, zeros, psi, zeros + 0.1, zeros, r, body_length_m=BL, t_start=1.0, t_end=3.0)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(0.3), rel=1e-12)
+    m = simulated_run_metrics(t, zeros, zeros, -psi, zeros + 0.1, zeros, -r, body_length_m=BL, t_start=1.0,
+                              t_end=3.0)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(-0.3), rel=1e-12)
+
+
 def test_exact_metrics_of_fewer_than_three_samples_are_nan():
     t = np.linspace(0.0, 1.0, 11)
     x, y, psi, u, v, r = _circle(0.45, 0.4, t)
