@@ -199,6 +199,26 @@ def test_circle_fit_of_too_few_coincident_or_collinear_points_is_infinite_with_t
             assert got == math.copysign(math.inf, sign)
 
 
+@pytest.mark.parametrize(("sagitta", "collinear"), [(3e-10, True), (7e-10, True), (1.5e-9, False), (5e-9, False)])
+def test_the_collinearity_limit_is_a_singular_value_ratio_of_1e_9(sagitta, collinear):
+    """Points on a parabolic arc over a chord of 1 whose middle is ``sagitta`` off it: the smaller over the
+    larger singular value of the centred points (numpy's SVD) is about the sagitta. At or below 1e-9 the
+    points count as a line (radius +-inf with the fallback sign); above it they are the circle of radius
+    chord^2 / (8 sagitta), clockwise in x-y here (negative)."""
+    s = np.linspace(-0.5, 0.5, 101)
+    radius = (0.25 + sagitta**2) / (2 * sagitta)
+    y = sagitta - s**2 / (2 * radius)
+    centred = np.column_stack([s, y]) - np.column_stack([s, y]).mean(axis=0)
+    singular = np.linalg.svd(centred, compute_uv=False)
+    assert (singular[1] / singular[0] <= 1e-9) == collinear
+    for fallback in (1.0, -1.0):
+        got = circle_fit_radius(s, y, fallback)
+        if collinear:
+            assert got == math.copysign(math.inf, fallback)
+        else:
+            assert got == pytest.approx(-radius, rel=1e-6)
+
+
 def test_circle_fit_of_a_nearly_straight_line_is_finite_and_huge():
     """Points on an arc of length 1 whose middle is 10 um off its chord (radius 12.5 km) are a circle,
     not a line: the collinearity limit (1e-9 of the spread) is far below them."""
