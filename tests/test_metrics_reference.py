@@ -189,6 +189,17 @@ def test_the_sign_is_the_net_sense_of_a_path_that_turns_back():
     assert circle_fit_radius(x[::-1], y[::-1], -1.0) == pytest.approx(2.0, rel=1e-9)
 
 
+@pytest.mark.parametrize("fallback", [1.0, -1.0])
+def test_a_path_that_retraces_itself_has_no_sense_and_takes_the_fallback_sign(fallback):
+    """A -> B -> A -> C -> A: every leg is run both ways, so the area swept round any centre is exactly
+    zero; the radius is that of the circle through A, B, C (here the unit circle), with the fallback sign."""
+    a, b, c = (1.0, 0.0), (0.0, 1.0), (-1.0, 0.0)
+    x = np.array([a[0], b[0], a[0], c[0], a[0]])
+    y = np.array([a[1], b[1], a[1], c[1], a[1]])
+    got = circle_fit_radius(x, y, fallback)
+    assert got == pytest.approx(fallback * 1.0, rel=1e-9)
+
+
 def test_circle_fit_of_too_few_coincident_or_collinear_points_is_infinite_with_the_fallback_sign():
     for sign in (1.0, -1.0):
         for x, y in (([0.0, 1.0], [0.0, 1.0]),
