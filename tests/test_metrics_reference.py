@@ -630,3 +630,67 @@ def test_the_largest_explicit_degree_is_the_samples_minus_one():
     assert m.polynomial_degree == 4
     # x = t^4 / 100 is fitted exactly by a quartic: arc length 256 / 100 along a straight line
     assert m.distance_m == pytest.approx(2.56, rel=1e-9)
+
+
+def test_instantaneous_turning_rate_messages_name_the_function_and_the_argument():
+    t, _, _, psi = _line(5)
+    cases = [
+        ((["a"] * 5, psi), {}, r"^instantaneous_turning_rate: t is not an array of numbers$"),
+        ((t, ["a"] * 5), {}, r"^instantaneous_turning_rate: heading is not an array of numbers$"),
+        ((t, psi), {"smoothing_window_s": -1.0},
+         r"^instantaneous_turning_rate: smoothing_window_s must be finite and > 0, got -1\.0$"),
+        ((t, np.array([0.0, np.nan, np.nan, np.nan, 1.0])), {},
+         r"^instantaneous_turning_rate: t and heading have 2 valid samples \(both finite\); need 3$"),
+    ]
+    for args, kwargs, message in cases:
+        with pytest.raises(ParameterError, match=message):
+            instantaneous_turning_rate(*args, **kwargs)
+    # three valid samples are enough
+    rate = instantaneous_turning_rate(t, np.array([0.0, np.nan, 0.4, np.nan, 0.8]))
+    np.testing.assert_allclose(rate[[0, 2, 4]], 0.2, rtol=1e-9)
+    assert np.isnan(rate[[1, 3]]).all()
+
+
+def test_a_bad_window_bound_is_named_with_its_value():
+    t, x, y, psi = _line(5)
+    with pytest.raises(ParameterError, match=r"^maneuver_metrics: t_start must be a number of seconds, got 'abc'$"):
+        maneuver_metrics(t, x, y, psi, body_length_m=BL, t_start="abc")
+
+
+def test_a_window_start_keeps_the_gaps_out():
+    """NaN in x at 2 s and 6 s, window from 1 s: 8 samples from 1 s to 9 s less the gap at 6 s."""
+    t = np.arange(10.0)
+    x = 0.1 * t
+    x[[2, 6]] = np.nan
+    m = maneuver_metrics(t, x, 0.0 * t, 0.0 * t, body_length_m=BL, t_start=1.0)
+    assert m.n_samples == 7
+
+
+def test_degree_one_is_allowed_and_fits_a_straight_line():
+    t = np.arange(6.0)
+    m = maneuver_metrics(t, 0.3 * t + 1.0, 0.4 * t, 0.0 * t + 0.2, body_length_m=1.0, polynomial_degree=1)
+    assert m.polynomial_degree == 1
+    assert m.distance_m == pytest.approx(0.5 * 5.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("sense", [1.0, -1.0])
+def test_polyfit_peak_is_taken_in_the_direction_of_a_net_turn_smaller_than_one_radian(sense):
+    """Turn back at 0.5 rad/s for 2 s, then forwards at 0.4 rad/s for 4 s: a net turn of 0.6 rad the
+    second way; its peak is the 0.4 rad/s, not the larger 0.5 rad/s against it."""
+    t = np.arange(0.0, 6.0, 0.02)
+    psi = sense * np.where(t < 2.0, -0.5 * t, -1.0 + 0.4 * (t - 2.0))
+    m = maneuver_metrics(t, 0.05 * t, 0.0 * t, psi, body_length_m=BL, polynomial_degree=12)
+    assert math.copysign(1.0, m.heading_change_deg) == sense
+    # (the degree-12 trend rounds the corner at 2 s: 0.62 rad)
+    assert abs(math.radians(m.heading_change_deg)) == pytest.approx(0.6, abs=0.05)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(sense * 0.4), rel=0.02)
+
+
+def test_heading_change_of_a_quadratic_heading_is_exact():
+    """psi = 0.01 t^2 + 0.2 t over 10 s at 29.97 frames/s: the trend polynomial is exact, so the change is
+    0.01 * 100 + 2 = 3 rad between the first and the last sample times."""
+    t = np.arange(0.0, 10.0, 1 / NTSC)
+    psi = 0.01 * t**2 + 0.2 * t
+    m = maneuver_metrics(t, 0.1 * t, 0.0 * t, psi, body_length_m=BL)
+    want = 0.01 * (t[-1] ** 2 - t[0] ** 2) + 0.2 * (t[-1] - t[0])
+    assert math.radians(m.heading_change_deg) == pytest.approx(want, rel=1e-9)
