@@ -694,3 +694,15 @@ def test_heading_change_of_a_quadratic_heading_is_exact():
     m = maneuver_metrics(t, 0.1 * t, 0.0 * t, psi, body_length_m=BL)
     want = 0.01 * (t[-1] ** 2 - t[0] ** 2) + 0.2 * (t[-1] - t[0])
     assert math.radians(m.heading_change_deg) == pytest.approx(want, rel=1e-9)
+
+
+@pytest.mark.parametrize(("period_s", "low", "high"), [(0.5, 0.25, 0.35), (0.35, 0.0, 0.01), (2.0, 0.9, 0.97)])
+def test_the_turning_rate_filter_passes_what_its_docstring_says(period_s, low, high):
+    """The 0.5 s Savitzky-Golay window passes about 30 % of a heading oscillation whose period equals
+    the window, none at 0.7 times it, and most of a slow one (instantaneous_turning_rate's docstring);
+    measured as the largest interior rate over the oscillation's true rate amplitude."""
+    t = np.arange(0.0, 20.0, 1 / NTSC)
+    amplitude = 0.1
+    rate = instantaneous_turning_rate(t, amplitude * np.sin(2 * np.pi * t / period_s))
+    ratio = np.max(np.abs(rate[60:-60])) / (amplitude * 2 * np.pi / period_s)
+    assert low <= ratio <= high
