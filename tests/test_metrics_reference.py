@@ -171,6 +171,17 @@ def test_circle_fit_is_the_least_squares_geometric_circle_of_noisy_points(sweep,
     assert abs(want - 1.0) > 1e-4      # the noise moves the fit off the true circle
 
 
+def test_circle_fit_of_a_4_m_circle_away_from_the_origin_matches_the_independent_fit():
+    """A 1.2 rad arc of radius 4 m centred at (-5, 7) m with 12 mm noise: the fit works in units of the
+    points' spread (its tolerances are relative to it); measured agreement 1e-10."""
+    rng = np.random.default_rng(12)
+    phi = 0.4 + np.linspace(0.0, 1.2, 80)
+    x = -5.0 + 4.0 * np.cos(phi) + rng.normal(0, 0.012, phi.size)
+    y = 7.0 + 4.0 * np.sin(phi) + rng.normal(0, 0.012, phi.size)
+    want = _geometric_fit(x, y, np.array([-5.0, 7.0]))
+    assert circle_fit_radius(x, y, 1.0) == pytest.approx(want, rel=2e-9)
+
+
 @pytest.mark.parametrize("order", [[0, 1, 2, 3], [3, 2, 1, 0]])
 def test_circle_fit_of_a_squares_corners_is_its_circumcircle(order):
     """The four corners (+-1, 0), (0, +-1): centre and radius exact from the start, nothing to refine."""
@@ -706,3 +717,44 @@ def test_the_turning_rate_filter_passes_what_its_docstring_says(period_s, low, h
     rate = instantaneous_turning_rate(t, amplitude * np.sin(2 * np.pi * t / period_s))
     ratio = np.max(np.abs(rate[60:-60])) / (amplitude * 2 * np.pi / period_s)
     assert low <= ratio <= high
+
+
+def test_a_rate_peak_half_a_second_from_the_start_is_measured():
+    """The rate is measured wherever the 0.5 s filter is two-sided (from 0.25 s on): a yaw-rate bump of
+    0.5 rad/s at 0.7 s is the peak (read through the filter's 0.2 s-wide smoothing, above 0.45 rad/s)."""
+    t = np.arange(0.0, 10.0, 1 / NTSC)
+    rate = 0.1 + 0.5 * np.exp(-(((t - 0.7) / 0.2) ** 2))
+    psi = np.concatenate([[0.0], np.cumsum(0.5 * (rate[1:] + rate[:-1]) * np.diff(t))])
+    m = maneuver_metrics(t, 0.05 * t, 0.0 * t, psi, body_length_m=BL)
+    assert 0.45 < math.radians(m.peak_turning_rate_deg_per_s) <= 0.6
+
+
+def test_the_fallback_rate_point_is_the_middle_of_the_grid():
+    """Samples at 0 - 0.2, 1.0 - 1.2 and 2.0 - 2.2 s (two 0.8 s gaps) of a curving heading: no grid point
+    is clear of the gaps, so the rate is read at the middle one, 1.1 s: the slope at 1.1 s of the local
+    quadratic least-squares fit (numpy.polyfit) to the linearly interpolated heading over 0.9 - 1.3 s."""
+    t = np.array([0.0, 0.1, 0.2, 1.0, 1.1, 1.2, 2.0, 2.1, 2.2])
+    psi = 0.3 * t + 0.4 * t**2
+    grid = np.linspace(0.0, 2.2, 23)
+    local = np.interp(grid[9:14], t, psi)
+    coefficients = np.polyfit(grid[9:14] - 1.1, local, 2)
+    m = maneuver_metrics(t, 0.1 * t, 0.0 * t, psi, body_length_m=BL)
+    assert m.peak_turning_rate_deg_per_s == pytest.approx(math.degrees(coefficients[1]), rel=1e-9)
+
+
+def test_a_window_shorter_than_three_samples_is_the_central_difference():
+    t = np.arange(0.0, 2.0, 1 / NTSC)
+    psi = np.sin(2 * np.pi * t)
+    rate = instantaneous_turning_rate(t, psi, smoothing_window_s=0.01)
+    np.testing.assert_allclose(rate[1:-1], (psi[2:] - psi[:-2]) / (t[2:] - t[:-2]), rtol=1e-9)
+
+
+def test_the_oscillation_search_of_the_rate_uses_the_default_degree_of_the_whole_record():
+    """3.50 s at 29.97 frames/s: degree round(3.50) = 4, so the search starts at 12 / (pi T) = 1.09 Hz
+    and a line is kept from 1.66 Hz; a 1.5 Hz oscillation is left alone (degree 3 would keep it)."""
+    t = np.arange(0.0, 3.52, 1 / NTSC)
+    assert default_polynomial_degree(t[-1] - t[0], t.size) == 4
+    assert default_polynomial_degree(t[-2] - t[0], t.size) == 3
+    psi = 0.2 * t + math.radians(5.0) * np.sin(2 * np.pi * 1.5 * t)
+    np.testing.assert_array_equal(instantaneous_turning_rate(t, psi, remove_oscillation=True),
+                                  instantaneous_turning_rate(t, psi))
