@@ -7,9 +7,10 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import pytest
 
 from thunnus.video.camera import CameraSpec
-from thunnus.video.overlay import overlay_scale, write_overlay_video
+from thunnus.video.overlay import overlay_region, overlay_scale, write_overlay_video
 from thunnus.video.render import render_video, synthetic_result
 from thunnus.video.source import FrameStore, open_source
 from thunnus.video.tracking import track_source
@@ -41,12 +42,22 @@ def test_kept_frames_and_decoding_again_give_the_same_overlay(tmp_path: Path) ->
     write_overlay_video(source, track, tmp_path / "again.mp4", frames=tiny)
     a, b = _frames(tmp_path / "kept.mp4"), _frames(tmp_path / "again.mp4")
     assert len(a) == len(b) == len(track.frame)
-    assert a[0].shape == b[0].shape and a[0].shape[1] == 320  # at least 320 px wide
+    scale = overlay_scale(360)
+    assert scale == pytest.approx(320 / 360)  # at least 320 px wide before the crop
+    x0, y0, x1, y1 = overlay_region(track, 360, 240, scale)
+    # the region holds every found landmark with a margin, and keeps the label readable
+    for marks in (track.nose, track.mid, track.tail):
+        found = marks[track.found]
+        assert (found[:, 0] >= x0 + 20).all() and (found[:, 0] <= x1 - 20).all()
+        assert (found[:, 1] >= y0 + 20).all() and (found[:, 1] <= y1 - 20).all()
+    assert (x1 - x0) * scale >= 239 and (y1 - y0) * scale >= 119
+    assert a[0].shape == b[0].shape and a[0].shape[1] == round((x1 - x0) * scale)
+    assert a[0].shape[0] > round((y1 - y0) * scale)  # the picture, and the key under it
     # the same picture, grey kept copies against colour decoded again (the renderer's scene is nearly grey)
     diff = np.abs(cv2.cvtColor(a[10], cv2.COLOR_BGR2GRAY).astype(int) - cv2.cvtColor(b[10], cv2.COLOR_BGR2GRAY))
     assert np.median(diff) < 6
     # the landmarks are drawn: the nose's red near the tracked nose
-    nose = track.nose[10] * (320 / 360)
+    nose = (track.nose[10] - (x0, y0)) * scale
     x, y = int(round(nose[0])), int(round(nose[1]))
     patch = a[10][max(y - 3, 0) : y + 4, max(x - 3, 0) : x + 4].reshape(-1, 3).astype(int)
     assert np.any((patch[:, 2] > 150) & (patch[:, 0] < 120))  # BGR: red high, blue low
@@ -153,3 +164,19 @@ def test_overlay_job_in_a_background_thread_writes_the_same_video_and_reports_fa
     assert time.perf_counter() - started < 30
     assert not any(t.name == "thunnus-overlay" for t in threading.enumerate())
     assert threading.active_count() <= before
+
+
+def test_the_overlay_region_is_the_whole_frame_when_nothing_was_found_and_stays_inside_it(tmp_path: Path) -> None:
+    import dataclasses
+
+    spec = CameraSpec(width_px=360, height_px=240)
+    render_video(synthetic_result(1.0, start_xy_m=(1.0, 0.3)), tmp_path / "in.mp4", spec)
+    track = track_source(open_source(tmp_path / "in.mp4"))
+    nothing = dataclasses.replace(track, found=np.zeros_like(track.found))
+    assert overlay_region(nothing, 360, 240) == (0, 0, 360, 240)
+    # a fish at the frame's edge: the region is clipped to the frame, still at least 240 x 120
+    for scale in (1.0, 0.5):
+        x0, y0, x1, y1 = overlay_region(track, 360, 240, scale)
+        assert 0 <= x0 < x1 <= 360 and 0 <= y0 < y1 <= 240
+        assert (x1 - x0) * scale >= min(239, 360 * scale) and (y1 - y0) * scale >= min(119, 240 * scale)
+        assert round(x0 * scale) % 2 == 0 and round(y0 * scale) % 2 == 0

@@ -100,9 +100,10 @@ def test_track_uncalibrated_mp4_overlay(clip, tmp_path: Path) -> None:
     assert int(cap.get(cv2.CAP_PROP_FRAME_COUNT)) == 90
     ok, frame = cap.read()
     cap.release()
-    # drawn at half size (720 x 480 -> 360 wide) with the key in a bar under the picture
-    assert ok and frame.shape[1] == 360 and frame.shape[0] > 240
-    bar = frame[240:]
+    # drawn at half size (720 x 480 -> 360 wide) around where the fish was (at least 240 x 120), with the
+    # key in a bar under the picture
+    assert ok and 240 <= frame.shape[1] <= 360 and frame.shape[0] > 120
+    bar = frame[-12:]
     assert bar.mean() < 40 and (bar > 200).any()  # white text on black
     cols = read_csv_columns(out / "track.csv")
     assert "mid_x_px" in cols and "mid_x_m" not in cols

@@ -38,9 +38,11 @@ from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking import ProblemKind, Track
 
 __all__ = [
+    "MIN_REGION_PX",
     "OVERLAY_SCALE",
     "OverlayJob",
     "draw_frame",
+    "overlay_region",
     "overlay_scale",
     "write_overlay_strips",
     "write_overlay_video",
@@ -62,6 +64,57 @@ def overlay_scale(width_px: int) -> float:
     """The overlay video's scale for an input ``width_px`` wide: :data:`OVERLAY_SCALE`, at least 320 px
     wide, at most full size."""
     return float(min(1.0, max(OVERLAY_SCALE, 320.0 / max(width_px, 1))))
+
+
+#: The overlay video's picture is at least this many pixels wide and high (where the frame allows),
+#: so that its label stays readable.
+MIN_REGION_PX = (240, 120)
+
+
+def overlay_region(tracks: Track | Sequence[Track], width_px: int, height_px: int,
+                   scale: float = 1.0) -> tuple[int, int, int, int]:
+    """The part of the frame the overlay video shows: where the animals were, with a margin.
+
+    The bounding box of every found nose, mid-body and tail tip, widened by 0.75 of the longest median
+    body length (at least 24 px) on every side, then to at least :data:`MIN_REGION_PX` at ``scale``,
+    clipped to the frame, with corners on even pixels of the scaled frame. The whole frame when
+    nothing was found. The tables hold every measurement; the overlay is for checking them by eye,
+    and encoding only this part (a tank seen from above is a third of an NTSC frame) is most of its
+    speed (``docs/performance.md``).
+
+    Returns
+    -------
+    (x0, y0, x1, y1) : int
+        Column and row bounds in the video's pixels, ``x0 <= x < x1``.
+    """
+    all_tracks = _as_tracks(tracks)
+    points = [np.concatenate([t.nose[t.found], t.mid[t.found], t.tail[t.found]]) for t in all_tracks]
+    points = [p[np.isfinite(p).all(axis=1)] for p in points]
+    if not points or not any(p.size for p in points):
+        return 0, 0, int(width_px), int(height_px)
+    xy = np.concatenate([p for p in points if p.size])
+    lengths = [t.body_length_px for t in all_tracks if math.isfinite(t.body_length_px)]
+    margin = max(24.0, 0.75 * max(lengths, default=0.0))
+    lo = np.floor(xy.min(axis=0) - margin)
+    hi = np.ceil(xy.max(axis=0) + margin)
+    bounds = []
+    for axis, size in ((0, int(width_px)), (1, int(height_px))):
+        need = MIN_REGION_PX[axis] / max(scale, 1e-9)
+        a, b = float(lo[axis]), float(hi[axis])
+        if b - a < need:
+            centre = 0.5 * (a + b)
+            a, b = centre - 0.5 * need, centre + 0.5 * need
+        if a < 0:
+            a, b = 0.0, b - a
+        if b > size:
+            a, b = a - (b - size), float(size)
+        a, b = max(0.0, a), min(float(size), b)
+        step = 2.0 / max(scale, 1e-9)  # even pixels of the scaled frame
+        a = math.floor(a / step) * step
+        b = min(float(size), math.ceil(b / step) * step)
+        bounds.append((int(a), int(b)))
+    (x0, x1), (y0, y1) = bounds
+    return x0, y0, x1, y1
 
 
 def _as_tracks(tracks: Track | Sequence[Track]) -> list[Track]:
@@ -266,10 +319,16 @@ def write_overlay_video(
     use_store = frames is not None and frames.complete and len(frames.frames) >= len(all_tracks[0].frame)
     if use_store:
         scale = frames.scale  # type: ignore[union-attr]
-        size = (frames.frames[0].shape[1], frames.frames[0].shape[0])  # type: ignore[union-attr]
+        full = (frames.frames[0].shape[1], frames.frames[0].shape[0])  # type: ignore[union-attr]
     else:  # decoded again, in colour, and reduced the same way
         scale = overlay_scale(info.width_px)
-        size = (int(round(info.width_px * scale)), int(round(info.height_px * scale)))
+        full = (int(round(info.width_px * scale)), int(round(info.height_px * scale)))
+    x0, y0, x1, y1 = overlay_region(all_tracks, info.width_px, info.height_px, scale)
+    # the region in the reduced frame's pixels
+    c0, r0 = min(int(round(x0 * scale)), full[0] - 1), min(int(round(y0 * scale)), full[1] - 1)
+    c1, r1 = max(c0 + 1, min(int(round(x1 * scale)), full[0])), max(r0 + 1, min(int(round(y1 * scale)), full[1]))
+    offset = (c0 / scale, r0 / scale)  # the region's top-left corner in video pixels
+    size = (c1 - c0, r1 - r0)
     key = _key_bar(size[0])
     out_size = (size[0], size[1] + key.shape[0])
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), out_size)
@@ -321,13 +380,14 @@ def write_overlay_video(
             out = ring[index % len(ring)]
             image = out[: size[1]]  # a contiguous view: the picture part of the output frame
             if use_store:
-                cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR, dst=image)
+                cv2.cvtColor(frame[r0:r1, c0:c1], cv2.COLOR_GRAY2BGR, dst=image)
             else:
-                cv2.resize(_colour(frame), size, dst=image, interpolation=cv2.INTER_AREA)
+                reduced = cv2.resize(_colour(frame), full, interpolation=cv2.INTER_AREA)
+                image[...] = reduced[r0:r1, c0:c1]
             grew = False
             for track, todo in zip(all_tracks, pending_trail):
                 while todo and todo[0] <= index:
-                    centre = track.mid[todo.pop(0)] * scale
+                    centre = (track.mid[todo.pop(0)] - offset) * scale
                     _diamond(layer, centre, r)
                     _diamond(layer_mask, centre, r, colour=255, outline=255)
                     grew = True
@@ -335,7 +395,7 @@ def write_overlay_video(
                 mask_now = cv2.compare(layer_mask, 0, cv2.CMP_GT)
             cv2.copyTo(layer, mask_now, image)
             for k, track in enumerate(all_tracks):
-                draw_frame(image, track, index, empty, scale, k + 1 if numbered else None)
+                draw_frame(image, track, index, empty, scale, k + 1 if numbered else None, offset)
             _label(image, all_tracks, index, kinds, size=0.5 if scale >= 0.75 else 0.4)
             pending.put(out)
             if progress is not None and (index + 1) % 25 == 0:
