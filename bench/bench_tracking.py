@@ -225,8 +225,12 @@ def section(results: dict[str, list[float]], info: dict[str, str], video: dict[s
         "(at most 768 MiB; beyond that the overlay decodes the video again); the overlay is drawn and encoded "
         "(MPEG-4 Part 2, at half the input's size, at least 320 px wide) by a background thread while the "
         "command writes the tables and the metrics (OpenCV's drawing and encoding release the GIL), and the "
-        "encoder runs in a further thread while the next frame is drawn. The encoder alone costs about 0.3 to "
-        "0.4 ms of CPU per frame at 360 x 258: the overlay's floor at this size.",
+        "encoder runs in a further thread while the next frame is drawn. The encoder costs in proportion to "
+        "the pixels (about 0.31 ms of CPU per frame at 360 x 258), so the overlay shows only the part of the "
+        "frame where the fish was (its landmarks' bounding box plus 0.75 body length, at least 240 x 120 px): "
+        "here the tank, a third of the frame's height. A fish that crosses the whole frame gets the whole "
+        "frame, and with it the overlay's cost before the crop (the default command at 0.46 x decoding in a "
+        "run at load 3, with the same tracking).",
         "",
         "Not in these figures: a fresh process pays once for importing thunnus and loading the compiled "
         "centreline from Numba's cache (about 0.5 s together, measured at this load); the benchmark warms "
