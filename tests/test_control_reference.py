@@ -192,3 +192,64 @@ def test_tracker_remembers_the_leg_it_follows():
     state = np.array([*_on_diagonal(5.05, 0.2), 0.9, 0.1, 0.0, 0.0])
     _, memory = tracker.update(0.0, state, TrackingMemory())
     assert memory.leg == 1
+
+
+# leg from (2, -1) to (5, 3): the start's x and y differ, so a coordinate swapped in the projection
+# shows. Direction e = (0.6, 0.8), length 5, normal to starboard n = (-0.8, 0.6).
+OFFSET_LEG = LineOfSightGuidance(np.array([[2.0, -1.0], [5.0, 3.0]]), lookahead_m=0.5)
+
+
+def test_desired_heading_on_a_leg_whose_start_has_unequal_coordinates_by_hand():
+    # 1 m along and 0.5 m to starboard: a + e + 0.5 n = (2.2, 0.1); the target 1.5 m along is
+    # a + 1.5 e = (2.9, 0.2), seen from (2.2, 0.1) at atan2(0.1, 0.7)
+    assert OFFSET_LEG.desired_heading(2.2, 0.1, 0) == pytest.approx(math.atan2(0.1, 0.7), abs=1e-12)
+    assert OFFSET_LEG.cross_track_error(2.2, 0.1, 0) == pytest.approx(0.5, abs=1e-12)
+    # on the leg itself, 3 m along at (3.8, 1.4): the target lies straight ahead along e
+    assert OFFSET_LEG.desired_heading(3.8, 1.4, 0) == pytest.approx(math.atan2(0.8, 0.6), abs=1e-12)
+
+
+def test_passing_the_end_of_a_later_leg_moves_on_to_the_next_leg_not_back():
+    """A zigzag (0, 0) -> (1, 0) -> (1, 1) -> (0, 1) -> (0, 3). At (-0.1, 0.5), following the third
+    leg (index 2, from (1, 1) towards -x), the robot is 1.1 m along a 1 m leg: passed, so it moves on
+    to the fourth leg (index 3), along which it is -0.5 m (not passed). Measured against the second
+    leg (index 1, up x = 1) it would be only 0.5 m along: a guidance that went back there would stay."""
+    g = LineOfSightGuidance(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0], [0.0, 3.0]]),
+                            acceptance_radius_m=0.1)
+    assert g.advance(-0.1, 0.5, 2) == 3
+    assert g.advance(-0.1, 0.5, 1) == 1              # the second leg itself is not passed there
+
+
+# ----------------------------------------------------------------------------------------------
+# heading_step_info works in double precision whatever the record's storage
+# ----------------------------------------------------------------------------------------------
+
+
+def test_a_float32_heading_record_is_compared_with_the_reference_in_double_precision():
+    """The record settles at float32(0.1) = 0.100000001490116... rad, the reference is 0.1 rad: the
+    steady-state error is the difference of the two numbers, -1.49e-9 rad, and the overshoot that
+    difference over the 0.1 rad step. (In single precision the reference would round to the record's
+    value and both would be 0.)"""
+    psi = np.array([0.0, 0.05, 0.1, 0.1, 0.1], dtype=np.float32)
+    t = np.arange(5.0)
+    info = heading_step_info(t, psi, 0.1)
+    lag = 0.1 - float(np.float32(0.1))                # by hand: -1.4901161193847656e-09
+    assert lag != 0.0
+    assert info["steady_state_error_deg"] == pytest.approx(math.degrees(lag), rel=1e-9)
+    assert info["overshoot_percent"] == pytest.approx(-100.0 * lag / 0.1, rel=1e-6)
+    assert heading_step_info(t, psi.astype(np.float64), 0.1) == info
+
+
+def test_a_float32_time_record_keeps_its_sample_before_the_last_tenth():
+    """t = 0, 0.1, ..., 1 s stored as float32: the last tenth of the run is t >= 0.9 s, and the sample
+    stored as float32(0.9) = 0.89999998 s lies before it, so only the last sample (t = 1 s, lag 1 mrad)
+    counts, not the one at 0.9 s (lag 5 mrad)."""
+    t = (np.arange(11) * 0.1).astype(np.float32)
+    assert float(t[9]) < 0.9
+    lag = np.zeros(11)
+    lag[:9] = 0.5
+    lag[9], lag[10] = 0.005, 0.001
+    psi = 1.0 - lag
+    psi[0] = 0.0
+    info = heading_step_info(t, psi, 1.0)
+    assert info["steady_state_error_deg"] == pytest.approx(math.degrees(0.001), rel=1e-9)
+    assert heading_step_info(t.astype(np.float64), psi, 1.0) == info
