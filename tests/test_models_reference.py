@@ -85,3 +85,38 @@ def test_consistent_coast_stroke_starts_from_the_beats_opposite_extreme():
     # mirrored: a stroke to -0.3 rad starts at the starboard extreme
     mirrored = models.body_forces(t0, 0.2, 0.0, 0.0, models.MODE_COAST_IMPULSE, -0.3, t0, p)
     assert mirrored == pytest.approx((start[0], -start[1], -start[2]), rel=1e-12, abs=1e-15)
+
+
+def test_paper_model_coast_is_the_glides_drag_plus_fin_lift_and_tail_drag_in_a_sideslip():
+    """Coasting with a sideslip (u = 0.2, v = 0.03 m/s, r = 0) at theta = 0.3 rad: every point moves
+    through the water at (u, v). The fin lifts 1/2 rho A_fin Clift |V| |V| at right angles to V, to
+    port of it: (v, -u) 1/2 rho A_fin Clift |V|; the rear body's normal flow is
+    w_n = u sin(theta) + v cos(theta), its load -1/2 rho Cdy A_t |w_n| w_n (sin, cos). The rest is
+    the body's drag, that of a glide in the same state (the same k = 1 and coast yaw factor)."""
+    p = models.pack_parameters(P, "paper")
+    u, v, th = 0.2, 0.03, 0.3
+    x_h = P.cg_from_nose - P.actuation_from_nose
+    R, Rt = P.l_tail + x_h, 0.5 * (P.body_length - P.actuation_from_nose)
+    fin = np.array([x_h - R * math.cos(th), R * math.sin(th)])
+    tail = np.array([x_h - Rt * math.cos(th), Rt * math.sin(th)])
+    c = 0.5 * P.rho * P.fin_area * P.Clift * math.hypot(u, v)
+    lift = np.array([c * v, -c * u])
+    wn = u * math.sin(th) + v * math.cos(th)
+    load = -0.5 * P.rho * P.Cdy * P.tail_side_area * abs(wn) * wn * np.array([math.sin(th), math.cos(th)])
+    moment = fin[0] * lift[1] - fin[1] * lift[0] + tail[0] * load[1] - tail[1] * load[0]
+    glide = np.array(models.body_forces(0.0, u, v, 0.0, models.MODE_GLIDE, th, 0.0, p))
+    assert glide[1] != 0.0 and glide[2] != 0.0                    # the sideslip's own drag and moment
+    coast = np.array(models.body_forces(0.0, u, v, 0.0, models.MODE_COAST, th, 0.0, p))
+    np.testing.assert_allclose(coast, glide + [lift[0] + load[0], lift[1] + load[1], moment], rtol=1e-12)
+
+
+@pytest.mark.parametrize("name", models.MODEL_NAMES)
+def test_time_resolved_beat_is_timed_from_the_phase_start(name):
+    """The beat's phase is omega (t - phase_start) - phi: a phase that began at 1.1 s has at 1.3 s the
+    forces a phase that began at 0 has at 0.2 s (and not those at 2.4 s)."""
+    p = models.pack_parameters(P, name, "time_resolved")
+    nu = (0.1, 0.01, 0.05)
+    late = models.body_forces(1.3, *nu, models.MODE_SWIM, 0.1, 1.1, p)
+    early = models.body_forces(0.2, *nu, models.MODE_SWIM, 0.1, 0.0, p)
+    assert late == pytest.approx(early, rel=1e-9, abs=1e-15)
+    assert late != pytest.approx(models.body_forces(2.4, *nu, models.MODE_SWIM, 0.1, 0.0, p), rel=1e-3)
