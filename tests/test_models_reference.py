@@ -120,3 +120,59 @@ def test_time_resolved_beat_is_timed_from_the_phase_start(name):
     early = models.body_forces(0.2, *nu, models.MODE_SWIM, 0.1, 0.0, p)
     assert late == pytest.approx(early, rel=1e-9, abs=1e-15)
     assert late != pytest.approx(models.body_forces(2.4, *nu, models.MODE_SWIM, 0.1, 0.0, p), rel=1e-3)
+
+
+def test_unknown_thrust_model_message_lists_the_known_ones():
+    with pytest.raises(Exception) as info:
+        models.pack_parameters(P, "consistent", "instant")
+    assert str(info.value) == "model.thrust_model = 'instant': unknown (one of mean, time_resolved)"
+
+
+def test_consistent_coast_stroke_to_a_straight_tail_stays_straight():
+    """A coast whose tail angle is 0 has no stroke: the tail stays straight at rest (the angle
+    tail_angle_in_force reports), so a straight coast feels no side force and no yaw moment."""
+    p = models.pack_parameters(P, "consistent")
+    for dt in (0.0, 0.05, 0.125, 0.3):
+        assert models.tail_angle_in_force(1.0 + dt, models.MODE_COAST_IMPULSE, 0.0, 1.0, p) == 0.0
+        X, Y, N = models.body_forces(1.0 + dt, 0.2, 0.0, 0.0, models.MODE_COAST_IMPULSE, 0.0, 1.0, p)
+        assert X < 0 and Y == 0.0 and N == 0.0
+
+
+def test_consistent_fin_acts_at_its_centre_of_pressure_behind_the_hinge():
+    """Coasting with the tail held at 0.3 rad, the consistent model's forces are the cross-flow
+    integral of the outline plus the fin as a wing at its centre of pressure, R = l_tail + x_h behind
+    the hinge x_h along the deflected tail: (x_h - R cos(theta), R sin(theta)) (the hydro terms'
+    own tests check each)."""
+    from thunnus.hydro.drag import crossflow_drag
+    from thunnus.hydro.rudder import fin_force
+
+    p = models.pack_parameters(P, "consistent")
+    nq = models.QUADRATURE_NODES
+    u, v, r, th = 0.2, 0.02, 0.3, 0.3
+    x_h = P.cg_from_nose - P.actuation_from_nose
+    R = P.l_tail + x_h
+    px, py = x_h - R * math.cos(th), R * math.sin(th)
+    drag = crossflow_drag(u, v, r, th, x_h, p[models.P_Q0:models.P_Q0 + nq], p[models.P_Q0 + nq:],
+                          0.0, 0.0, P.body_length - P.actuation_from_nose, P.tail_slope_factor)
+    skin = models.body_forces(0.0, u, 0.0, 0.0, models.MODE_GLIDE, 0.0, 0.0, p)[0] - crossflow_drag(
+        u, 0.0, 0.0, 0.0, x_h, p[models.P_Q0:models.P_Q0 + nq], p[models.P_Q0 + nq:])[0]
+    fin = fin_force(u, v, r, th, px, py, P.rho, P.fin_area, p[models.P_FIN_SLOPE], math.radians(P.fin_stall_angle),
+                    P.fin_normal_coefficient)
+    coast = models.body_forces(0.0, u, v, r, models.MODE_COAST, th, 0.0, p)
+    np.testing.assert_allclose(coast, np.array(drag) + np.array(fin) + [skin, 0.0, 0.0], rtol=1e-12, atol=1e-15)
+
+
+def test_consistent_time_resolved_hover_feels_the_beating_tails_cross_flow_drag():
+    """Beating in still water (u = v = r = 0, time-resolved): the trailing edge sheds nothing without a
+    flow past it, so the side force is the cross-flow drag of the tail's own sections, which oppose
+    their lateral motion at each instant: it varies within the beat and is not zero, while its beat
+    average vanishes by symmetry (the beat-averaged model's is zero at every instant)."""
+    resolved = models.pack_parameters(P, "consistent", "time_resolved")
+    period = 1.0 / P.tail_frequency
+    t = np.linspace(0.0, period, 64, endpoint=False)
+    Y = np.array([models.body_forces(ti, 0.0, 0.0, 0.0, models.MODE_SWIM, 0.0, 0.0, resolved)[1] for ti in t])
+    assert np.max(np.abs(Y)) > 1e-4
+    assert abs(np.mean(Y)) < 1e-6 * np.max(np.abs(Y))
+    mean_p = models.pack_parameters(P, "consistent")
+    averaged = models.body_forces(0.1, 0.0, 0.0, 0.0, models.MODE_SWIM, 0.0, 0.0, mean_p)
+    assert averaged[1] == pytest.approx(0.0, abs=1e-15)
