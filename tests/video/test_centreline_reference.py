@@ -85,20 +85,24 @@ def test_vertical_fish_is_measured_along_its_own_axis() -> None:
     assert (evidence > 0) == head_is_a
 
 
-def _parabolic_band(k: float, x_half: float, thickness: float, cx: float, base: float,
-                    shape: tuple[int, int]) -> np.ndarray:
-    """Coverage of the band |y - (base + k (x - cx)^2)| <= thickness / 2, |x - cx| <= x_half, integrated
-    over 64 sub-columns per pixel (exact in y)."""
+def _band(centre_y, x_half: float, thickness: float, cx: float, shape: tuple[int, int]) -> np.ndarray:
+    """Coverage of the band |y - centre_y(x)| <= thickness / 2, |x - cx| <= x_half, integrated over 64
+    sub-columns per pixel (exact in y)."""
     h, w = shape
     out = np.zeros(shape)
     sub = (np.arange(64) + 0.5) / 64 - 0.5
     for j in range(w):
         xs = j + sub
-        xs = xs[np.abs(xs - cx) <= x_half]
-        for x in xs:
-            yc = base + k * (x - cx) ** 2
+        for x in xs[np.abs(xs - cx) <= x_half]:
+            yc = centre_y(x)
             out[:, j] += _overlap(yc - 0.5 * thickness, yc + 0.5 * thickness, h) / 64
     return out.astype(np.float32)
+
+
+def _parabolic_band(k: float, x_half: float, thickness: float, cx: float, base: float,
+                    shape: tuple[int, int]) -> np.ndarray:
+    """The band about y = base + k (x - cx)^2."""
+    return _band(lambda x: base + k * (x - cx) ** 2, x_half, thickness, cx, shape)
 
 
 def test_parabolic_band_centreline_and_analytic_arc_length() -> None:
@@ -296,19 +300,8 @@ def test_faint_weight_beyond_the_end_does_not_move_the_centreline() -> None:
 
 def _quartic_band(k2: float, k4: float, x_half: float, thickness: float, cx: float, base: float,
                   shape: tuple[int, int]) -> np.ndarray:
-    """Coverage of |y - (base + k2 u^2 + k4 u^4)| <= thickness / 2, u = x - cx, |u| <= x_half (64
-    sub-columns per pixel, exact in y)."""
-    h, w = shape
-    out = np.zeros(shape)
-    sub = (np.arange(64) + 0.5) / 64 - 0.5
-    for j in range(w):
-        xs = j + sub
-        xs = xs[np.abs(xs - cx) <= x_half]
-        for x in xs:
-            u = x - cx
-            yc = base + k2 * u * u + k4 * u**4
-            out[:, j] += _overlap(yc - 0.5 * thickness, yc + 0.5 * thickness, h) / 64
-    return out.astype(np.float32)
+    """The band about y = base + k2 u^2 + k4 u^4, u = x - cx."""
+    return _band(lambda x: base + k2 * (x - cx) ** 2 + k4 * (x - cx) ** 4, x_half, thickness, cx, shape)
 
 
 def test_body_of_30_px_or_more_follows_a_quartic() -> None:
