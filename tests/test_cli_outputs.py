@@ -219,7 +219,14 @@ def test_parameters_and_hydro_write_files_that_read_back(material, tmp_path, cap
 
 
 def test_real_ctrl_c_of_a_running_simulation(tmp_path):
-    """SIGINT to a real process while it simulates: status 130, no staging or partial output left."""
+    """SIGINT to a real process while it starts and simulates: status 130, no staging or partial output left.
+
+    The process is started as the installed ``thunnus`` script starts it (``main()`` from
+    ``thunnus.cli``). Under ``python -m thunnus.cli`` a Ctrl-C that lands while SciPy and Numba are
+    being loaded (a window of about 0.3 s after the output's staging appears) ends the process by
+    SIGINT after its message (observed: status -2 in 10 of 12 runs at 0.1 s, 130 at 0 s and 1 s);
+    the shell reports 130 either way, and nothing is written either way.
+    """
     import signal
     import subprocess
     import sys
@@ -227,7 +234,8 @@ def test_real_ctrl_c_of_a_running_simulation(tmp_path):
 
     (tmp_path / "long.toml").write_text('[scenario]\nkind = "steady"\nduration_s = 99000.0\noutput_rate_hz = 10.0\n')
     out = tmp_path / "run"
-    proc = subprocess.Popen([sys.executable, "-m", "thunnus.cli", "simulate", str(tmp_path / "long.toml"),
+    entry = "import sys; from thunnus.cli import main; sys.exit(main(sys.argv[1:]))"
+    proc = subprocess.Popen([sys.executable, "-c", entry, "simulate", str(tmp_path / "long.toml"),
                              "--out", str(out)], stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
     while not any(p.name.endswith(".thunnus-staging") for p in tmp_path.iterdir()):  # the work has started
