@@ -224,7 +224,7 @@ def test_real_ctrl_c_of_a_running_simulation(tmp_path):
     The process is started as the installed ``thunnus`` script starts it (``main()`` from
     ``thunnus.cli``). Under ``python -m thunnus.cli`` a Ctrl-C that lands while SciPy and Numba are
     being loaded (a window of about 0.3 s after the output's staging appears) ends the process by
-    SIGINT after its message (observed: status -2 in 10 of 12 runs at 0.1 s, 130 at 0 s and 1 s);
+    SIGINT after its message (observed: status -2 in 11 of 12 runs at 0.05 s and 6 of 6 at 0.1 s, 130 at 0 s and 1 s);
     the shell reports 130 either way, and nothing is written either way.
     """
     import signal
