@@ -14,6 +14,7 @@ import pytest
 
 import thunnus.io as tio
 import thunnus.outputs as outputs
+from snapshots import snapshot as _tree
 from thunnus.cli import main
 from thunnus.errors import OutputError
 from thunnus.io import atomic_output_dir, atomic_write_text, write_csv_columns, write_json, write_table
@@ -21,16 +22,6 @@ from thunnus.io import atomic_output_dir, atomic_write_text, write_csv_columns, 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
-def _tree(folder: Path) -> dict[str, bytes]:
-    """Every entry under ``folder``, hidden names included, with its bytes."""
-    found = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs:
-            found[os.path.relpath(os.path.join(root, name), folder) + "/"] = b""
-        for name in files:
-            path = os.path.join(root, name)
-            found[os.path.relpath(path, folder)] = Path(path).read_bytes()
-    return found
 
 
 class DiskFullError(OSError):

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import pytest
 
+from snapshots import snapshot
 from thunnus.cli import main
 from thunnus.io import MANIFEST_NAME, write_run_dir
 from thunnus.video.camera import CameraSpec
@@ -38,15 +39,6 @@ def material(tmp_path_factory) -> Path:
     return folder
 
 
-def snapshot(folder: Path) -> dict[str, bytes]:
-    found = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs:
-            found[os.path.relpath(os.path.join(root, name), folder) + "/"] = b""
-        for name in files:
-            p = os.path.join(root, name)
-            found[os.path.relpath(p, folder)] = Path(p).read_bytes()
-    return found
 
 
 def _copy(material: Path, name: str, dest: Path) -> Path:

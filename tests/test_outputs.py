@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import thunnus.outputs as outputs
+from snapshots import snapshot
 from thunnus.errors import OutputError, ThunnusError
 from thunnus.io import (
     MANIFEST_NAME,
@@ -19,18 +20,6 @@ from thunnus.io import (
     write_json,
     write_table,
 )
-
-
-def snapshot(folder: Path) -> dict[str, bytes]:
-    """Every entry under ``folder`` (hidden names included) and its bytes."""
-    found = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs:
-            found[os.path.relpath(os.path.join(root, name), folder) + "/"] = b""
-        for name in files:
-            p = os.path.join(root, name)
-            found[os.path.relpath(p, folder)] = Path(p).read_bytes()
-    return found
 
 
 def write_output(path: Path, text: str = "one", **kwargs) -> Path:

@@ -21,21 +21,14 @@ import pytest
 
 import thunnus
 import thunnus.outputs as outputs
+from snapshots import snapshot as _snapshot
 from thunnus.errors import OutputError
 from thunnus.io import MANIFEST_NAME, atomic_output_dir, atomic_output_file, atomic_output_files, read_manifest
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:
     """Every entry under ``folder`` (hidden names included) and its bytes; links by their target."""
-    found = {}
-    for root, dirs, files in os.walk(folder):
-        for name in dirs:
-            p = os.path.join(root, name)
-            found[os.path.relpath(p, folder) + "/"] = os.readlink(p).encode() if os.path.islink(p) else b""
-        for name in files:
-            p = os.path.join(root, name)
-            found[os.path.relpath(p, folder)] = os.readlink(p).encode() if os.path.islink(p) else Path(p).read_bytes()
-    return found
+    return _snapshot(folder, links=True)
 
 
 @pytest.fixture
