@@ -11,6 +11,7 @@ covered by Numba itself; this guards edits of a source tree (an editable install
 
 from __future__ import annotations
 
+import functools
 import hashlib
 from collections.abc import Iterable
 from pathlib import Path
@@ -31,6 +32,13 @@ def package_sources(*names: str) -> list[Path]:
     return paths
 
 
+@functools.cache
+def _file_digest(path: Path) -> bytes:
+    """SHA-256 of one source file, read once per process (the models and the batch integrator guard
+    overlapping sets of files)."""
+    return hashlib.sha256(path.read_bytes()).digest()
+
+
 def source_fingerprint(paths: Iterable[Path]) -> str:
     """SHA-256 of Numba's version and the names and contents of ``paths``."""
     import numba
@@ -38,7 +46,7 @@ def source_fingerprint(paths: Iterable[Path]) -> str:
     h = hashlib.sha256(numba.__version__.encode())
     for path in paths:
         h.update(path.name.encode())
-        h.update(path.read_bytes())
+        h.update(_file_digest(path))
     return h.hexdigest()
 
 
