@@ -208,6 +208,19 @@ def apply_point(scenario: Scenario, parameters: RobotParameters, point: Mapping[
     return member, params
 
 
+def _parse_keys(table: Mapping[str, Any], where: str, parse: Any) -> list:
+    """``parse(key, spec)`` of every entry of the table ``where`` (a grid's axes, a sample's
+    distributions), each key checked to be a parameter or scenario field; errors name ``where``."""
+    out = []
+    for key, spec in table.items():
+        _check_key(key, where)
+        try:
+            out.append(parse(key, spec))
+        except PlanError as exc:
+            raise PlanError(f"{where}.{exc}") from None
+    return out
+
+
 def _check_key(key: str, where: str) -> None:
     if key in SCENARIO_FIELDS or key in RobotParameters.model_fields:
         return
@@ -308,13 +321,7 @@ def _sweep_from_mapping(table, base_parameters, assignments, origin) -> SweepSpe
         grid = sweep.get("grid")
         if not isinstance(grid, Mapping) or not grid:
             raise PlanError("sweep.grid: method 'grid' needs a [sweep.grid] table with at least one key")
-        axes = []
-        for key, spec in grid.items():
-            _check_key(key, "sweep.grid")
-            try:
-                axes.append(GridAxis.from_mapping(key, spec))
-            except PlanError as exc:
-                raise PlanError(f"sweep.grid.{exc}") from None
+        axes = _parse_keys(grid, "sweep.grid", GridAxis.from_mapping)
         size = int(np.prod([len(a.values) for a in axes], dtype=float))
         if size > MAX_POINTS:
             raise PlanError(f"sweep.grid: {size} points exceed the limit of {MAX_POINTS}")
@@ -336,13 +343,7 @@ def _sweep_from_mapping(table, base_parameters, assignments, origin) -> SweepSpe
         if not isinstance(dists_table, Mapping) or not dists_table:
             raise PlanError(f"sweep.distributions: method {method!r} needs a [sweep.distributions] table "
                             "with at least one key")
-        dists = []
-        for key, spec in dists_table.items():
-            _check_key(key, "sweep.distributions")
-            try:
-                dists.append(Distribution.from_mapping(key, spec))
-            except PlanError as exc:
-                raise PlanError(f"sweep.distributions.{exc}") from None
+        dists = _parse_keys(dists_table, "sweep.distributions", Distribution.from_mapping)
         plan = SweepPlan(method, distributions=tuple(dists), samples=samples, seed=seed)
 
     metric_set = sweep.get("metrics", DEFAULT_METRIC_SET)
