@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import tracemalloc
 from pathlib import Path
 
 import cv2
@@ -156,3 +157,40 @@ def test_images_of_different_sizes(tmp_path: Path) -> None:
     with pytest.raises(InputFileError, match="b.png: image is 8x9 px"):
         with src.stream() as stream:
             list(stream)
+
+
+def test_sample_without_seeking_spreads_over_the_video(tmp_path: Path, monkeypatch) -> None:
+    """When seeking fails the sample decodes sequentially: still ``count`` frames spread over the whole
+    video (frame k has its square at x = 4 k)."""
+    _write_video(tmp_path / "clip.avi", frames=40, size=(200, 64))
+    src = open_source(tmp_path / "clip.avi")
+    monkeypatch.setattr(type(src), "_seek_frames", lambda self, indices, found: None)  # seeking fails
+    samples = src.sample(5)
+    index = [np.flatnonzero(s[25, :] > 140).mean() / 4.0 - 1.125 for s in samples]  # square centre 4 k + 4.5
+    assert index == pytest.approx([0, 8, 16, 24, 32], abs=0.5)
+
+
+def test_sample_without_seeking_holds_a_few_frames_not_the_whole_video(tmp_path: Path, monkeypatch) -> None:
+    """400 frames of 200 x 64 px: the sequential sample holds about 2 count grey frames at a time (it
+    held all 400, 5.2 MB, before)."""
+    _write_video(tmp_path / "clip.avi", frames=400, size=(200, 64))
+    src = open_source(tmp_path / "clip.avi")
+    monkeypatch.setattr(type(src), "_seek_frames", lambda self, indices, found: None)
+    src.sample(5)  # once untraced: the decoder's first-use allocations
+    tracemalloc.start()
+    try:
+        samples = src.sample(5)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(samples) == 5
+    assert peak < 40 * 200 * 64  # 40 grey frames; measured 0.16 MB
+
+
+def test_sample_without_seeking_of_a_short_video_keeps_every_frame(tmp_path: Path, monkeypatch) -> None:
+    _write_video(tmp_path / "clip.avi", frames=6, size=(200, 64))
+    src = open_source(tmp_path / "clip.avi")
+    monkeypatch.setattr(type(src), "_seek_frames", lambda self, indices, found: None)
+    samples = src.sample(7)
+    index = [np.flatnonzero(s[25, :] > 140).mean() / 4.0 - 1.125 for s in samples]
+    assert index == pytest.approx([0, 1, 2, 3, 4, 5], abs=0.5)

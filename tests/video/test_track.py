@@ -306,3 +306,15 @@ def test_columns_in_metres() -> None:
     cols = track.columns(Calibration.from_scale(100.0))
     np.testing.assert_allclose(cols["mid_x_m"], cols["mid_x_img_px"] / 100.0)
     np.testing.assert_allclose(cols["heading_rad"], track.columns()["heading_rad"], atol=1e-12)
+
+
+def test_a_background_of_frames_beyond_the_memory_limit_is_refused_before_decoding() -> None:
+    """1000 samples of 40000 x 40000 px frames would hold 6.4 TB; one line naming the option."""
+    from thunnus.errors import LimitError
+    from thunnus.video.tracking.loop import _check_background_work
+
+    with pytest.raises(LimitError, match=r"--background-samples = 1000 \(frames of 40000 x 40000 px\) needs"):
+        _check_background_work(1000, 5000, 40000, 40000)
+    _check_background_work(1000, 5000, 720, 480)      # 1000 NTSC frames: about 1.4 GB, within the limit
+    # a short input uses only the frames it has: 7 of 4000 x 4000 px is 0.45 GB
+    _check_background_work(1000, 7, 4000, 4000)

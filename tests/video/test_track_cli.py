@@ -253,6 +253,9 @@ def test_bad_input(clip, tmp_path: Path, capsys: pytest.CaptureFixture[str], cas
         (["--max-jump", "0"], "--max-jump"),
         (["--px-per-m", "280", "--tank-corners", CORNERS], "not both"),
         (["--body-length", "-1"], "--body-length"),
+        # was accepted: 1e8 frames sorted per pixel, all held in memory
+        (["--background-samples", "100000000"], "--background-samples: must be from 3 to 1000"),
+        (["--background-samples", "2"], "--background-samples: must be from 3 to 1000"),
     ],
 )
 def test_bad_options(

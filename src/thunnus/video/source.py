@@ -458,18 +458,23 @@ class VideoFileSource(FrameSource):
                 helper.join()
             if len(found) == len(indices):
                 return [found[i] for i in indices]
-        # Sequential fallback: unknown count or seeking failed.
-        grey = []
+        # Sequential fallback (unknown count, or seeking failed), in bounded memory: keep every step-th
+        # frame, and whenever more than 2 count are kept, drop every other one and double the step
+        grey: list[np.ndarray] = []
+        step, index = 1, 0
         with self._grey_capture() as (capture, luma):
             while True:
                 ok, frame = capture.read()
                 if not ok or frame is None:
                     break
-                grey.append(frame if luma else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY))
+                if index % step == 0:
+                    grey.append(frame if luma else cv2.cvtColor(frame, cv2.COLOR_BGR2GRAY))
+                    if len(grey) > 2 * count:
+                        grey, step = grey[::2], 2 * step
+                index += 1
         if not grey:
             raise InputFileError(f"{self.path}: video has no decodable frames")
-        step = max(1, len(grey) // count)
-        return grey[::step][:count]
+        return grey[::max(1, len(grey) // count)][:count]
 
     def _seek_frames(self, indices: list[int], found: dict[int, np.ndarray]) -> None:
         """Grey frames at ``indices`` (seeking) into ``found``; stops at the first that fails."""

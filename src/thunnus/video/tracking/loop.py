@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from thunnus.errors import ParameterError, TrackingError
+from thunnus.limits import check_work
 from thunnus.video.calibration import Calibration
 from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking.assemble import FrameNotes, assemble_track, split_nearby
@@ -45,6 +46,22 @@ def _learn_size(found: list[Measurement]) -> tuple[float | None, float | None, f
     )
 
 
+#: Memory per pixel of each background sample: the grey frame (up to 16 bits) and its copy sorted per
+#: pixel [bytes]; and per pixel of the frame size, the float32 images the background model works in.
+_BACKGROUND_BYTES_PER_SAMPLE_PIXEL = 2 * 2
+_BACKGROUND_BYTES_PER_PIXEL = 8 * 4
+
+
+def _check_background_work(requested: int, frame_count: int, width_px: int, height_px: int) -> None:
+    """Refuse (LimitError, one line naming ``--background-samples``) a median background whose frames
+    would not fit in the memory limit; an input of fewer frames than requested uses all of them."""
+    used = min(int(requested), frame_count) if frame_count > 0 else int(requested)
+    pixels = float(width_px) * float(height_px)
+    check_work(f"--background-samples = {requested} (frames of {width_px} x {height_px} px)", samples=used,
+               bytes_=pixels * (used * _BACKGROUND_BYTES_PER_SAMPLE_PIXEL + _BACKGROUND_BYTES_PER_PIXEL),
+               sample_limit=max(int(requested), 1), sample_word="background frames")
+
+
 class _Prepared:
     """What is learnt before the frame loop: the background, thresholds and the fish's size."""
 
@@ -55,6 +72,7 @@ class _Prepared:
         self.shape = (info.height_px, info.width_px)
         if opts.mask is not None and opts.mask.shape != self.shape:
             raise ParameterError(f"mask: shape {opts.mask.shape} differs from the frames' {self.shape}")
+        _check_background_work(opts.background_samples, info.frame_count, info.width_px, info.height_px)
         samples = source.sample(opts.background_samples)
         if len(samples) < 3:
             raise TrackingError(f"{info.path}: {len(samples)} frames; a background model needs at least 3 frames")

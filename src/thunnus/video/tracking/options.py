@@ -12,10 +12,15 @@ import numpy as np
 from thunnus.errors import InputFileError, ParameterError
 from thunnus.tables import check_input_file
 
-__all__ = ["SEGMENTATIONS", "TrackerOptions", "load_background_image", "load_mask"]
+__all__ = ["MAX_BACKGROUND_SAMPLES", "SEGMENTATIONS", "TrackerOptions", "load_background_image", "load_mask"]
 
 #: The values of ``--segmentation``.
 SEGMENTATIONS = ("auto", "threshold", "background")
+
+#: Most frames a median background is built from: each is held whole in memory and sorted per pixel
+#: (about n log^2 n / 4 whole-frame comparisons), and a median of more frames than this is no better
+#: a background than one of a few dozen.
+MAX_BACKGROUND_SAMPLES = 1000
 
 
 @dataclass(frozen=True)
@@ -32,7 +37,8 @@ class TrackerOptions:
     mask : ndarray of bool, shape (H, W), or None
         Pixels to ignore (True), for wall reflections and clutter.
     background_samples : int
-        Frames sampled across the input for the median background.
+        Frames sampled across the input for the median background (3 to
+        :data:`MAX_BACKGROUND_SAMPLES`; all the input's frames if it has fewer).
     threshold_sigma : float
         Detection threshold in noise standard deviations (the threshold is also at least 0.2 of the
         fish's contrast).
@@ -84,8 +90,9 @@ class TrackerOptions:
             raise ParameterError(f"--animals: must be a whole number from 1 to 20, got {self.animals!r}")
         if self.background_image is not None and self.segmentation == "threshold":
             raise ParameterError("--background: an empty-tank image and --segmentation threshold exclude each other")
-        if int(self.background_samples) < 3:
-            raise ParameterError(f"background_samples: need at least 3, got {self.background_samples!r}")
+        if not 3 <= int(self.background_samples) <= MAX_BACKGROUND_SAMPLES:
+            raise ParameterError(f"--background-samples: must be from 3 to {MAX_BACKGROUND_SAMPLES}, "
+                                 f"got {self.background_samples!r}")
         if not (math.isfinite(self.threshold_sigma) and self.threshold_sigma > 0):
             raise ParameterError(f"threshold_sigma: must be positive, got {self.threshold_sigma!r}")
         if not 0 <= self.min_found_fraction < 1:
