@@ -1,5 +1,6 @@
 """The paper's reproduction on the shipped defaults, against the issue's acceptance bands."""
 
+import json
 import math
 
 import numpy as np
@@ -93,3 +94,32 @@ def test_biased_surge_is_below_the_speed_and_matches_the_final_sideslip(rep):
     assert np.all(np.diff(surges) < 0.0)
     speeds = [b["speed_BL_per_s"] for b in s["biased"]]
     assert max(speeds) - min(speeds) < 0.005
+
+
+def test_tank_and_servo_checks_are_computed_once_per_run_for_summary_report_and_warnings(rep, tmp_path, monkeypatch):
+    import dataclasses
+
+    import thunnus.reproduce as reproduce
+    from thunnus.report import load_paper_results, servo_warning, tank_warning, write_reproduction
+
+    calls = {"tank": 0, "servo": 0}
+    real_tank, real_servo = reproduce.run_tank_check, reproduce.pulse_schedule
+
+    def tank(*args):
+        calls["tank"] += 1
+        return real_tank(*args)
+
+    def servo(*args):
+        calls["servo"] += 1
+        return real_servo(*args)
+
+    monkeypatch.setattr(reproduce, "run_tank_check", tank)
+    monkeypatch.setattr(reproduce, "pulse_schedule", servo)
+    fresh = dataclasses.replace(rep)  # a new instance: nothing cached yet
+    write_reproduction(fresh, tmp_path / "out", load_paper_results())
+    tank_warning(fresh)
+    servo_warning(fresh)
+    runs = 2 + len(fresh.biased)
+    assert calls == {"tank": runs, "servo": runs}
+    summary = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert set(summary["tank"]) == set(summary["servo_saturation"]) == set(fresh.runs)

@@ -216,8 +216,8 @@ def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
         summary = rep.summary()
         if compared:
             summary["compared"] = {other.model: other.summary() for other in compared}
-        summary["tank"] = {name: check.to_dict() for name, check in _tank_checks(rep).items()}
-        summary["servo_saturation"] = {name: sat.to_dict() for name, sat in _servo_checks(rep).items()}
+        summary["tank"] = {name: check.to_dict() for name, check in rep.tank_checks.items()}
+        summary["servo_saturation"] = {name: sat.to_dict() for name, sat in rep.servo_checks.items()}
         write_json(staging / "summary.json", summary)
         figures = _figures(rep, paper, staging)
         write_run_dir(rep.steady, staging / "runs" / "steady")
@@ -228,30 +228,9 @@ def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
     return Path(out_dir)
 
 
-def _runs(rep: PaperReproduction) -> dict[str, Any]:
-    """The reproduction's runs by the names of their run directories."""
-    runs = {"steady": rep.steady, "coasted": rep.coasted}
-    runs.update({f"biased_{a:g}deg": r for a, r in zip(rep.biased_tail_angles_deg, rep.biased)})
-    return runs
-
-
-def _tank_checks(rep: PaperReproduction) -> dict[str, Any]:
-    """Whether each run stays inside the parameter set's tank (:mod:`thunnus.tank`)."""
-    from thunnus.tank import run_tank_check
-
-    return {name: run_tank_check(run, rep.parameters) for name, run in _runs(rep).items()}
-
-
-def _servo_checks(rep: PaperReproduction) -> dict[str, Any]:
-    """Whether the gait that plays each run saturates the servo (:func:`thunnus.gaits.pulse_schedule`)."""
-    from thunnus.gaits import pulse_schedule
-
-    return {name: pulse_schedule(run, rep.parameters).saturation for name, run in _runs(rep).items()}
-
-
 def servo_warning(rep: PaperReproduction) -> str | None:
     """One line naming the runs of a reproduction whose gait saturates the servo, or None."""
-    saturated = [name for name, s in _servo_checks(rep).items() if s.saturated]
+    saturated = [name for name, s in rep.servo_checks.items() if s.saturated]
     if not saturated:
         return None
     return (f"the gait of {len(saturated)} of the reproduction's runs saturates the servo "
@@ -261,7 +240,7 @@ def servo_warning(rep: PaperReproduction) -> str | None:
 def _servo_lines(rep: PaperReproduction) -> list[str]:
     from thunnus.gaits import servo_saturation_warning
 
-    saturated = {name: s for name, s in _servo_checks(rep).items() if s.saturated}
+    saturated = {name: s for name, s in rep.servo_checks.items() if s.saturated}
     if not saturated:
         return ["The gait of every run stays within the servo's travel.", ""]
     lines = [f"**Runs whose gait saturates the servo** ({rep.parameters.servo_max_angle:g} degrees of travel; "
@@ -272,7 +251,7 @@ def _servo_lines(rep: PaperReproduction) -> list[str]:
 
 def tank_warning(rep: PaperReproduction) -> str | None:
     """One line naming the runs of a reproduction that leave the tank, or None."""
-    leaving = [name for name, c in _tank_checks(rep).items() if not c.inside]
+    leaving = [name for name, c in rep.tank_checks.items() if not c.inside]
     if not leaving:
         return None
     p = rep.parameters
@@ -281,7 +260,7 @@ def tank_warning(rep: PaperReproduction) -> str | None:
 
 
 def _tank_lines(rep: PaperReproduction) -> list[str]:
-    leaving = {name: c for name, c in _tank_checks(rep).items() if not c.inside}
+    leaving = {name: c for name, c in rep.tank_checks.items() if not c.inside}
     p = rep.parameters
     if not leaving:
         return [f"Every run stays inside the {p.tank_length:g} m x {p.tank_width:g} m tank.", ""]

@@ -9,14 +9,17 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
+from thunnus.gaits import ServoSaturation, pulse_schedule
 from thunnus.metrics import ManeuverMetrics, maneuver_metrics, simulated_run_metrics
 from thunnus.parameters import RobotParameters, default_parameters
 from thunnus.scenarios import Scenario, biased_turn, coasted_turn, steady_swimming
 from thunnus.simulation import SimulationResult, simulate, simulate_tail_angle_sweep
+from thunnus.tank import TankCheck, run_tank_check
 
 __all__ = ["PaperReproduction", "mean_surge_BL_per_s", "measure", "measure_polyfit", "reproduce_paper", "sideslip_deg"]
 
@@ -104,6 +107,25 @@ class PaperReproduction:
     def steady_speed_BL_per_s(self) -> float:
         """Steady swimming speed at the end of the steady run [BL/s]."""
         return float(self.steady.speed[-1] / self.parameters.body_length)
+
+    @cached_property
+    def runs(self) -> dict[str, SimulationResult]:
+        """The runs by the names of their run directories (``steady``, ``coasted``, ``biased_3deg``, ...)."""
+        runs = {"steady": self.steady, "coasted": self.coasted}
+        runs.update({f"biased_{a:g}deg": r for a, r in zip(self.biased_tail_angles_deg, self.biased)})
+        return runs
+
+    @cached_property
+    def tank_checks(self) -> dict[str, TankCheck]:
+        """Whether each run stays inside the parameter set's tank (:func:`thunnus.tank.run_tank_check`),
+        by run name; computed once."""
+        return {name: run_tank_check(run, self.parameters) for name, run in self.runs.items()}
+
+    @cached_property
+    def servo_checks(self) -> dict[str, ServoSaturation]:
+        """Whether the gait that plays each run saturates the servo (:func:`thunnus.gaits.pulse_schedule`),
+        by run name; computed once."""
+        return {name: pulse_schedule(run, self.parameters).saturation for name, run in self.runs.items()}
 
     def biased_at(self, tail_angle_deg: float) -> tuple[SimulationResult, ManeuverMetrics]:
         """The biased run and its metrics at one of the sweep's tail angles."""
