@@ -229,3 +229,21 @@ def test_a_render_whose_fish_is_too_small_to_see_says_so(tmp_path):
                            *common])
     assert code == 0 and "WARNING" not in out and err == ""
     assert json.loads((tmp_path / "near.json").read_text())["warnings"] == []
+
+
+def test_hydro_errors_about_its_options_name_the_option_not_the_core_key_or_the_outline(tmp_path):
+    # the lines named the strip theory's keys (rho, strip_end_m, cg_from_nose_m), which no user typed
+    outline = tmp_path / "o.csv"
+    outline.write_text("x_m,depth_m,width_m\n0,0.01,0.01\n0.1,0.05,0.03\n0.2,0.01,0.01\n")
+    for args, expected in (
+            (["--rho", "-1"], "thunnus: error: --rho: must be a positive finite number, got -1.0"),
+            (["--rho", "nan"], "thunnus: error: --rho: must be a positive finite number, got nan"),
+            (["--strip-end", "5"], "thunnus: error: --strip-end: must lie in (0, 0.267] m, got 5.0"),
+            (["--cg-from-nose", "9"], "thunnus: error: --cg-from-nose: must lie inside the body (0, 0.267) m"),
+            (["--outline", outline, "--strip-end", "0.5"], "thunnus: error: --strip-end: must lie in (0, 0.2] m"),
+            (["--outline", outline, "--cg-from-nose", "0.3"], "thunnus: error: --cg-from-nose: must lie inside")):
+        assert _refused(["hydro", *args], tmp_path).startswith(expected), args
+    # the shipped set's centre of mass (0.088 m) beyond a 0.05 m outline is the outline's fault: it names the file
+    outline.write_text("x_m,depth_m,width_m\n0,0.01,0.01\n0.03,0.01,0.01\n0.05,0.01,0.01\n")
+    assert _refused(["hydro", "--outline", outline], tmp_path).startswith(
+        f"thunnus: error: {outline}: strip theory: cg_from_nose_m must lie inside the body")

@@ -61,7 +61,7 @@ def _naming(path: Path):
     try:
         yield
     except ThunnusError as exc:
-        if str(exc).startswith(str(path)):
+        if str(exc).startswith((str(path), "--")):  # already named, or about an option, not the file
             raise
         raise type(exc)(f"{path}: {exc}") from None
 
@@ -281,6 +281,27 @@ def reproduce_command(
                + ("; WARNING: servo saturated" if servo else ""))
 
 
+#: The strip theory's keys that ``thunnus hydro`` takes from its options, and those options.
+_HYDRO_OPTIONS = (("rho", "--rho"), ("strip_end_m", "--strip-end"), ("cg_from_nose_m", "--cg-from-nose"))
+
+
+@contextlib.contextmanager
+def _options_named(options):
+    """An error about a key the command line gave as an option names the option, not the core's key,
+    and not the input file (``--rho: must be ...``); ``options`` pairs ``(key, option)``."""
+    from thunnus.errors import ParameterError
+
+    try:
+        yield
+    except ParameterError as exc:
+        message = str(exc)
+        for key, option in options:
+            lead = f"strip theory: {key} "
+            if message.startswith(lead):
+                raise ParameterError(f"{option}: {message[len(lead):]}") from None
+        raise
+
+
 @app.command("hydro")
 def hydro_command(
     outline: Annotated[Path | None, typer.Option("--outline", help="Outline CSV: x_m, depth_m, width_m.")] = None,
@@ -314,7 +335,8 @@ def hydro_command(
     # an outline of absurd sizes (1e300 m) overflows: the strip theory's own checks refuse the result in
     # one line, NumPy's overflow warnings would add lines of their own
     with np.errstate(over="ignore", invalid="ignore"), (_naming(outline) if outline else contextlib.nullcontext()):
-        values = derive_hydrodynamics(body, cg, rho=rho, strip_end_m=strip_end).to_dict()
+        with _options_named(_HYDRO_OPTIONS if cg_from_nose is not None else _HYDRO_OPTIONS[:2]):
+            values = derive_hydrodynamics(body, cg, rho=rho, strip_end_m=strip_end).to_dict()
     if out is not None:
         with atomic_output_file(out, inputs=(outline,), overwrite=overwrite) as staged:
             write_json(staged, {**values, "outline": str(outline) if outline else "shipped body outline",
