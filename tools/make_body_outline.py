@@ -30,7 +30,8 @@ from pathlib import Path
 import numpy as np
 
 from thunnus.hydro.outline import BodyOutline
-from thunnus.hydro.strip_theory import derive_hydrodynamics, side_area_aft_of
+from thunnus.hydro.outline_measures import side_area_aft_of
+from thunnus.hydro.strip_theory import derive_hydrodynamics
 
 REPO = Path(__file__).resolve().parents[1]
 CSV_PATH = REPO / "src" / "thunnus" / "data" / "body_outline.csv"

@@ -13,8 +13,8 @@ import pytest
 
 from thunnus.errors import ParameterError
 from thunnus.hydro.outline import BodyOutline
+from thunnus.hydro.outline_measures import ellipse_perimeter, wetted_area
 from thunnus.hydro.rudder import fin_force, rudder_lift
-from thunnus.hydro.strip_theory import ellipse_perimeter, wetted_area
 from thunnus.hydro.tail import tail_response
 from thunnus.parameters import default_parameters, with_overrides
 from thunnus.scenarios import coasted_turn

@@ -161,7 +161,7 @@ def test_posture_of_a_biased_beat_in_straight_swimming_by_hand(travel):
     that never clips (89 degrees of travel) the full beat about every bias."""
     from thunnus import models
     from thunnus.hydro.outline import default_body_outline
-    from thunnus.hydro.strip_theory import side_area_between
+    from thunnus.hydro.outline_measures import side_area_between
     from thunnus.hydro.tail import tail_response
     from thunnus.parameters import default_parameters
 

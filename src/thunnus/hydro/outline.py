@@ -1,8 +1,9 @@
 """The body outline: side view (depth) and top view (width) of the robot along its length.
 
-The outline is the geometry that the strip-theory coefficients (:mod:`thunnus.hydro.strip_theory`),
-the drag areas and the video renderer share. It is sampled at stations ``x_m`` measured from the
-nose; between stations it is piecewise linear (:meth:`BodyOutline.at` and every integral in
+The outline is the geometry that the strip-theory added masses (:mod:`thunnus.hydro.strip_theory`),
+the volume, areas and inertia (:mod:`thunnus.hydro.outline_measures`) and the video renderer share. It
+is sampled at stations ``x_m`` measured from the nose; between stations it is piecewise linear
+(:meth:`BodyOutline.at` and every integral in :mod:`thunnus.hydro.outline_measures` and
 :mod:`thunnus.hydro.strip_theory` use that same interpolant). Each cross-section is taken to be an
 ellipse of height ``depth_m`` and breadth ``width_m``. See ``docs/hydro-geometry.md``.
 """
