@@ -13,7 +13,8 @@ import pytest
 from thunnus.cli import main
 from thunnus.io import read_run_dir, read_table
 from thunnus.video.camera import CameraSpec
-from thunnus.video.render import read_truth, render_video, synthetic_result
+from thunnus.video.render import render_video, synthetic_result
+from thunnus.video.truth import read_truth
 
 pandas = pytest.importorskip("pandas")
 

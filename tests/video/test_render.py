@@ -15,14 +15,8 @@ from thunnus.io import write_run_dir
 from thunnus.simulation import SimulationResult
 from thunnus.video.body_kinematics import BodyGeometry, TailState, body_shape, body_to_tank
 from thunnus.video.camera import CameraSpec, tank_to_pixels
-from thunnus.video.render import (
-    TRUTH_COLUMNS,
-    frame_times,
-    read_truth,
-    render_frames,
-    render_video,
-    synthetic_result,
-)
+from thunnus.video.render import frame_times, render_frames, render_video, synthetic_result
+from thunnus.video.truth import TRUTH_COLUMNS, read_truth
 
 FPS = 29.97
 

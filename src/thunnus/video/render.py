@@ -7,8 +7,9 @@ shadow, and Gaussian sensor noise. The background is computed once; per frame on
 neighbourhood is composited and the noise added, so rendering runs at several hundred frames/s at
 720 x 480 and the video encoder sets the pace.
 
-The truth of every frame is the landmark set of ``docs/architecture.md`` computed from the drawn
-midline, in tank metres and in pixels (:data:`TRUTH_COLUMNS`).
+The truth of every frame (the landmark set of ``docs/architecture.md`` computed from the drawn
+midline, in tank metres and in pixels), its table, its file and its reader are
+:mod:`thunnus.video.truth`.
 """
 
 from __future__ import annotations
@@ -24,53 +25,21 @@ import cv2
 import numpy as np
 
 from thunnus.errors import InputFileError, ParameterError
-from thunnus.geometry import beat_average, landmarks, unwrap_angle, wrap_angle
+from thunnus.geometry import unwrap_angle
 from thunnus.simulation import SimulationResult, check_result
 from thunnus.video.body_kinematics import BodyGeometry, TailState, body_shape, body_to_tank
 from thunnus.video.camera import CameraSpec, apply_homography, tank_to_pixel_homography
+from thunnus.video.truth import TRUTH_FILE_COLUMNS, truth_metadata, truth_row, truth_table
 
 __all__ = [
     "CODECS",
-    "TRUTH_COLUMNS",
-    "TRUTH_FILE_COLUMNS",
-    "beat_averaged_mid",
     "frame_times",
-    "read_truth",
     "render_frames",
     "render_group_frames",
     "render_video",
     "synthetic_result",
-    "truth_comments",
+    "visibility_warning",
 ]
-
-#: Columns of the truth table (and its CSV), in order. Pixels: OpenCV convention (centre of the
-#: top-left pixel at (0, 0)); metres: tank frame; heading and tail_angle in radians.
-TRUTH_COLUMNS: tuple[str, ...] = (
-    "frame",
-    "t",
-    "nose_x_px",
-    "nose_y_px",
-    "mid_x_px",
-    "mid_y_px",
-    "tail_x_px",
-    "tail_y_px",
-    "nose_x_m",
-    "nose_y_m",
-    "mid_x_m",
-    "mid_y_m",
-    "tail_x_m",
-    "tail_y_m",
-    "heading",
-    "tail_angle",
-)
-
-#: Column names of the truth CSV (units in the names, docs/data-formats.md) for each truth column.
-TRUTH_FILE_COLUMNS: dict[str, str] = {
-    **{name: name for name in TRUTH_COLUMNS},
-    "t": "t_s",
-    "heading": "heading_rad",
-    "tail_angle": "tail_angle_rad",
-}
 
 #: Video container by file extension: default FourCC and the FourCCs accepted.
 CODECS: dict[str, tuple[str, tuple[str, ...]]] = {
@@ -226,21 +195,6 @@ class _Renderer:
         dx, dy = spec.shadow_offset_px
         self.pad = int(math.ceil(max(abs(dx), abs(dy)) + 3 * _SHADOW_BLUR_PX)) + 2
 
-    def truth_row(
-        self, k: int, t: float, mid_m: np.ndarray, psi: float
-    ) -> tuple[dict[str, float], np.ndarray]:
-        lm = landmarks(mid_m)
-        pts_m = np.stack([lm.nose, lm.mid, lm.tail])
-        pts_px = apply_homography(self.h_mat, pts_m)
-        heading = psi + float(wrap_angle(lm.heading - psi))  # continuous, within pi of psi
-        row = {"frame": float(k), "t": t}
-        for i, name in enumerate(("nose", "mid", "tail")):
-            row[f"{name}_x_px"], row[f"{name}_y_px"] = float(pts_px[i, 0]), float(pts_px[i, 1])
-            row[f"{name}_x_m"], row[f"{name}_y_m"] = float(pts_m[i, 0]), float(pts_m[i, 1])
-        row["heading"] = heading
-        row["tail_angle"] = lm.tail_angle
-        return row, pts_px
-
     def draw_fish(self, image: np.ndarray, polygon_px: np.ndarray, over_image: bool = False) -> None:
         h, w = image.shape[:2]
         lo = np.floor(polygon_px.min(axis=0)).astype(int) - self.pad
@@ -307,8 +261,7 @@ class _Renderer:
                 x, y, psi = float(state.x[k]), float(state.y[k]), float(state.psi[k])
                 both = body_to_tank(np.concatenate([shape.midline, shape.polygon]), x, y, psi)
                 n = shape.midline.shape[0]
-                row, _ = self.truth_row(k, float(t), both[:n], psi)
-                rows.append(row)
+                rows.append(truth_row(k, float(t), both[:n], psi, self.h_mat))
                 self.draw_fish(image, apply_homography(self.h_mat, both[n:]), over_image=j > 0)
             yield k, float(t), self.add_noise(image), rows
 
@@ -337,7 +290,7 @@ def render_frames(
     image : ndarray, shape (height_px, width_px, 3), uint8
         The frame, BGR.
     truth : dict of str to float
-        The frame's row of :data:`TRUTH_COLUMNS`.
+        The frame's row of :data:`~thunnus.video.truth.TRUTH_COLUMNS`.
 
     Raises
     ------
@@ -359,73 +312,19 @@ def visibility_warning(spec: CameraSpec, body_length_m: float) -> str | None:
             f"under {MIN_VISIBLE_FISH_PX:g} px its nose, mid-body and tail cannot be told apart")
 
 
-def truth_metadata(spec: CameraSpec, warnings: Sequence[str] = ()) -> dict[str, Any]:
-    """The metadata of a truth CSV, written as JSON beside it (``truth.json`` for ``truth.csv``)."""
-    return {
-        "description": "thunnus render truth: body landmarks of docs/architecture.md, one row per video frame",
-        "columns": {
-            "frame": "frame index from 0",
-            "t_s": "time of the frame = frame / fps [s]",
-            "*_px": "image pixels, OpenCV convention (centre of the top-left pixel at 0,0; x right, y down)",
-            "*_m": "tank frame [m] (origin at the tank corner (0,0), x along the tank, y across it)",
-            "heading_rad": "angle of mid-body -> nose against the tank +x axis towards +y, unwrapped [rad]",
-            "tail_angle_rad": "body line minus reversed tail line (0.75 L -> tip), positive to starboard [rad]",
-            "mid_beat_*": "beat-averaged mid-body: the mid-body averaged over one tail-beat period centred on "
-                          "the frame (thunnus.geometry.beat_average); NaN within half a period of the ends",
-        },
-        "camera": {"width_px": spec.width_px, "height_px": spec.height_px, "fps": spec.fps,
-                   "tank_length_m": spec.tank_length_m, "tank_width_m": spec.tank_width_m,
-                   "tank_corners_px": [list(c) for c in spec.corners_px]},
-        "warnings": list(warnings),
-    }
-
-
-def read_truth(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
-    """Read a truth CSV (this format or the previous ``#``-comment one) by :data:`TRUTH_COLUMNS` names."""
-    from thunnus.io import read_table
-
-    table, _ = read_table(path)
-    columns = {}
-    for name, file_name in TRUTH_FILE_COLUMNS.items():
-        if file_name in table:
-            columns[name] = table[file_name]
-        elif name in table:
-            columns[name] = table[name]
-        else:
-            raise InputFileError(f"{path}: missing column {file_name!r} (has {', '.join(table)})")
-    known = set(TRUTH_FILE_COLUMNS) | set(TRUTH_FILE_COLUMNS.values())
-    columns.update({name: col for name, col in table.items() if name not in known})  # further columns as named
-    columns["frame"] = columns["frame"].astype(np.int64)
-    return columns
-
-
 def render_group_frames(
     results: Sequence[SimulationResult], spec: CameraSpec | None = None, outline: Any | None = None
 ) -> Iterator[tuple[int, float, np.ndarray, list[dict[str, float]]]]:
     """Render several fish in one scene, frame by frame (for tests of tracking several animals).
 
     Like :func:`render_frames`, at the frame times of the first run; each frame's truth is a list with
-    one :data:`TRUTH_COLUMNS` row per fish, in the order given. Later fish are drawn over earlier ones
-    where they overlap.
+    one :data:`~thunnus.video.truth.TRUTH_COLUMNS` row per fish, in the order given. Later fish are
+    drawn over earlier ones where they overlap.
     """
     if not results:
         raise ParameterError("render_group_frames: need at least one run")
     spec = CameraSpec() if spec is None else spec
     yield from _Renderer(results[0], spec, outline).group_frames(results[1:], outline)
-
-
-def truth_comments(spec: CameraSpec) -> list[str]:
-    """The comment lines of the previous truth CSV format (units, conventions, camera)."""
-    corners = ";".join(f"{x:.6g},{y:.6g}" for x, y in spec.corners_px)
-    return [
-        "thunnus render truth: body landmarks of docs/architecture.md, one row per video frame",
-        "t [s]; *_px: pixels, OpenCV convention (centre of the top-left pixel at 0,0; x right, y down)",
-        "*_m: tank frame [m] (origin at the tank corner (0,0), x along the tank, y across it)",
-        "heading [rad]: angle of mid->nose against the tank +x axis towards +y, unwrapped (continuous)",
-        "tail_angle [rad]: body line minus reversed tail line (0.75 L -> tip), positive to starboard",
-        f"camera: {spec.width_px}x{spec.height_px} px at {spec.fps:g} frames/s; "
-        f"tank {spec.tank_length_m:g} m x {spec.tank_width_m:g} m; tank_corners_px {corners}",
-    ]
 
 
 def _resolve_codec(path: Path, codec: str | None) -> str:
@@ -451,6 +350,7 @@ def render_video(
     progress: Callable[[int, int], None] | None = None,
     *,
     codec: str | None = None,
+    warnings: Sequence[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """Render a run to a video file (and optionally its truth CSV), atomically.
 
@@ -465,17 +365,20 @@ def render_video(
     outline : BodyOutline, optional
         Top-view outline (default: the packaged one).
     truth_path : path-like, optional
-        Where to write the truth CSV (:data:`TRUTH_FILE_COLUMNS`, header first) and, beside it, its
-        metadata JSON (:func:`truth_metadata`).
+        Where to write the truth CSV (:data:`~thunnus.video.truth.TRUTH_FILE_COLUMNS`, header first)
+        and, beside it, its metadata JSON (:func:`~thunnus.video.truth.truth_metadata`).
     progress : callable, optional
         Called as ``progress(frames_done, frames_total)`` after every frame.
     codec : str, optional
         FourCC overriding the extension's default (see :data:`CODECS`).
+    warnings : sequence of str, optional
+        The render's warnings for the truth metadata, when the caller has them already (``thunnus
+        render`` prints them too); by default :func:`visibility_warning` of ``spec`` and the run.
 
     Returns
     -------
     dict of str to ndarray
-        The truth columns (:data:`TRUTH_COLUMNS`; ``frame`` as int).
+        The truth columns (:func:`~thunnus.video.truth.truth_table`; ``frame`` as int).
 
     Raises
     ------
@@ -517,13 +420,15 @@ def render_video(
         writer.release()
         if not tmp.is_file() or tmp.stat().st_size == 0:
             raise InputFileError(f"{final}: the video writer produced no data")
-        truth = _truth_table(rows, result.tail_frequency_hz)
+        truth = truth_table(rows, result.tail_frequency_hz)
         if truth_path is not None:
             from thunnus.io import write_table
 
-            warning = visibility_warning(spec, result.body_length_m)
+            if warnings is None:
+                warning = visibility_warning(spec, result.body_length_m)
+                warnings = [warning] if warning else []
             write_table(truth_path, {TRUTH_FILE_COLUMNS.get(name, name): col for name, col in truth.items()},
-                        truth_metadata(spec, [warning] if warning else []))
+                        truth_metadata(spec, warnings))
         os.replace(tmp, final)
     except BaseException:
         writer.release()
@@ -531,26 +436,6 @@ def render_video(
             tmp.unlink()
         raise
     return truth
-
-
-def _truth_table(rows: list[dict[str, float]], tail_frequency_hz: float = 0.0) -> dict[str, np.ndarray]:
-    """The truth columns, and the beat-averaged mid-body (:func:`thunnus.geometry.beat_average` over
-    the run's tail-beat period; the per-frame mid-body where the tail does not beat)."""
-    table = {name: np.array([row[name] for row in rows], dtype=float) for name in TRUTH_COLUMNS}
-    table["frame"] = table["frame"].astype(np.int64)
-    table.update(beat_averaged_mid(table, tail_frequency_hz))
-    return table
-
-
-def beat_averaged_mid(table: Mapping[str, np.ndarray], tail_frequency_hz: float) -> dict[str, np.ndarray]:
-    """``mid_beat_{x,y}_{m,px}``: the truth's mid-body averaged over one tail-beat period."""
-    period = 1.0 / tail_frequency_hz if tail_frequency_hz and tail_frequency_hz > 0 else None
-    out = {}
-    for unit in ("m", "px"):
-        pts = np.stack([table[f"mid_x_{unit}"], table[f"mid_y_{unit}"]], axis=1)
-        avg = beat_average(table["t"], pts, period)
-        out[f"mid_beat_x_{unit}"], out[f"mid_beat_y_{unit}"] = avg[:, 0], avg[:, 1]
-    return out
 
 
 # ------------------------------------------------------------------------------------------------

@@ -130,12 +130,12 @@ def render_command(
     options = ["--out", "--truth"][:len(paths)]
     with atomic_output_files(paths, inputs=(source,), overwrite=overwrite, options=options) as staged:
         result, _ = load_run(source, model=model)
+        warning = visibility_warning(spec, result.body_length_m)  # in the truth JSON and printed below
         with progress_bar("rendering") as update:
             table = render_video(result, staged[0], spec, truth_path=staged[1] if truth is not None else None,
-                                 codec=codec, progress=update)
+                                 codec=codec, progress=update, warnings=[warning] if warning else [])
     n = len(table["frame"])
     extra = f"; truth {truth}" if truth is not None else ""
-    warning = visibility_warning(spec, result.body_length_m)
     if warning:
         print(f"thunnus: warning: {out}: {warning}", file=sys.stderr)
     print(
