@@ -15,7 +15,9 @@ Two forms:
   among them), each tile as wide as the fish needs and with its label in a bar above it, so wide, short
   frames stay readable.
 
-Colours are BGR (OpenCV). Points are drawn with sub-pixel precision (``shift`` bits).
+The marks on one frame (trail, landmarks, numbers, label, key) are drawn by
+:mod:`thunnus.video.overlay_draw`; this module chooses the region and scale, reads the frames, and
+writes the video (with its encoder thread and :class:`OverlayJob`) and the pictures.
 """
 
 from __future__ import annotations
@@ -34,6 +36,17 @@ import cv2
 import numpy as np
 
 from thunnus.errors import InputFileError, ThunnusError
+from thunnus.video.overlay_draw import (
+    FONT,
+    draw_diamond,
+    draw_frame,
+    draw_label,
+    key_bar,
+    label_text,
+    problem_kinds,
+    to_bgr,
+    trail_indices,
+)
 from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking import ProblemKind, Track
 
@@ -41,21 +54,12 @@ __all__ = [
     "MIN_REGION_PX",
     "OVERLAY_SCALE",
     "OverlayJob",
-    "draw_frame",
     "overlay_region",
     "overlay_scale",
     "write_overlay_strips",
     "write_overlay_video",
 ]
 
-_SHIFT = 4
-_NOSE = (40, 40, 230)
-_MID = (60, 200, 60)
-_TAIL = (230, 120, 30)
-_WHITE = (255, 255, 255)
-_BLACK = (0, 0, 0)
-_WARN = (0, 200, 255)
-_FONT = cv2.FONT_HERSHEY_SIMPLEX
 #: The overlay video is drawn at this fraction of the input's size (for speed), at least 320 px wide.
 OVERLAY_SCALE = 0.5
 
@@ -121,176 +125,6 @@ def _as_tracks(tracks: Track | Sequence[Track]) -> list[Track]:
     return [tracks] if isinstance(tracks, Track) else list(tracks)
 
 
-def _pt(p: np.ndarray, scale: float) -> tuple[int, int]:
-    return int(round(float(p[0]) * scale * (1 << _SHIFT))), int(round(float(p[1]) * scale * (1 << _SHIFT)))
-
-
-def _diamond(
-    image: np.ndarray, c: np.ndarray, r: float, colour: object = _WHITE, outline: object = _BLACK
-) -> None:
-    poly = np.array([c + [0, -r], c + [r, 0], c + [0, r], c + [-r, 0]])
-    pts = np.round(poly * (1 << _SHIFT)).astype(np.int32)
-    cv2.fillPoly(image, [pts], colour, lineType=cv2.LINE_AA, shift=_SHIFT)
-    cv2.polylines(image, [pts], True, outline, 1, lineType=cv2.LINE_AA, shift=_SHIFT)
-
-
-def _trail_indices(track: Track, every_s: float) -> np.ndarray:
-    """Found frames spaced about ``every_s`` seconds apart (the trail's diamonds)."""
-    found = np.flatnonzero(track.found)
-    if found.size == 0:
-        return found
-    fps = float(track.info.get("source", {}).get("fps", 30.0))
-    step = max(1, int(round(every_s * fps)))
-    return found[(found - found[0]) % step == 0]
-
-
-def draw_frame(
-    image: np.ndarray,
-    track: Track,
-    index: int,
-    trail: np.ndarray,
-    scale: float = 1.0,
-    number: int | None = None,
-    offset: tuple[float, float] = (0.0, 0.0),
-) -> np.ndarray:
-    """Draw the trail (up to ``index``) and frame ``index``'s landmarks on a BGR image (in place).
-
-    Parameters
-    ----------
-    image : ndarray, (H, W, 3) uint8
-        The frame, or a crop of it, drawn at ``scale`` times the video's pixels.
-    track : Track
-        The track (pixel landmarks).
-    index : int
-        Frame index.
-    trail : ndarray of int
-        Frame indices of the trail's diamonds.
-    scale : float
-        Size of ``image`` relative to the video's frames.
-    number : int or None
-        The animal's number, written beside its nose (several animals).
-    offset : (float, float)
-        Pixel of the video frame at the image's top-left corner (for crops) [px].
-
-    Returns
-    -------
-    ndarray
-        ``image``.
-    """
-    r = max(2.0, 3.0 * max(scale, 0.5))
-    shift = np.asarray(offset, dtype=float)
-    for j in trail[trail <= index]:
-        _diamond(image, (track.mid[j] - shift) * scale, r)
-    if track.found[index]:
-        nose, mid, tail = (track.nose[index] - shift, track.mid[index] - shift, track.tail[index] - shift)
-        pts = np.array([_pt(nose, scale), _pt(mid, scale), _pt(tail, scale)], dtype=np.int32)
-        cv2.polylines(image, [pts], False, _WHITE, 1, lineType=cv2.LINE_AA, shift=_SHIFT)
-        for p, colour in ((tail, _TAIL), (mid, _MID), (nose, _NOSE)):
-            cv2.circle(
-                image, _pt(p, scale), int(round(r * (1 << _SHIFT))), colour, -1, lineType=cv2.LINE_AA, shift=_SHIFT
-            )
-        if number is not None:
-            x, y = int(round(nose[0] * scale + 2 * r)), int(round(nose[1] * scale - 2 * r))
-            cv2.putText(image, str(number), (x, y), _FONT, 0.45, _BLACK, 3, cv2.LINE_AA)
-            cv2.putText(image, str(number), (x, y), _FONT, 0.45, _WHITE, 1, cv2.LINE_AA)
-    return image
-
-
-def _kinds(tracks: list[Track]) -> list[dict[int, set[ProblemKind]]]:
-    """Per track, the problem kinds of each problem frame."""
-    out: list[dict[int, set[ProblemKind]]] = []
-    for track in tracks:
-        table: dict[int, set[ProblemKind]] = {}
-        for p in track.problems:
-            table.setdefault(p.frame, set()).add(p.kind)
-        out.append(table)
-    return out
-
-
-def _label_text(
-    tracks: list[Track], index: int, kinds: list[dict[int, set[ProblemKind]]]
-) -> tuple[str, tuple[int, int, int]]:
-    t = float(tracks[0].t[index])
-    text = f"frame {index}  t {t:.2f} s"
-    colour = _WHITE
-    flags = []
-    for k, track in enumerate(tracks):
-        tag = f"#{k + 1} " if len(tracks) > 1 else ""
-        if not track.found[index]:
-            flags.append(tag + "GAP")
-        elif ProblemKind.TRUNCATED in kinds[k].get(index, ()):
-            flags.append(tag + "cut")
-        elif track.orientation_confidence[index] < 0.5:
-            flags.append(tag + f"orientation? {track.orientation_confidence[index]:.2f}")
-    if flags:
-        text += "  " + ", ".join(flags)
-        colour = _WARN
-    return text, colour
-
-
-def _label(
-    image: np.ndarray, tracks: list[Track], index: int, kinds: list[dict[int, set[ProblemKind]]], size: float = 0.5
-) -> None:
-    text, colour = _label_text(tracks, index, kinds)
-    (tw, th), base = cv2.getTextSize(text, _FONT, size, 1)
-    room = image.shape[1] - 10
-    if tw > room:  # a narrow frame: a smaller font, down to 0.3, then two lines
-        size = max(0.3, size * room / tw)
-        (tw, th), base = cv2.getTextSize(text, _FONT, size, 1)
-        if tw > room and "  " in text:
-            first, rest = text.split("  ", 1)
-            _label_lines(image, [first, rest.strip()], colour, size)
-            return
-    cv2.rectangle(image, (0, 0), (tw + 10, th + base + 8), _BLACK, -1)
-    cv2.putText(image, text, (5, th + 4), _FONT, size, colour, 1, cv2.LINE_AA)
-
-
-def _label_lines(image: np.ndarray, lines: list[str], colour: tuple[int, int, int], size: float) -> None:
-    (_, th), base = cv2.getTextSize("Ag", _FONT, size, 1)
-    row = th + base + 3
-    width = max(cv2.getTextSize(line, _FONT, size, 1)[0][0] for line in lines) + 10
-    cv2.rectangle(image, (0, 0), (min(width, image.shape[1] - 1), row * len(lines) + 4), _BLACK, -1)
-    for k, line in enumerate(lines):
-        cv2.putText(image, line, (5, th + 3 + k * row), _FONT, size, colour, 1, cv2.LINE_AA)
-
-
-def _key_bar(width: int, size: float = 0.35) -> np.ndarray:
-    """The key to the marks as a bar to put under a frame: nose, mid-body, tail tip, the trail's
-    diamonds (BGR, white on black; the items wrap onto more rows when the frame is narrow)."""
-    items = [("nose", _NOSE), ("mid-body", _MID), ("tail tip", _TAIL), ("mid-body, every 0.5 s", None)]
-    (_, th), base = cv2.getTextSize("Ag", _FONT, size, 1)
-    row_h = th + base + 5
-    widths = [cv2.getTextSize(name, _FONT, size, 1)[0][0] + 22 for name, _ in items]
-    rows: list[list[int]] = [[]]
-    used = 4
-    for k, item_w in enumerate(widths):
-        if rows[-1] and used + item_w > width:
-            rows.append([])
-            used = 4
-        rows[-1].append(k)
-        used += item_w
-    bar = np.zeros((row_h * len(rows) + 2, width, 3), np.uint8)
-    for r, members in enumerate(rows):
-        x = 4
-        cy = 1 + r * row_h + row_h // 2
-        for k in members:
-            name, colour = items[k]
-            if colour is None:
-                _diamond(bar, np.array([x + 6.0, float(cy)]), 4.0)
-            else:
-                cv2.circle(bar, (x + 6, cy), 4, colour, -1, cv2.LINE_AA)
-            cv2.putText(bar, name, (x + 13, cy + th // 2), _FONT, size, _WHITE, 1, cv2.LINE_AA)
-            x += widths[k]
-    return bar
-
-
-def _colour(frame: np.ndarray) -> np.ndarray:
-    image = frame if frame.dtype == np.uint8 else (frame >> 8).astype(np.uint8)
-    if image.ndim == 2:
-        return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
-    return np.ascontiguousarray(image)
-
-
 def write_overlay_video(
     source: FrameSource,
     tracks: Track | Sequence[Track],
@@ -329,14 +163,14 @@ def write_overlay_video(
     c1, r1 = max(c0 + 1, min(int(round(x1 * scale)), full[0])), max(r0 + 1, min(int(round(y1 * scale)), full[1]))
     offset = (c0 / scale, r0 / scale)  # the region's top-left corner in video pixels
     size = (c1 - c0, r1 - r0)
-    key = _key_bar(size[0])
+    key = key_bar(size[0])
     out_size = (size[0], size[1] + key.shape[0])
     writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), float(info.fps), out_size)
     if not writer.isOpened():
         raise InputFileError(f"{path}: cannot open an mp4v video writer")
-    trails = [_trail_indices(t, trail_every_s) for t in all_tracks]
+    trails = [trail_indices(t, trail_every_s) for t in all_tracks]
     total = len(all_tracks[0].frame)
-    kinds = _kinds(all_tracks)
+    kinds = problem_kinds(all_tracks)
     numbered = len(all_tracks) > 1
     depth = 32
     pending: queue.Queue[np.ndarray | None] = queue.Queue(maxsize=depth)
@@ -382,21 +216,21 @@ def write_overlay_video(
             if use_store:
                 cv2.cvtColor(frame[r0:r1, c0:c1], cv2.COLOR_GRAY2BGR, dst=image)
             else:
-                reduced = cv2.resize(_colour(frame), full, interpolation=cv2.INTER_AREA)
+                reduced = cv2.resize(to_bgr(frame), full, interpolation=cv2.INTER_AREA)
                 image[...] = reduced[r0:r1, c0:c1]
             grew = False
             for track, todo in zip(all_tracks, pending_trail):
                 while todo and todo[0] <= index:
                     centre = (track.mid[todo.pop(0)] - offset) * scale
-                    _diamond(layer, centre, r)
-                    _diamond(layer_mask, centre, r, colour=255, outline=255)
+                    draw_diamond(layer, centre, r)
+                    draw_diamond(layer_mask, centre, r, colour=255, outline=255)
                     grew = True
             if grew or index == 0:
                 mask_now = cv2.compare(layer_mask, 0, cv2.CMP_GT)
             cv2.copyTo(layer, mask_now, image)
             for k, track in enumerate(all_tracks):
                 draw_frame(image, track, index, empty, scale, k + 1 if numbered else None, offset)
-            _label(image, all_tracks, index, kinds, size=0.5 if scale >= 0.75 else 0.4)
+            draw_label(image, all_tracks, index, kinds, size=0.5 if scale >= 0.75 else 0.4)
             pending.put(out)
             if progress is not None and (index + 1) % 25 == 0:
                 progress(index + 1, total)
@@ -569,7 +403,7 @@ def _tile(
 ) -> np.ndarray:
     """A tile around the fish at ``index``: as large as two body lengths allow within the frame, scaled
     to ``width_px`` wide, with its label in a bar above it."""
-    frame = _colour(source.read(index, colour=True))
+    frame = to_bgr(source.read(index, colour=True))
     h, w = frame.shape[:2]
     ref_track = next((t for t in tracks if t.found[index]), tracks[0])
     ref = ref_track.mid[index] if ref_track.found[index] else _nearest_found(ref_track, index)
@@ -583,9 +417,9 @@ def _tile(
     crop = cv2.resize(crop, (width_px, tile_h), interpolation=cv2.INTER_AREA if scale < 1 else cv2.INTER_LINEAR)
     for k, (track, trail) in enumerate(zip(tracks, trails)):
         draw_frame(crop, track, index, trail, scale, k + 1 if len(tracks) > 1 else None, (x0, y0))
-    text, colour = _label_text(tracks, index, kinds)
+    text, colour = label_text(tracks, index, kinds)
     bar = np.zeros((22, width_px, 3), np.uint8)
-    cv2.putText(bar, text[: max(8, width_px // 7)], (4, 15), _FONT, 0.42, colour, 1, cv2.LINE_AA)
+    cv2.putText(bar, text[: max(8, width_px // 7)], (4, 15), FONT, 0.42, colour, 1, cv2.LINE_AA)
     return np.vstack([bar, crop])
 
 
@@ -602,20 +436,20 @@ def write_overlay_strips(
     ``overlay_strip.png`` (``tiles`` tiles in 4 columns; problem frames take up to a third of them)."""
     directory = Path(directory)
     all_tracks = _as_tracks(tracks)
-    trails = [_trail_indices(t, trail_every_s) for t in all_tracks]
+    trails = [trail_indices(t, trail_every_s) for t in all_tracks]
     first = all_tracks[0]
     found = np.flatnonzero(first.found)
     out: list[Path] = []
     if found.size == 0:
         return out
     last = int(found[-1])
-    image = _colour(source.read(last, colour=True))
+    image = to_bgr(source.read(last, colour=True))
     for k, (track, trail) in enumerate(zip(all_tracks, trails)):
         draw_frame(image, track, last, trail, 1.0, k + 1 if len(all_tracks) > 1 else None)
-    kinds = _kinds(all_tracks)
-    _label(image, all_tracks, last, kinds)
+    kinds = problem_kinds(all_tracks)
+    draw_label(image, all_tracks, last, kinds)
     full = directory / "overlay.png"
-    if not cv2.imwrite(str(full), np.vstack([image, _key_bar(image.shape[1])])):
+    if not cv2.imwrite(str(full), np.vstack([image, key_bar(image.shape[1])])):
         raise InputFileError(f"{full}: cannot write the overlay image")
     out.append(full)
     problems = sorted({p.frame for t in all_tracks for p in t.problems})
@@ -634,7 +468,7 @@ def write_overlay_strips(
     for k, t in enumerate(made):
         r, c = divmod(k, cols)
         grid[r * tile_h : r * tile_h + t.shape[0], c * tile_width_px : (c + 1) * tile_width_px] = t
-    grid = np.vstack([grid, _key_bar(grid.shape[1])])
+    grid = np.vstack([grid, key_bar(grid.shape[1])])
     strip = directory / "overlay_strip.png"
     if not cv2.imwrite(str(strip), grid):
         raise InputFileError(f"{strip}: cannot write the overlay strip")
