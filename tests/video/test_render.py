@@ -262,6 +262,26 @@ def test_other_frame_sizes_and_rates(tmp_path: Path) -> None:
     cap.release()
 
 
+def test_render_video_writes_its_visibility_warning_unless_the_caller_gives_the_warnings(tmp_path: Path) -> None:
+    """The 2.5 m x 0.6 m tank drawn 10 px x 2.4 px (4 px/m) shows the 0.267 m robot 1.07 px long, under
+    the 10 px its landmarks need: by default the truth JSON of render_video says so; warnings the caller
+    gives (``thunnus render`` passes the one it prints) are written instead. At 160 x 120 px with the
+    default corners the robot is 0.267 x (160 - 2 x 10) / 2.5 = 15 px long: no warning."""
+    run = synthetic_result(0.4, start_xy_m=(0.8, 0.3))
+    tiny = CameraSpec(width_px=160, height_px=120, fps=5.0,
+                      tank_corners_px=((20.0, 20.0), (30.0, 20.0), (30.0, 22.4), (20.0, 22.4)))
+
+    def warnings(name: str, spec: CameraSpec, **kwargs) -> list[str]:
+        render_video(run, tmp_path / f"{name}.avi", spec, truth_path=tmp_path / f"{name}.csv", **kwargs)
+        return json.loads((tmp_path / f"{name}.json").read_text())["warnings"]
+
+    (own,) = warnings("own", tiny)
+    assert own.startswith("the fish is 1.07 px long in this view") and "under 10 px" in own
+    assert warnings("given", tiny, warnings=["given by the caller"]) == ["given by the caller"]
+    assert warnings("none", tiny, warnings=[]) == []
+    assert warnings("near", CameraSpec(width_px=160, height_px=120, fps=5.0)) == []
+
+
 def test_progress_is_reported_per_frame(tmp_path: Path) -> None:
     calls: list[tuple[int, int]] = []
     render_video(_circle(0.5), tmp_path / "p.mp4", CameraSpec(), progress=lambda d, n: calls.append((d, n)))
