@@ -5,7 +5,7 @@ heading, tail angle) computed from the drawn midline, in tank metres and in pixe
 (:data:`TRUTH_COLUMNS`), plus the beat-averaged mid-body. :mod:`thunnus.video.render` draws the frames
 and calls :func:`truth_row` and :func:`truth_table`; the truth CSV (:data:`TRUTH_FILE_COLUMNS`, header
 first) carries :func:`truth_metadata` in the JSON beside it, and :func:`read_truth` reads it back (this
-format or the previous ``#``-comment one, whose lines :func:`truth_comments` gives).
+format or the previous one, whose units and camera came in ``#`` comment lines above the header).
 """
 
 from __future__ import annotations
@@ -25,7 +25,6 @@ __all__ = [
     "TRUTH_FILE_COLUMNS",
     "beat_averaged_mid",
     "read_truth",
-    "truth_comments",
     "truth_metadata",
     "truth_row",
     "truth_table",
@@ -149,17 +148,3 @@ def read_truth(path: str | os.PathLike[str]) -> dict[str, np.ndarray]:
     columns.update({name: col for name, col in table.items() if name not in known})  # further columns as named
     columns["frame"] = columns["frame"].astype(np.int64)
     return columns
-
-
-def truth_comments(spec: CameraSpec) -> list[str]:
-    """The comment lines of the previous truth CSV format (units, conventions, camera)."""
-    corners = ";".join(f"{x:.6g},{y:.6g}" for x, y in spec.corners_px)
-    return [
-        "thunnus render truth: body landmarks of docs/architecture.md, one row per video frame",
-        "t [s]; *_px: pixels, OpenCV convention (centre of the top-left pixel at 0,0; x right, y down)",
-        "*_m: tank frame [m] (origin at the tank corner (0,0), x along the tank, y across it)",
-        "heading [rad]: angle of mid->nose against the tank +x axis towards +y, unwrapped (continuous)",
-        "tail_angle [rad]: body line minus reversed tail line (0.75 L -> tip), positive to starboard",
-        f"camera: {spec.width_px}x{spec.height_px} px at {spec.fps:g} frames/s; "
-        f"tank {spec.tank_length_m:g} m x {spec.tank_width_m:g} m; tank_corners_px {corners}",
-    ]
