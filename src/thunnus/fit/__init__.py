@@ -136,11 +136,13 @@ def fit(problem: FitProblem, *, max_evaluations: int = 60, starts: int = 1, seed
         for row in lower[:n_free] + unit * (upper[:n_free] - lower[:n_free]):
             z = z0.copy()
             z[:n_free] = row
-            _initial_alignment(problem, objective, z)
-            candidates.append(np.clip(z, lower, upper))
+            candidates.append(z)
     runs = []
     for k, zs in enumerate(candidates):
         try:
+            if k > 0:  # the alignment's start values of an extra start need a run at its start point
+                _initial_alignment(problem, objective, zs)
+                zs = np.clip(zs, lower, upper)
             sol = least_squares(objective, zs, jac=lambda z: objective.jacobian(z, lower, upper),
                                 bounds=(lower, upper), x_scale=scale, method="trf", max_nfev=max_evaluations,
                                 xtol=1e-10, ftol=1e-10, gtol=1e-10)
