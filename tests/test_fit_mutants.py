@@ -10,6 +10,7 @@ failures injected into the simulator's call site.
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -18,7 +19,6 @@ import thunnus.fit as fitpkg
 import thunnus.fit.evaluation as evaluation
 from thunnus.errors import LimitError, ParameterError, SimulationError
 from thunnus.fit import (
-    CORRELATION_LIMIT,
     DEFAULT_METRIC_NOISE,
     Experiment,
     FitProblem,
@@ -519,3 +519,512 @@ def test_an_estimate_just_inside_the_bound_tolerance_is_not_on_it():
     result = fit(_glide_problem(track, bounds={"Cdx": (0.2 - 1e-3 * 0.3, 0.2 + 0.999 * 0.3)}, start=0.3))
     assert result.values["Cdx"] == pytest.approx(0.2, rel=1e-6)
     assert result.estimates[0].bound_hit is None and result.notes == ()
+
+
+# ------------------------------------------------------------------------------------------------
+# the simulated observables
+# ------------------------------------------------------------------------------------------------
+
+
+def test_observables_of_a_track_are_the_run_with_its_tank_frame_rates():
+    sc = glide(InitialState(u=0.12, v=0.02, r=0.3), 1.5, name="g")
+    params = default_parameters().replace(Cdx=0.2)
+    for alignment, extra in (("time", 0.4), ("rigid", 0.4), ("none", 0.0)):
+        e = Experiment(sc, _glide_track(scenario=sc, every=3), alignment=alignment, max_time_shift_s=0.4)
+        problem = FitProblem((e,), ("Cdx",), default_parameters(), bounds=CDX)
+        (run,) = simulate_observables(problem, np.array([[0.2]]))[0]
+        assert run.t[-1] == pytest.approx(1.5 + extra, abs=1e-12), alignment
+        ref = simulate(sc.with_overrides(duration_s=1.5 + extra), params)
+        np.testing.assert_allclose(run.x, ref.x, atol=1e-8)
+        np.testing.assert_allclose(run.psi, ref.psi, atol=1e-8)
+        # the rates are the time derivatives of the positions and heading (fourth-order central differences)
+        dt = run.t[1] - run.t[0]
+        for rate, f in ((run.x_dot, run.x), (run.y_dot, run.y), (run.r, run.psi)):
+            fd = (f[:-4] - 8 * f[1:-3] + 8 * f[3:-1] - f[4:]) / (12 * dt)
+            np.testing.assert_allclose(rate[2:-2], fd, rtol=0, atol=1e-5)
+        assert abs(run.y_dot).max() > 0.01  # the test above sees the sway and the heading
+        assert run.back == pytest.approx(0.5 * params.body_length - params.cg_from_nose, abs=1e-15)
+
+
+def test_observables_apply_the_scenarios_parameters_and_the_fits_model():
+    sc = glide(InitialState(u=0.12, r=0.3), 1.0, name="g", parameter_overrides={"Cdy": 1.2}, model="consistent")
+    track = _glide_track(scenario=sc)
+    for model in (None, "paper"):
+        problem = FitProblem((Experiment(sc, track, alignment="none"),), ("Cdx",), default_parameters(), bounds=CDX,
+                             model=model)
+        (run,) = simulate_observables(problem, np.array([[0.3]]))[0]
+        ref = simulate(sc.with_overrides(model=model or "consistent"), default_parameters().replace(Cdx=0.3))
+        np.testing.assert_allclose(run.psi, ref.psi, atol=1e-8)
+        other = simulate(sc.with_overrides(model=model or "consistent", parameter_overrides={}),
+                         default_parameters().replace(Cdx=0.3))
+        assert np.abs(run.psi - other.psi).max() > 1e-4  # Cdy = 1.2 matters here
+    assert problem.parameters_for([0.3], problem.experiments[0]).Cdy == 1.2
+    assert problem.parameters_for([0.3]).Cdy == default_parameters().Cdy
+
+
+def test_observables_of_metrics_are_measured_over_the_window_by_the_chosen_method():
+    sc = coasted_turn(23.0, 0.8, 2.5, name="coast")  # 3.3 s, the coast from 0.8 s
+    run = simulate(sc, default_parameters())
+    for window, method in ((None, "exact"), ((1.0, 2.0), "exact"), (None, "polyfit")):
+        e = Experiment(sc, metrics={"heading_change_deg": 30.0, "average_turning_rate_deg_per_s": 10.0},
+                       metrics_window_s=window)
+        problem = FitProblem((e,), ("Cdx",), default_parameters(), bounds=CDX, metrics_method=method)
+        (metrics,) = simulate_observables(problem, np.array([[default_parameters().Cdx]]))[0]
+        t0, t1 = window or (0.8, 3.3)
+        if method == "exact":
+            ref = simulated_run_metrics(run.t, run.x, run.y, run.psi, run.u, run.v, run.r,
+                                        body_length_m=run.body_length_m, t_start=t0, t_end=t1).to_dict()
+        else:
+            ref = maneuver_metrics(run.t, run.x, run.y, run.psi, body_length_m=run.body_length_m,
+                                   t_start=t0, t_end=t1).to_dict()
+        for key in e.metrics:
+            assert metrics[key] == pytest.approx(ref[key], rel=1e-6), (window, method, key)
+        assert simulated_metrics(run, (t0, t1), method)["heading_change_deg"] == pytest.approx(
+            ref["heading_change_deg"], rel=1e-12)
+    exact = simulated_metrics(run, (0.8, 3.3))
+    polyfit = simulated_metrics(run, (0.8, 3.3), "polyfit")
+    assert exact["peak_turning_rate_deg_per_s"] != polyfit["peak_turning_rate_deg_per_s"]
+
+
+def test_a_metric_residual_is_the_difference_over_its_noise():
+    sc = coasted_turn(23.0, 0.8, 2.5, name="coast")
+    ref = simulated_metrics(simulate(sc, default_parameters()), (0.8, 3.3))
+    measured = {"heading_change_deg": ref["heading_change_deg"] + 3.0,
+                "average_turning_rate_deg_per_s": ref["average_turning_rate_deg_per_s"] - 1.0}
+    noise = Noise(metrics={"heading_change_deg": 1.5, "average_turning_rate_deg_per_s": 0.25})
+    e = Experiment(sc, metrics=measured, noise=noise)
+    objective = _Objective(FitProblem((e,), ("Cdx",), default_parameters(), bounds=CDX))
+    np.testing.assert_allclose(objective(np.array([default_parameters().Cdx])), [-2.0, 4.0], rtol=1e-6)
+
+
+def test_track_residuals_are_position_and_wrapped_heading_errors_over_their_noise():
+    run = simulate(GLIDE, default_parameters())
+    t = run.t[::5]
+    n = t.size
+    tr = MeasuredTrajectory(t, run.x[::5] + 2e-3, run.y[::5] - 1e-3, run.psi[::5] - 0.05 + 2 * math.pi)
+    e = Experiment(GLIDE, tr, alignment="none", noise=Noise(position_m=1e-3, heading_rad=0.025))
+    objective = _Objective(FitProblem((e,), ("Cdx",), default_parameters(), bounds=CDX))
+    r = objective(np.array([default_parameters().Cdx]))
+    np.testing.assert_allclose(r, np.concatenate([np.full(n, -2.0), np.full(n, 1.0), np.full(n, 2.0)]), atol=1e-5)
+
+
+def test_a_diverging_member_names_the_experiment_and_the_values():
+    sc = glide(InitialState(r=60.0), 1.0, name="fast")
+    e = Experiment(sc, metrics={"speed_BL_per_s": 0.3})
+    problem = FitProblem((e,), ("Cdx", "k"), default_parameters(), bounds=CDX)
+    with pytest.raises(SimulationError, match=r"^experiment 'fast': .*diverged.* \(with Cdx = 0\.2, k = 3\.5\)$"):
+        simulate_observables(problem, np.array([[0.2, 3.5]]))
+    with pytest.raises(SimulationError, match=r" \(with Cdx = 0\.3, k = 3\.5\)$"):  # the member that failed
+        simulate_observables(problem, np.array([[0.2, 3.5], [0.3, 3.5]])[1:])
+
+
+def test_describe_names_a_batch_and_gives_one_members_values():
+    from thunnus.fit.evaluation import _describe
+
+    assert _describe(["k", "Cdx"], np.array([[3.5, 0.1234567]])) == "k = 3.5, Cdx = 0.123457"
+    assert _describe(["k", "Cdx"], np.array([[3.5, 0.2], [3.6, 0.2]])) == "k, Cdx"
+    assert _describe(["k", "Cdx"], np.array([3.5, 0.2])) == "k, Cdx"
+
+
+def test_an_undefined_simulated_metric_is_refused_with_the_values():
+    e = Experiment(steady_swimming(1.0, name="straight"), metrics={"turning_radius_BL": 3.0})
+    problem = FitProblem((e,), ("Cdx",), default_parameters(), bounds=CDX)
+    with pytest.raises(ParameterError, match=re.escape(
+            "experiment 'straight': the simulated turning_radius_BL is inf (no net turn?) with Cdx = "
+            f"{default_parameters().Cdx:.6g}; fit a quantity the run defines (e.g. a turning rate or heading change)")):
+        simulate_observables(problem, np.array([[default_parameters().Cdx]]))
+
+
+# ------------------------------------------------------------------------------------------------
+# the Jacobian and the start of the alignment
+# ------------------------------------------------------------------------------------------------
+
+
+def test_jacobian_agrees_with_central_differences_of_the_residuals():
+    track = _glide_track(cdx=0.2, noise=1e-3, seed=2)
+    e = Experiment(GLIDE, track, alignment="rigid", time_offset_s=0.05, max_time_shift_s=0.3, noise=STATED)
+    problem = FitProblem((e,), ("Cdx", "Cdy"), default_parameters().replace(Cdx=0.2), bounds={**CDX, "Cdy": (0.5, 3)})
+    objective = _Objective(problem)
+    z = np.array([0.21, 1.7, 0.03, 0.01, -0.02, 0.05])
+    lower, upper, _ = _bounds(problem, z)
+    J = objective.jacobian(z, lower, upper)
+    for j, h in enumerate([1e-4, 1e-3, 1e-5, 1e-5, 1e-5, 1e-5]):
+        zp, zm = z.copy(), z.copy()
+        zp[j] += h
+        zm[j] -= h
+        column = (objective(zp) - objective(zm)) / (2 * h)
+        assert np.abs(column).max() > 1.0, j
+        np.testing.assert_allclose(J[:, j], column, rtol=0, atol=2e-3 * np.abs(column).max(), err_msg=str(j))
+
+
+def test_jacobian_steps_stay_inside_the_bounds(monkeypatch):
+    calls = []
+    real = evaluation.simulate_observables
+
+    def spy(problem, values):
+        calls.append(np.array(values, float))
+        return real(problem, values)
+
+    monkeypatch.setattr(evaluation, "simulate_observables", spy)
+    track = _glide_track()
+    problem = FitProblem((Experiment(GLIDE, track, alignment="none", noise=STATED),), ("Cdx", "k"),
+                         default_parameters().replace(Cdx=0.5), bounds=CDX)
+    k_lo, k_hi = problem.bounds["k"]
+    objective = _Objective(problem)
+    lower, upper = np.array([0.05, k_lo]), np.array([0.5, k_hi])
+    for z, expected in (([0.5, 3.5], [[0.5 - 5e-6, 3.5], [0.5, 3.5 + 3.5e-5]]),           # at Cdx's upper bound
+                        ([0.0001, 3.5], [[0.0001 + 0.0045e-5, 3.5], [0.0001, 3.5 + 3.5e-5]])):  # 1 % of the width
+        calls.clear()
+        objective.jacobian(np.array(z), lower, upper)
+        batch = [c for c in calls if c.shape[0] == 2]
+        np.testing.assert_allclose(batch[-1], expected, rtol=1e-12, atol=1e-15)
+    calls.clear()
+    objective.jacobian(np.array([0.2, 3.5]), lower, upper, relative_step=1e-3)
+    np.testing.assert_allclose(calls[-1], [[0.2002, 3.5], [0.2, 3.5035]], rtol=1e-12)
+
+
+def test_rigid_alignment_starts_at_the_rotation_and_shift_that_map_the_model_onto_the_track():
+    run = simulate(GLIDE, default_parameters())
+    dx, dy, dpsi = 0.4, -0.1, 0.3
+    p = (run.x + 1j * run.y - (0.3 + 0.3j)) * np.exp(1j * dpsi) + (0.3 + 0.3j) + (dx + 1j * dy)
+    tr = MeasuredTrajectory(run.t[::4], p.real[::4], p.imag[::4], run.psi[::4] + dpsi)
+    e = Experiment(GLIDE, tr, alignment="rigid", time_offset_s=0.02, noise=STATED)
+    problem = FitProblem((e,), ("Cdx",), default_parameters(), bounds=CDX)
+    objective = _Objective(problem)
+    z = np.array([default_parameters().Cdx, 0.0, 0.0, 0.0, 0.0])
+    _initial_alignment(problem, objective, z)
+    assert z[1] == 0.02
+    # the 0.02 s start offset shifts the model a little: the circular mean absorbs it only roughly
+    np.testing.assert_allclose(z[2:], [dx, dy, dpsi], atol=5e-3)
+    z_exact = z.copy()
+    e0 = Experiment(GLIDE, tr, alignment="rigid", noise=STATED)
+    problem0 = FitProblem((e0,), ("Cdx",), default_parameters(), bounds=CDX)
+    z_exact[1:] = 0.0
+    _initial_alignment(problem0, _Objective(problem0), z_exact)
+    np.testing.assert_allclose(z_exact[1:], [0.0, dx, dy, dpsi], atol=1e-9)
+    result = fit(problem0)
+    assert [a.initial for a in result.alignment] == pytest.approx([0.0, dx, dy, dpsi], abs=1e-9)
+    assert [a.value for a in result.alignment] == pytest.approx([0.0, dx, dy, dpsi], abs=1e-7)
+    assert result.experiments[0].summary["x_offset_m"] == pytest.approx(dx, abs=1e-7)
+    assert result.experiments[0].summary["y_offset_m"] == pytest.approx(dy, abs=1e-7)
+    assert result.experiments[0].summary["heading_offset_rad"] == pytest.approx(dpsi, abs=1e-7)
+
+
+def test_a_time_offset_is_recovered_and_the_curve_is_on_the_tracks_clock():
+    run = simulate(GLIDE.with_overrides(duration_s=2.5), default_parameters())
+    late = 0.15  # the track's clock runs 0.15 s late: model time = track time + 0.15
+    t = np.arange(0.0, 2.0, 0.05)
+    idx = np.searchsorted(run.t, t + late - 1e-9)
+    assert np.allclose(run.t[idx], t + late)
+    tr = MeasuredTrajectory(t, run.x[idx], run.y[idx], run.psi[idx])
+    result = fit(FitProblem((Experiment(GLIDE, tr, max_time_shift_s=0.5, noise=STATED),), ("Cdx",),
+                            default_parameters(), bounds=CDX))
+    (offset,) = result.alignment
+    assert offset.name == "glide.time_offset_s" and offset.value == pytest.approx(late, abs=1e-6)
+    assert offset.lower == -0.5 and offset.upper == 0.5 and offset.initial == 0.0
+    (e,) = result.experiments
+    assert e.summary["time_offset_s"] == pytest.approx(late, abs=1e-6)
+    assert e.curve["t"][0] == pytest.approx(-late, abs=1e-6) and e.curve["t"][-1] == pytest.approx(2.0 - late, abs=1e-6)
+    np.testing.assert_allclose(e.curve["x"][-1], simulate(GLIDE, default_parameters()).x[-1], atol=1e-8)
+
+
+# ------------------------------------------------------------------------------------------------
+# starts, failures and the optimiser's verdict
+# ------------------------------------------------------------------------------------------------
+
+
+def test_extra_starts_are_a_latin_hypercube_within_the_bounds():
+    track = _glide_track()
+    e = Experiment(GLIDE, track, alignment="none", noise=STATED)
+    bounds = {"Cdx": (0.1, 0.3), "Cdy": (0.5, 3.0)}
+    problem = FitProblem((e,), ("Cdx", "Cdy"), default_parameters().replace(Cdx=0.15), bounds=bounds)
+    result = fit(problem, starts=5, seed=3, max_evaluations=2)
+    starts = [s["start"] for s in result.starts]
+    assert len(starts) == 5
+    assert starts[0] == {"Cdx": 0.15, "Cdy": default_parameters().Cdy}
+    for key, (lo, hi) in bounds.items():
+        cells = sorted(int((s[key] - lo) / (hi - lo) * 4) for s in starts[1:])
+        assert cells == [0, 1, 2, 3], key  # one start in each quarter of every range
+    again = fit(problem, starts=5, seed=3, max_evaluations=2)
+    assert [s["start"] for s in again.starts] == starts
+    other = fit(problem, starts=5, seed=4, max_evaluations=2)
+    assert [s["start"] for s in other.starts][1:] != starts[1:]
+    assert all(s["success"] is False for s in result.starts)  # two evaluations do not converge
+    assert all(s["cost"] >= result.cost for s in result.starts)
+    assert result.cost == min(s["cost"] for s in result.starts)
+
+
+def test_an_unconverged_optimiser_is_noted():
+    result = fit(_glide_problem(_glide_track(), start=0.45), max_evaluations=1)
+    assert not result.success
+    assert result.notes[0].startswith("the optimiser stopped before converging (")
+    assert result.notes[0] == f"the optimiser stopped before converging ({result.message.strip()})"
+
+
+def _failing_at(monkeypatch, predicate):
+    """Make the simulator's call site fail for members whose values satisfy ``predicate``."""
+    real = evaluation._run_simulations
+
+    def run(jobs):
+        results, errors = real(jobs)
+        for k, (_, params) in enumerate(jobs):
+            if predicate(params):
+                results[k], errors[k] = None, SimulationError("injected divergence")
+        return results, errors
+
+    monkeypatch.setattr(evaluation, "_run_simulations", run)
+
+
+def test_a_start_that_fails_is_abandoned_with_a_note(monkeypatch):
+    _failing_at(monkeypatch, lambda p: p.Cdy > 1.75)
+    track = _glide_track()
+    e = Experiment(GLIDE, track, alignment="none", noise=STATED)
+    problem = FitProblem((e,), ("Cdx", "Cdy"), default_parameters().replace(Cdx=0.15, Cdy=1.0),
+                         bounds={"Cdx": (0.1, 0.3), "Cdy": (0.5, 3.0)})
+    result = fit(problem, starts=4, seed=0, max_evaluations=3)
+    abandoned = [n for n in result.notes if " was abandoned: " in n]
+    assert 1 <= len(abandoned) <= 3 and len(result.starts) == 4 - len(abandoned)
+    note = abandoned[0]
+    assert re.fullmatch(r"start [234] \(Cdx = [0-9.e-]+, Cdy = [0-9.e-]+\) was abandoned: experiment 'glide': "
+                        r"injected divergence \(with Cdx = [0-9.e-]+, Cdy = [0-9.e-]+\)", note), note
+    assert float(re.search(r"Cdy = ([0-9.e-]+)\)", note).group(1)) > 1.75
+
+
+def test_a_failure_at_the_first_start_is_raised(monkeypatch):
+    _failing_at(monkeypatch, lambda p: p.Cdx > 0.14)
+    with pytest.raises(SimulationError, match="injected divergence"):
+        fit(_glide_problem(_glide_track(), start=0.15), starts=3)
+
+
+@pytest.mark.parametrize("starts, error, message", [
+    (0, ParameterError, "fit.starts = 0: must be a positive integer"),
+    (-2, ParameterError, "fit.starts = -2: must be a positive integer"),
+    (True, ParameterError, "fit.starts = True: must be a positive integer"),
+    (2.0, ParameterError, "fit.starts = 2.0: must be a positive integer"),
+    (1001, LimitError, "fit.starts = 1001: the limit is 1000 starts"),
+])
+def test_bad_starts_are_refused(starts, error, message):
+    with pytest.raises(error, match="^" + re.escape(message) + "$"):
+        fit(_glide_problem(_glide_track()), starts=starts)
+
+
+def test_a_thousand_starts_are_accepted(monkeypatch):
+    # the limit itself is allowed: stop right after the check by failing the first evaluation
+    _failing_at(monkeypatch, lambda p: True)
+    with pytest.raises(SimulationError, match="injected"):
+        fit(_glide_problem(_glide_track()), starts=1000)
+
+
+def test_an_alternative_minimum_within_the_cost_margin_flags_the_parameter(monkeypatch):
+    """Two starts that end at different values with costs within 1 of each other: not identifiable;
+    beyond 1: the better one stands. The optimiser is replaced by one that returns chosen ends."""
+    from types import SimpleNamespace
+
+    track = _glide_track(noise=1e-3, seed=9)
+    problem = _glide_problem(track, start=0.2, bounds={"Cdx": (0.1, 0.3)})
+    best = fit(problem)
+    cdx, se = best.values["Cdx"], best.standard_errors["Cdx"]
+    objective_cost = best.cost
+
+    def run_with(ends_costs):
+        calls = iter(ends_costs)
+
+        def fake(fun, x0, jac, **kw):
+            end, extra = next(calls)
+            x = np.array([end])
+            fun(x)
+            return SimpleNamespace(x=x, cost=objective_cost + extra, jac=jac(x), success=True, message="fake")
+        monkeypatch.setattr(fitpkg, "least_squares", fake)
+        return fit(problem, starts=2)
+
+    # the other end 4 standard errors (and more than 1 % of the width) away, cost 0.9 higher: flagged
+    far = cdx + max(4 * se, 0.003)
+    r = run_with([(cdx, 0.0), (far, 0.9)])
+    (est,) = r.estimates
+    assert r.cost == pytest.approx(objective_cost, rel=1e-9)
+    assert not est.identifiable and f"another start ends at {far:.4g}, fitting as well" in est.note
+    # cost 1.1 higher: not an alternative
+    assert run_with([(cdx, 0.0), (far, 1.1)]).estimates[0].identifiable
+    # within 3 standard errors and within 1 % of the width: the same minimum
+    near = cdx + 0.9 * min(3 * se, 0.002)
+    assert run_with([(cdx, 0.0), (near, 0.0)]).estimates[0].identifiable
+
+
+# ------------------------------------------------------------------------------------------------
+# the inputs: every refusal names what is wrong
+# ------------------------------------------------------------------------------------------------
+
+_SC = glide(InitialState(u=0.1), 2.0, name="g")
+_TR = MeasuredTrajectory(np.linspace(0, 2, 30), np.zeros(30), np.zeros(30), np.zeros(30))
+
+
+def _refused(error, message, build):
+    with pytest.raises(error, match="^" + re.escape(message) + "$"):
+        build()
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"position_m": 0.0}, "noise.position_m = 0.0: must be positive"),
+    ({"heading_rad": -1.0}, "noise.heading_rad = -1.0: must be positive"),
+    ({"heading_rad": math.inf}, "noise.heading_rad = inf: must be a finite number"),
+    ({"position_m": True}, "noise.position_m = True: must be a finite number"),
+    ({"position_m": "1"}, "noise.position_m = '1': must be a finite number"),
+    ({"metrics": {"speed_BL_per_s": 0.0}}, "metric_noise.speed_BL_per_s = 0.0: must be positive"),
+    ({"metrics": {"speed_BL_per_s": math.nan}}, "metric_noise.speed_BL_per_s = nan: must be a finite number"),
+])
+def test_bad_noise_is_refused(kwargs, message):
+    _refused(ParameterError, message, lambda: Noise(**kwargs))
+
+
+def test_noise_defaults():
+    n = Noise()
+    assert (n.position_m, n.heading_rad, n.stated) == (0.005, 0.05, False)
+    assert dict(n.metrics) == dict(DEFAULT_METRIC_NOISE) and n.metrics is not DEFAULT_METRIC_NOISE
+    assert Noise(position_m=1, heading_rad=2).position_m == 1.0  # integers are numbers
+
+
+def test_bad_trajectories_are_refused():
+    z = np.zeros(3)
+    _refused(ParameterError, "trajectory: x must be one-dimensional",
+             lambda: MeasuredTrajectory(z, np.zeros((3, 1)), z, z))
+    _refused(ParameterError, "run.csv: t must be one-dimensional",
+             lambda: MeasuredTrajectory(np.zeros((1, 3)), z, z, z, source="run.csv"))
+    _refused(ParameterError, "run.csv: t, x, y and psi differ in length",
+             lambda: MeasuredTrajectory(z, z, z, np.zeros(4), source="run.csv"))
+    _refused(ParameterError, "trajectory: t, x, y and psi differ in length",
+             lambda: MeasuredTrajectory(z, np.zeros(2), z, z))
+    _refused(ParameterError, "run.csv: point = 'nose': must be cg or mid",
+             lambda: MeasuredTrajectory(z, z, z, z, point="nose", source="run.csv"))
+    _refused(ParameterError, "trajectory: point = 'nose': must be cg or mid",
+             lambda: MeasuredTrajectory(z, z, z, z, point="nose"))
+    tr = MeasuredTrajectory([0, 1, 2], [0, 1, 2], (0, 0, 0), [0, 0, 0], point="mid")
+    assert tr.t.dtype == float and tr.x.tolist() == [0.0, 1.0, 2.0] and tr.point == "mid"
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({}, "experiment 'g': give either a trajectory or metrics"),
+    ({"trajectory": _TR, "metrics": {"speed_BL_per_s": 0.3}}, "experiment 'g': give either a trajectory or metrics"),
+    ({"trajectory": _TR, "alignment": "affine", "name": "x"},
+     "experiment 'x': alignment = 'affine': one of ('none', 'time', 'rigid')"),
+    ({"trajectory": _TR, "time_offset_s": math.nan}, "experiment 'g': time_offset_s = nan: must be a finite number"),
+    ({"trajectory": _TR, "max_time_shift_s": 0.0}, "experiment 'g': max_time_shift_s = 0.0: must be positive"),
+    ({"metrics": {}}, "experiment 'g': metrics is empty"),
+    ({"metrics": {"speed_BL_per_s": math.inf}},
+     "experiment 'g': metrics.speed_BL_per_s = inf: must be a finite number"),
+    ({"metrics": {"speed_BL_per_s": 0.3}, "noise": Noise(metrics={"distance_m": 0.1})},
+     "experiment 'g': metric_noise.speed_BL_per_s: missing"),
+    ({"metrics": {"speed_BL_per_s": 0.3}, "metrics_window_s": (1.0, 1.0)},
+     "experiment 'g': metrics_window_s = [1.0, 1.0]: must lie within 0..2 s, start < end"),
+    ({"metrics": {"speed_BL_per_s": 0.3}, "metrics_window_s": (-0.1, 1.0)},
+     "experiment 'g': metrics_window_s = [-0.1, 1.0]: must lie within 0..2 s, start < end"),
+    ({"metrics": {"speed_BL_per_s": 0.3}, "metrics_window_s": (0.5, 2.01)},
+     "experiment 'g': metrics_window_s = [0.5, 2.01]: must lie within 0..2 s, start < end"),
+    ({"metrics": {"speed_BL_per_s": 0.3}, "metrics_window_s": (math.nan, 1.0)},
+     "experiment 'g': metrics_window_s = [nan, 1.0]: must lie within 0..2 s, start < end"),
+    ({"metrics": {"speed_BL_per_s": 0.3}, "metrics_window_s": (0.0, math.inf)},
+     "experiment 'g': metrics_window_s = [0.0, inf]: must lie within 0..2 s, start < end"),
+])
+def test_bad_experiments_are_refused(kwargs, message):
+    _refused(ParameterError, message, lambda: Experiment(_SC, **kwargs))
+
+
+def test_an_unfittable_metric_lists_the_fittable_ones():
+    _refused(ParameterError, "experiment 'g': metrics.duration_s: not a fittable metric (one of "
+             "distance_m, speed_BL_per_s, heading_change_deg, average_turning_rate_deg_per_s, "
+             "peak_turning_rate_deg_per_s, turning_radius_BL, turning_radius_circle_fit_BL)",
+             lambda: Experiment(_SC, metrics={"duration_s": 2.0}))
+
+
+def test_experiment_defaults_and_the_window_at_the_ends():
+    e = Experiment(_SC, metrics={"speed_BL_per_s": 0.3}, metrics_window_s=[0, 2])
+    assert e.metrics_window_s == (0.0, 2.0) and e.name == "g" and e.n_nuisance == 0
+    assert e.alignment == "time" and e.time_offset_s == 0.0 and e.max_time_shift_s == 1.0
+    assert e.noise is fitpkg.DEFAULT_NOISE and Experiment(_SC, _TR, name="own").name == "own"
+    metrics = {"speed_BL_per_s": 0.3}
+    assert Experiment(_SC, metrics=metrics).metrics is not metrics
+    assert [Experiment(_SC, _TR, alignment=a).n_nuisance for a in ("none", "time", "rigid")] == [0, 1, 4]
+
+
+def _problem(**kwargs):
+    base = {"experiments": (Experiment(_SC, _TR),), "free": ("Cdx",), "parameters": default_parameters(),
+            "bounds": CDX}
+    return FitProblem(**{**base, **kwargs})
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    ({"experiments": ()}, "fit: no experiments"),
+    ({"free": ()}, "fit.free: no parameters to estimate"),
+    ({"free": ("Cdx", "Cdx")}, "fit.free: a key is listed twice"),
+    ({"free": ("Cdx", "kk")}, "fit.free: unknown parameter 'kk'"),
+    ({"bounds": {**CDX, "k": (3.0, 4.0)}}, "fit.bounds.k: not a free parameter"),
+    ({"bounds": {"Cdx": (0.5, 0.05)}}, "fit.bounds.Cdx = [0.5, 0.05]: must be finite with low < high"),
+    ({"bounds": {"Cdx": (0.2, 0.2)}}, "fit.bounds.Cdx = [0.2, 0.2]: must be finite with low < high"),
+    ({"bounds": {"Cdx": (0.05, math.inf)}}, "fit.bounds.Cdx = [0.05, inf]: must be finite with low < high"),
+    ({"bounds": {"Cdx": (-math.inf, 0.5)}}, "fit.bounds.Cdx = [-inf, 0.5]: must be finite with low < high"),
+    ({"bounds": {"Cdx": (0.2, 0.5)}}, "fit.free: the start value of 'Cdx' (0.15) lies outside its bounds "
+                                      "[0.2, 0.5]; set a start value inside them"),
+    ({"bounds": {"Cdx": (0.05, 0.1)}}, "fit.free: the start value of 'Cdx' (0.15) lies outside its bounds "
+                                       "[0.05, 0.1]; set a start value inside them"),
+    ({"free": ("Cdy",), "bounds": {}}, "fit.free: parameter 'Cdy' has no defensible range in the parameter set; "
+                                       "give one in [fit.bounds] (Cdy = [low, high])"),
+    ({"metrics_method": "video"}, "fit.metrics_method = 'video': one of exact, polyfit"),
+    ({"model": "tuna"}, "fit.model = 'tuna': unknown model (one of paper, consistent)"),
+    ({"experiments": (Experiment(_SC, _TR), Experiment(_SC, _TR))},
+     "fit: two experiments have the same name; name them"),
+    ({"experiments": (Experiment(glide(InitialState(u=0.1), 2.0, name="o", parameter_overrides={"Cdx": 0.3}), _TR),)},
+     "experiment 'o': its scenario's [parameters] sets the free parameter 'Cdx'"),
+])
+def test_bad_problems_are_refused(kwargs, message):
+    _refused(ParameterError, message, lambda: _problem(**kwargs))
+
+
+def test_problem_bounds_default_to_the_defensible_range_and_accept_their_ends():
+    from thunnus.parameters import parameter_info
+
+    ranges = {i.key: i.defensible_range for i in parameter_info()}
+    p = _problem(free=("k", "Cdx"), bounds=CDX)
+    assert p.bounds == {"k": tuple(map(float, ranges["k"])), "Cdx": (0.05, 0.5)}
+    assert default_parameters().Cdx == 0.15
+    assert _problem(bounds={"Cdx": (0.15, 0.5)}).bounds["Cdx"] == (0.15, 0.5)  # the start on a bound is inside
+    assert _problem(bounds={"Cdx": (0.05, 0.15)}).bounds["Cdx"] == (0.05, 0.15)
+    assert _problem(free=["Cdx"], experiments=[Experiment(_SC, _TR)]).free == ("Cdx",)
+    assert isinstance(_problem(experiments=[Experiment(_SC, _TR)]).experiments, tuple)
+    ok = Experiment(glide(InitialState(u=0.1), 2.0, name="o", parameter_overrides={"Cdy": 1.2}), _TR)
+    assert _problem(experiments=(ok,)).experiments == (ok,)
+    assert [e.key for e in parameter_info()]  # the set has keys
+
+
+def test_a_free_value_the_robot_cannot_have_names_the_fit():
+    p = _problem(bounds={"Cdx": (-1.0, 1.0)})
+    with pytest.raises(ParameterError, match=r"^fit: parameter 'Cdx' = -0\.1"):
+        p.parameters_for([-0.1])
+
+
+def test_too_few_track_samples_are_refused_with_the_counts():
+    # track times -0.25, 0, ..., 2.5 (step 0.25): with the offset 0.25, the model times 0 .. 2 are the first 9
+    tr = MeasuredTrajectory(np.linspace(-0.25, 2.5, 12), np.zeros(12), np.zeros(12), np.zeros(12), source="run.csv")
+    e = Experiment(_SC, tr, time_offset_s=0.25)
+    _refused(ParameterError, "experiment 'g' (run.csv): 9 valid samples (of 12) within the scenario's 0..2 s "
+             "(time offset 0.25 s); need at least 10", lambda: _Objective(_problem(experiments=(e,))))
+    t10 = MeasuredTrajectory(np.linspace(0.0, 2.0, 10), np.zeros(10), np.zeros(10), np.zeros(10))
+    assert _Objective(_problem(experiments=(Experiment(_SC, t10),))).n == 2
+    t9 = MeasuredTrajectory(np.linspace(0.0, 2.0, 9), np.zeros(9), np.zeros(9), np.zeros(9))
+    _refused(ParameterError, "experiment 'g' (track): 9 valid samples (of 9) within the scenario's 0..2 s "
+             "(time offset 0 s); need at least 10", lambda: _Objective(_problem(experiments=(Experiment(_SC, t9),))))
+
+
+def test_the_objective_counts_its_unknowns_and_caches_one_evaluation():
+    exps = (Experiment(glide(InitialState(u=0.1), 2.0, name="a"), _TR, alignment="rigid"),
+            Experiment(glide(InitialState(u=0.1), 2.0, name="m"), metrics={"speed_BL_per_s": 0.3}),
+            Experiment(glide(InitialState(u=0.1), 2.0, name="b"), _TR, alignment="time"))
+    objective = _Objective(_problem(experiments=exps, free=("Cdx", "k"), bounds=CDX))
+    assert objective.n_free == 2 and objective.n == 7
+    assert objective.slices == [slice(2, 6), slice(6, 6), slice(6, 7)]
+    assert objective.index[1] is None and objective.index[0].tolist() == list(range(30))
+    z = np.array([0.2, 3.5, 0.0, 0.0, 0.0, 0.0, 0.0])
+    r = objective(z)
+    assert r.size == 3 * 30 + 1 + 3 * 30 and objective.evaluations == 1
+    objective(z + np.r_[0, 0, 0.01, 0, 0, 0, 0.02])  # only alignment unknowns change: no new run
+    assert objective.evaluations == 1
+    objective(z + np.r_[0.01, 0, 0, 0, 0, 0, 0])
+    assert objective.evaluations == 2
