@@ -19,6 +19,7 @@ import thunnus.fit as fitpkg
 import thunnus.fit.evaluation as evaluation
 from thunnus.errors import LimitError, ParameterError, SimulationError
 from thunnus.fit import (
+    CORRELATION_LIMIT,
     DEFAULT_METRIC_NOISE,
     Experiment,
     FitProblem,
@@ -1028,3 +1029,74 @@ def test_the_objective_counts_its_unknowns_and_caches_one_evaluation():
     assert objective.evaluations == 1
     objective(z + np.r_[0.01, 0, 0, 0, 0, 0, 0])
     assert objective.evaluations == 2
+
+
+# ------------------------------------------------------------------------------------------------
+# what the data cannot determine, in whole fits
+# ------------------------------------------------------------------------------------------------
+
+
+def test_a_straight_glide_cannot_separate_the_drag_from_the_mass():
+    """In a straight glide (m + m11) du/dt = -drag(Cdx, u): the run fixes Cdx / (m + m11) only, which near
+    the truth is the power law Cdx * m^(-m / (m + m11)); the fit must say so."""
+    p = default_parameters()
+    sc = glide(InitialState(u=0.12), 1.0, name="g")
+    run = simulate(sc, p)
+    rng = np.random.default_rng(0)
+    n = run.t[::4].size
+    tr = MeasuredTrajectory(run.t[::4], run.x[::4] + 1e-3 * rng.normal(size=n), run.y[::4] + 1e-3 * rng.normal(size=n),
+                            run.psi[::4] + 1e-2 * rng.normal(size=n))
+    result = fit(FitProblem((Experiment(sc, tr, alignment="none", noise=STATED),), ("Cdx", "m"), p,
+                            bounds={"Cdx": (0.05, 0.5), "m": (p.m / 2, 2 * p.m)}))
+    assert not result.identifiable and all(not e.identifiable for e in result.estimates)
+    (group,) = result.groups
+    assert group["names"] == ["Cdx", "m"] and group["correlation"] > CORRELATION_LIMIT
+    exponent = float(group["determined"].removeprefix("Cdx * m^"))
+    assert exponent == pytest.approx(-p.m / (p.m + p.m11), abs=2e-3)
+    fitted = result.values["Cdx"] * result.values["m"] ** exponent  # the exponent as printed, to 3 digits
+    assert group["determined_value"] == pytest.approx(fitted, rel=1e-3)
+    rel = group["determined_relative_standard_error"]
+    assert 1e-3 < rel < 0.05 and group["determined_value"] == pytest.approx(p.Cdx * p.m**exponent, rel=3 * rel)
+    cdx, m = result.estimates
+    assert f"correlation +{group['correlation']:.3f} with m" in cdx.note
+    assert f"correlation +{group['correlation']:.3f} with Cdx" in m.note
+    assert "% of the value" in cdx.note
+    assert "cannot separate Cdx and m" in result.summary_line()
+    assert any(n.startswith("Cdx is not identifiable from these experiments: correlation") for n in result.notes)
+
+
+def test_a_poorly_determined_estimate_is_flagged_by_its_relative_error():
+    p = default_parameters()
+    track = _glide_track(noise=1e-2, seed=4)
+    e = Experiment(GLIDE, track, alignment="none", noise=Noise(position_m=1e-2, heading_rad=0.1, stated=True))
+    result = fit(FitProblem((e,), ("Cdx", "Cdy"), p.replace(Cdx=0.2), bounds={"Cdx": (0.05, 0.5), "Cdy": (0.5, 6.0)}))
+    cdx, cdy = result.estimates
+    rel = cdy.standard_error / cdy.value
+    assert rel > 0.5 and not cdy.identifiable
+    assert cdy.note == f"standard error {100 * rel:.0f} % of the value"
+    assert cdx.identifiable == (cdx.standard_error / cdx.value <= 0.5)
+    assert result.notes[-1] == f"Cdy is not identifiable from these experiments: {cdy.note}"
+
+
+@pytest.mark.parametrize("stated", [True, False])
+def test_no_degrees_of_freedom(stated):
+    sc = steady_swimming(3.0, name="s")
+    speed = simulated_metrics(simulate(sc, default_parameters()), (1.0, 3.0))["speed_BL_per_s"]
+    e = Experiment(sc, metrics={"speed_BL_per_s": speed * 1.01}, metrics_window_s=(1.0, 3.0),
+                   noise=Noise(metrics={"speed_BL_per_s": 0.005}, stated=stated))
+    result = fit(FitProblem((e,), ("k",), default_parameters()))
+    assert result.n_residuals == 1 and math.isnan(result.reduced_chi_square)
+    assert result.experiments[0].summary["metrics"]["speed_BL_per_s"]["fitted"] == pytest.approx(speed * 1.01,
+                                                                                                  rel=1e-6)
+    note = ("1 residuals for 1 unknowns leave no degrees of freedom to estimate the noise, and not every noise "
+            "level was stated: no standard errors (state the noise)")
+    if stated:
+        assert math.isfinite(result.standard_errors["k"]) and note not in result.notes
+        assert result.estimates[0].identifiable
+    else:
+        assert math.isnan(result.standard_errors["k"]) and result.notes[0] == note
+        assert result.covariance_rule == "scaled by the residual variance"
+    s = result.experiments[0].summary["metrics"]["speed_BL_per_s"]
+    assert s["measured"] == speed * 1.01 and s["noise"] == 0.005
+    assert s["residual"] == pytest.approx(s["fitted"] - s["measured"], abs=1e-15)
+    assert result.experiments[0].kind == "metrics" and result.experiments[0].n_residuals == 1
