@@ -655,7 +655,8 @@ def test_jacobian_agrees_with_central_differences_of_the_residuals():
         zm[j] -= h
         column = (objective(zp) - objective(zm)) / (2 * h)
         assert np.abs(column).max() > 1.0, j
-        np.testing.assert_allclose(J[:, j], column, rtol=0, atol=2e-3 * np.abs(column).max(), err_msg=str(j))
+        np.testing.assert_allclose(J[:, j], column, rtol=0, atol=(1e-4 if j < 2 else 1e-6) * np.abs(column).max(),
+                                   err_msg=str(j))
 
 
 def test_jacobian_steps_stay_inside_the_bounds(monkeypatch):
@@ -1100,3 +1101,82 @@ def test_no_degrees_of_freedom(stated):
     assert s["measured"] == speed * 1.01 and s["noise"] == 0.005
     assert s["residual"] == pytest.approx(s["fitted"] - s["measured"], abs=1e-15)
     assert result.experiments[0].kind == "metrics" and result.experiments[0].n_residuals == 1
+
+
+def test_observables_take_one_vector_as_a_batch_of_one():
+    problem = _glide_problem(_glide_track())
+    (run,) = simulate_observables(problem, [0.2])[0]
+    ref = simulate(GLIDE, default_parameters().replace(Cdx=0.2))
+    np.testing.assert_allclose(run.x, ref.x, atol=1e-8)
+    two = simulate_observables(problem, np.array([[0.2], [0.3]]))
+    assert len(two) == 2 and np.abs(two[0][0].x - two[1][0].x).max() > 1e-4
+
+
+def test_the_model_named_is_every_experiments_own_when_the_fit_names_none():
+    exps = (Experiment(GLIDE.with_overrides(model="paper", name="p"), _glide_track(), alignment="none", noise=STATED),
+            Experiment(GLIDE.with_overrides(model="consistent", name="c"), _glide_track(), alignment="none",
+                       noise=STATED))
+    result = fit(FitProblem(exps, ("Cdx",), default_parameters(), bounds=CDX), max_evaluations=3)
+    assert result.model == "consistent, paper"
+    assert fit(FitProblem(exps, ("Cdx",), default_parameters(), bounds=CDX, model="paper"),
+               max_evaluations=3).model == "paper"
+
+
+def test_fit_json_of_a_fit():
+    result = fit(_glide_problem(_glide_track(noise=1e-3, seed=11)))
+    d = result.to_dict()
+    assert d["model"] == "consistent" and d["cost"] == result.cost and d["n_residuals"] == result.n_residuals
+    assert d["parameters"]["Cdx"] == result.estimates[0].to_dict() and d["alignment"] == {}
+    assert d["correlation"]["names"] == ["Cdx"] and d["correlation"]["matrix"] is result.correlation
+    assert d["identifiable"] is True and d["not_separable"] == [] and d["notes"] == []
+    assert d["reduced_chi_square"] == result.reduced_chi_square and d["covariance_rule"] == "stated noise"
+    glide_entry = d["experiments"]["glide"]
+    assert glide_entry["kind"] == "trajectory" and glide_entry["n_residuals"] == result.n_residuals
+    assert glide_entry["cost"] == result.experiments[0].cost
+    assert glide_entry["rms_position_error_m"] == result.experiments[0].summary["rms_position_error_m"]
+    assert d["optimizer"]["function_evaluations"] == result.n_evaluations > 1
+    assert d["optimizer"]["success"] is True and d["optimizer"]["message"] == result.message
+
+
+def test_serially_correlated_residuals_of_a_fit_are_noted():
+    track = _glide_track()
+    wobble = 3e-3 * np.sin(2 * np.pi * track.t / 1.0)  # a slow systematic error, far above the 1 mm noise
+    tr = MeasuredTrajectory(track.t, track.x + wobble, track.y, track.psi)
+    result = fit(_glide_problem(tr))
+    (note,) = [n for n in result.notes if "serially correlated" in n]
+    rho = result.experiments[0].summary["residual_lag1_autocorrelation"]["x"]
+    assert rho > 0.8 and note.startswith(f"the residuals of 'glide' are serially correlated (lag-one autocorrelation "
+                                         f"{rho:.2f})")
+
+
+def test_a_rough_response_is_noted(monkeypatch):
+    monkeypatch.setattr(fitpkg, "_roughness", lambda fine, coarse: {0: 0.337})
+    result = fit(_glide_problem(_glide_track()))
+    (est,) = result.estimates
+    assert not est.identifiable
+    assert est.note == ("the model does not respond smoothly to it here (derivatives over relative steps of 1e-5 and "
+                        "1e-3 differ by 34 %), so its standard error is unreliable")
+    # the second look uses the larger step at the solution
+    seen = []
+    monkeypatch.setattr(fitpkg, "_roughness", lambda fine, coarse: seen.append((fine, coarse)) or {})
+    fit(_glide_problem(_glide_track()))
+    ((fine, coarse),) = seen
+    np.testing.assert_allclose(fine, coarse, rtol=1e-3)
+    assert np.abs(fine - coarse).max() > 1e-9 * np.abs(fine).max()  # two different steps
+
+
+def test_an_infinite_standard_error_without_another_reason_says_so(monkeypatch):
+    import thunnus.fit.results as results
+
+    real = results._covariance
+
+    def blind_without_direction(J, scale):
+        cov, pinv, blind = real(J, scale)
+        cov = cov.copy()
+        cov[0, 0] = np.inf
+        return cov, pinv, blind[:0]
+
+    monkeypatch.setattr(results, "_covariance", blind_without_direction)
+    result = fit(_glide_problem(_glide_track()))
+    (est,) = result.estimates
+    assert math.isinf(est.standard_error) and est.note == "no finite standard error" and not est.identifiable
