@@ -278,7 +278,8 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     var0 = np.diag(cov)
     with np.errstate(invalid="ignore", divide="ignore"):
         corr = cov / np.sqrt(np.outer(var0, var0))  # the correlation does not depend on the noise scale
-    corr[~np.isfinite(corr)] = np.nan
+    unseen = ~np.isfinite(var0)  # 0 / inf is 0, but the correlation with an unconstrained estimate is undefined
+    corr[~np.isfinite(corr) | unseen[:, None] | unseen[None, :]] = np.nan
     np.fill_diagonal(corr, [1.0 if math.isfinite(v) else math.nan for v in var0])
     if math.isfinite(factor):
         cov, pinv = cov * factor, pinv * factor
