@@ -1180,3 +1180,16 @@ def test_an_infinite_standard_error_without_another_reason_says_so(monkeypatch):
     result = fit(_glide_problem(_glide_track()))
     (est,) = result.estimates
     assert math.isinf(est.standard_error) and est.note == "no finite standard error" and not est.identifiable
+
+
+def test_the_correlation_with_an_unconstrained_estimate_is_undefined():
+    """k (the swimming boundary-layer factor) has no effect on a glide: its variance is infinite, so its
+    correlation with every other estimate is NaN (fit.json: null), not 0 as ``0 / inf`` would give."""
+    e = Experiment(GLIDE, _glide_track(noise=1e-3, seed=5), alignment="time", noise=STATED)
+    result = fit(FitProblem((e,), ("Cdx", "k"), default_parameters(), bounds=CDX))
+    assert result.correlation_names == ("Cdx", "k", "glide.time_offset_s")
+    assert math.isinf(result.standard_errors["k"])
+    corr = result.correlation
+    assert np.isnan(corr[1]).all() and np.isnan(corr[:, 1]).all()
+    assert corr[0, 0] == 1.0 and corr[2, 2] == 1.0 and corr[0, 2] == pytest.approx(corr[2, 0], rel=1e-12)
+    assert 0.0 < abs(corr[0, 2]) < 1.0
