@@ -284,8 +284,8 @@ def test_a_blind_pair_reports_the_product_it_leaves_unchanged():
     assert g["determined_relative_standard_error"] == pytest.approx(math.sqrt(1e-4 + 0.75**2 * 4e-4), rel=1e-12)
     three = _blind_group(["k", "Cdx", "t"], [0, 1, 2], np.array([0.5, 0.5, 0.7]), z, pinv)
     assert three == {"names": ["k", "Cdx", "t"], "correlation": None}
-    negative = _blind_group(["k", "Cdx", "t"], [0, 1], v, np.array([3.6, -0.18, 1.0]), pinv)
-    assert "determined" not in negative
+    for z_bad in ((3.6, -0.18, 1.0), (0.0, 0.18, 1.0), (3.6, 0.0, 1.0)):  # no power law through zero
+        assert "determined" not in _blind_group(["k", "Cdx", "t"], [0, 1], v, np.array(z_bad), pinv), z_bad
 
 
 def test_lag_one_autocorrelation_by_hand():
@@ -1193,3 +1193,28 @@ def test_the_correlation_with_an_unconstrained_estimate_is_undefined():
     assert np.isnan(corr[1]).all() and np.isnan(corr[:, 1]).all()
     assert corr[0, 0] == 1.0 and corr[2, 2] == 1.0 and corr[0, 2] == pytest.approx(corr[2, 0], rel=1e-12)
     assert 0.0 < abs(corr[0, 2]) < 1.0
+
+
+def test_a_blind_pair_in_a_fit_is_named_with_the_power_law(monkeypatch):
+    """A direction the data do not see, injected into the covariance step of a real fit: both estimates
+    get infinite standard errors, a note naming the pair, and a group with the power law left unchanged."""
+    import thunnus.fit.results as results
+
+    real = results._covariance
+
+    def with_blind_pair(J, scale):
+        cov, pinv, _ = real(J, scale)
+        cov = cov.copy()
+        cov[0, 0] = cov[1, 1] = np.inf
+        return cov, pinv, np.array([[0.6, -0.8]])
+
+    monkeypatch.setattr(results, "_covariance", with_blind_pair)
+    e = Experiment(GLIDE, _glide_track(), alignment="none", noise=STATED)
+    result = fit(FitProblem((e,), ("Cdx", "Cdy"), default_parameters(), bounds={**CDX, "Cdy": (0.5, 3.0)}))
+    cdx, cdy = result.estimates
+    why = "the data do not constrain it (a direction of zero sensitivity: Cdx, Cdy)"
+    assert cdx.note == why and cdy.note == why and not result.identifiable
+    (group,) = result.groups
+    assert group["names"] == ["Cdx", "Cdy"] and group["determined"] == "Cdx * Cdy^0.75"
+    assert group["determined_value"] == pytest.approx(cdx.value * cdy.value**0.75, rel=1e-12)
+    assert "cannot separate Cdx and Cdy" in result.summary_line()
