@@ -329,6 +329,10 @@ def test_roughness_reports_the_relative_disagreement():
     small = np.array([[1.0, 2e-6], [0.0, 0.0]])  # 2e-6 is above 1e-6 of the largest column: checked
     assert _roughness(small, np.array([[1.0, 0.0], [0.0, 0.0]])) == {1: pytest.approx(1.0)}
     assert _roughness(np.zeros((3, 0)), np.zeros((3, 0))) == {}
+    # the floor is relative to the largest column (norm 10 here): a column of norm 5e-6 is below 1e-6 of it
+    fine = np.array([[6.0, 0.0], [8.0, 0.0]])
+    assert _roughness(fine, np.array([[6.0, 5e-6], [8.0, 0.0]])) == {}
+    assert _roughness(fine, np.array([[6.0, 2e-5], [8.0, 0.0]])) == {1: pytest.approx(1.0)}
 
 
 def _estimate(name="k", value=2.0, se=0.5, hit=None, identifiable=True, note=""):
