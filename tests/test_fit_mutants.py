@@ -408,8 +408,8 @@ def _glide_problem(track, noise=STATED, bounds=CDX, start=0.15, **kw):
                       default_parameters().replace(Cdx=start), bounds=bounds, **kw)
 
 
-@pytest.fixture(scope="module")
-def noisy_glide():
+@pytest.fixture
+def noisy_glide():  # not module-scoped: mutmut maps a function to the tests that call it, not to a cached fixture
     track = _glide_track(noise=1e-3, seed=11)
     return track, fit(_glide_problem(track))
 
