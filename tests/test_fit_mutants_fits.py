@@ -383,6 +383,20 @@ def test_rigid_alignment_starts_at_the_rotation_and_shift_that_map_the_model_ont
     assert result.experiments[0].summary["heading_offset_rad"] == pytest.approx(dpsi, abs=1e-7)
 
 
+def test_start_values_of_a_time_offset_alone_need_no_simulation(monkeypatch):
+    # only a rigid alignment's start values come from the model's run; before, every start simulated
+    run = simulate(GLIDE, default_parameters())
+    tr = MeasuredTrajectory(run.t[::4], run.x[::4], run.y[::4], run.psi[::4])
+    problem = FitProblem((Experiment(GLIDE, tr, time_offset_s=0.03, noise=STATED),), ("Cdx",),
+                         default_parameters(), bounds=CDX)
+    objective = _Objective(problem)
+    calls = []
+    monkeypatch.setattr(evaluation, "simulate_observables", lambda *a: calls.append(a))
+    z = np.array([default_parameters().Cdx, 0.0])
+    _initial_alignment(problem, objective, z)
+    assert calls == [] and z[1] == 0.03
+
+
 def test_a_time_offset_is_recovered_and_the_curve_is_on_the_tracks_clock():
     run = simulate(GLIDE.with_overrides(duration_s=2.5), default_parameters())
     late = 0.15  # the track's clock runs 0.15 s late: model time = track time + 0.15

@@ -287,8 +287,10 @@ class _Objective:
 def _initial_alignment(problem: FitProblem, objective: _Objective, z: np.ndarray) -> None:
     """Start values of the alignment unknowns: the offset guesses, and for a rigid alignment the
     rotation and shift that best map the model's fitted samples (at the start values) onto the
-    track's: the circular mean of the heading differences, then the mean position difference."""
-    observed = objective.observables(z[: objective.n_free])
+    track's: the circular mean of the heading differences, then the mean position difference. The
+    model is simulated at the start values only when some experiment has a rigid alignment."""
+    rigid = any(e.n_nuisance == 4 for e in problem.experiments)
+    observed = objective.observables(z[: objective.n_free]) if rigid else [None] * len(problem.experiments)
     for e, obs, sl, idx in zip(problem.experiments, observed, objective.slices, objective.index):
         if e.n_nuisance == 0:
             continue
