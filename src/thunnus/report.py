@@ -228,13 +228,18 @@ def write_reproduction(rep: PaperReproduction, out_dir: str | os.PathLike[str],
     return Path(out_dir)
 
 
+def _first_names(names: list[str]) -> str:
+    """Up to three run names for a one-line warning, with ``...`` when there are more."""
+    return ", ".join(names[:3]) + (", ..." if len(names) > 3 else "")
+
+
 def servo_warning(rep: PaperReproduction) -> str | None:
     """One line naming the runs of a reproduction whose gait saturates the servo, or None."""
     saturated = [name for name, s in rep.servo_checks.items() if s.saturated]
     if not saturated:
         return None
     return (f"the gait of {len(saturated)} of the reproduction's runs saturates the servo "
-            f"({', '.join(saturated[:3])}{', ...' if len(saturated) > 3 else ''}); report.md lists them")
+            f"({_first_names(saturated)}); report.md lists them")
 
 
 def _servo_lines(rep: PaperReproduction) -> list[str]:
@@ -256,7 +261,7 @@ def tank_warning(rep: PaperReproduction) -> str | None:
         return None
     p = rep.parameters
     return (f"{len(leaving)} of the reproduction's runs leave the {p.tank_length:g} m x {p.tank_width:g} m tank "
-            f"({', '.join(leaving[:3])}{', ...' if len(leaving) > 3 else ''}); report.md lists them")
+            f"({_first_names(leaving)}); report.md lists them")
 
 
 def _tank_lines(rep: PaperReproduction) -> list[str]:
