@@ -23,7 +23,7 @@ from thunnus.video.source import FrameSource, FrameStore
 from thunnus.video.tracking.assemble import FrameNotes, assemble_track, split_nearby
 from thunnus.video.tracking.background import BackgroundModel, choose_background
 from thunnus.video.tracking.framerate import frame_rate_check
-from thunnus.video.tracking.options import TrackerOptions
+from thunnus.video.tracking.options import MAX_BACKGROUND_SAMPLES, TrackerOptions
 from thunnus.video.tracking.result import ProblemKind, Track
 from thunnus.video.tracking.segmentation import MIN_AREA_PX, Measurement, count_groups, measure, signal
 
@@ -59,7 +59,7 @@ def _check_background_work(requested: int, frame_count: int, width_px: int, heig
     pixels = float(width_px) * float(height_px)
     check_work(f"--background-samples = {requested} (frames of {width_px} x {height_px} px)", samples=used,
                bytes_=pixels * (used * _BACKGROUND_BYTES_PER_SAMPLE_PIXEL + _BACKGROUND_BYTES_PER_PIXEL),
-               sample_limit=max(int(requested), 1), sample_word="background frames")
+               sample_limit=MAX_BACKGROUND_SAMPLES, sample_word="background frames")
 
 
 class _Prepared:
