@@ -17,6 +17,7 @@ import pytest
 
 import thunnus.fit as fitpkg
 import thunnus.fit.evaluation as evaluation
+from test_fit_mutants import CDX, STATED  # the same bounds and stated noise as the unit-level tests
 from thunnus.errors import LimitError, ParameterError, SimulationError
 from thunnus.fit import (
     CORRELATION_LIMIT,
@@ -33,10 +34,6 @@ from thunnus.metrics import maneuver_metrics, simulated_run_metrics
 from thunnus.parameters import default_parameters
 from thunnus.scenarios import InitialState, coasted_turn, glide, steady_swimming
 from thunnus.simulation import simulate
-
-CDX = {"Cdx": (0.05, 0.5)}
-STATED = Noise(position_m=1e-3, heading_rad=1e-2, stated=True)
-
 
 # ------------------------------------------------------------------------------------------------
 # the fit on small simulated problems
