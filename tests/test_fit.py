@@ -277,6 +277,22 @@ def test_cli_diverging_scenario_exits_2(tmp_path, capsys):
     assert code == 2 and "diverged" in err and "experiment 'fast'" in err and not out.exists()
 
 
+def test_cli_notes_are_warnings_on_stderr_and_in_the_summary(tmp_path, capsys):
+    """A fit the data cannot settle (k and Cdx from one steady speed) says so: each note of fit.json is a
+    warning line naming the FIT file, and the summary line ends in a WARNING. Before, the summary only
+    counted the notes in brackets and nothing went to stderr."""
+    (tmp_path / "steady.toml").write_text('[scenario]\nkind = "steady"\nduration_s = 6.0\n')
+    fit_file = tmp_path / "fit.toml"
+    fit_file.write_text('[fit]\nfree = ["k", "Cdx"]\n[fit.bounds]\nCdx = [0.05, 0.5]\n[[experiment]]\n'
+                        'scenario = "steady.toml"\nmetrics = { speed_BL_per_s = 0.37 }\n')
+    assert main(["fit", str(fit_file), "--out", str(tmp_path / "out"), "--no-plots"]) == 0
+    out, err = capsys.readouterr()
+    notes = json.loads((tmp_path / "out" / "fit.json").read_text())["notes"]
+    assert len(notes) == 3 and any("k is not identifiable" in n for n in notes)
+    assert err.splitlines() == [f"thunnus: warning: {fit_file}: {n}" for n in notes]
+    assert out.strip().endswith("; WARNING: 3 note(s) in fit.json") and out.count("WARNING") == 1, out
+
+
 def test_cli_output_is_refused_unless_thunnus_wrote_it(example_run, tmp_path, capsys):
     foreign = tmp_path / "mine"
     foreign.mkdir()

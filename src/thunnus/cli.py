@@ -10,6 +10,7 @@ from typing import Annotated
 
 import typer
 
+from thunnus.console import Doubt, report_outcome
 from thunnus.errors import ThunnusError
 
 app = typer.Typer(
@@ -210,8 +211,9 @@ def simulate_command(
             metrics = measure(result, scenario)
         tank = run_tank_check(result, params)
         servo = pulse_schedule(result, params).saturation
-        warnings = ([] if tank.inside else [f"the robot {tank.message()}"]) + (
-            [servo_saturation_warning(servo, scenario.model)] if servo.saturated else [])
+        doubts = ([] if tank.inside else [(f"the robot {tank.message()}", "leaves the tank")]) + (
+            [(servo_saturation_warning(servo, scenario.model), "servo saturated")] if servo.saturated else [])
+        warnings = [text for text, _ in doubts]
         write_run_dir(result, staging)
         write_json(staging / "metrics.json", {**with_polyfit(metrics, measure_polyfit(result, scenario)),
                                               "model": scenario.model, "units": "m",
@@ -226,12 +228,10 @@ def simulate_command(
             series = [series_from_result(result, scenario.name)]
             worker.draw([("figure_trajectories", (series,), {"title": scenario.name}, staging / "trajectory.png"),
                          ("figure_headings", (series,), {"title": scenario.name}, staging / "heading.png")])
-    for warning in warnings:
-        typer.echo(f"thunnus: warning: {scenario_file}: {warning}", err=True)
-    typer.echo(f"wrote {out}: distance {metrics.distance_m:.3f} m, speed {metrics.speed_BL_per_s:.3f} BL/s, "
-               f"turning rate {metrics.average_turning_rate_deg_per_s:.2f} deg/s, "
-               f"radius {metrics.turning_radius_BL:.3g} BL" + ("" if tank.inside else "; WARNING: leaves the tank")
-               + ("; WARNING: servo saturated" if servo.saturated else ""))
+    report_outcome(f"wrote {out}: distance {metrics.distance_m:.3f} m, speed {metrics.speed_BL_per_s:.3f} BL/s, "
+                   f"turning rate {metrics.average_turning_rate_deg_per_s:.2f} deg/s, "
+                   f"radius {metrics.turning_radius_BL:.3g} BL",
+                   [Doubt(f"{scenario_file}: {text}", tag) for text, tag in doubts])
 
 
 @app.command("reproduce")
@@ -270,15 +270,12 @@ def reproduce_command(
         others = tuple(reproduce_paper(params, model=name) for name in MODEL_NAMES if name != model)
     with progress_bar("writing the report"):
         write_reproduction(rep, out, paper, others, inputs=inputs, overwrite=overwrite)
-    warning, servo = tank_warning(rep), servo_warning(rep)
-    for line in (warning, servo):
-        if line:
-            typer.echo(f"thunnus: warning: {line}", err=True)
     c = rep.coasted_metrics
     typer.echo(f"{model} model: steady speed {rep.steady_speed_BL_per_s:.3f} BL/s; coasted turn "
                f"{c.average_turning_rate_deg_per_s:.2f} deg/s, radius {c.turning_radius_BL:.3f} BL")
-    typer.echo(f"report: {out / 'report.md'}" + ("; WARNING: runs leave the tank" if warning else "")
-               + ("; WARNING: servo saturated" if servo else ""))
+    doubts = [Doubt(line, tag) for line, tag in ((tank_warning(rep), "runs leave the tank"),
+                                                 (servo_warning(rep), "servo saturated")) if line]
+    report_outcome(f"report: {out / 'report.md'}", doubts)
 
 
 #: The strip theory's keys that ``thunnus hydro`` takes from its options, and those options.
@@ -384,11 +381,10 @@ def gait_command(
                      "servo_saturation": schedule.saturation.to_dict(),
                      "warnings": [schedule.saturation.message()] if schedule.saturation.saturated else []})
     sat = schedule.saturation
-    if sat.saturated:
-        typer.echo(f"thunnus: warning: {source}: {sat.message()}", err=True)
-    typer.echo(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
-               f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us"
-               + (f"; WARNING: servo saturated in {sat.frames} frames" if sat.saturated else ""))
+    report_outcome(f"wrote {out}: {schedule.pulse_us.size} frames of {schedule.frame_period_s * 1e3:g} ms, "
+                   f"pulses {schedule.pulse_us.min()} to {schedule.pulse_us.max()} us",
+                   [Doubt(f"{source}: {sat.message()}", f"servo saturated in {sat.frames} frames")]
+                   if sat.saturated else [])
 
 
 @app.command("parameters")

@@ -14,6 +14,7 @@ from typing import Annotated
 import typer
 
 from thunnus.cli import OverwriteOption, ParamsOption, SetOption, _parameters, app
+from thunnus.console import Doubt, report_outcome
 from thunnus.errors import ParameterError, ThunnusError
 from thunnus.fit import FitResult
 from thunnus.fit_files import read_fit_file, write_fitted_parameters
@@ -108,5 +109,7 @@ def fit_command(
         files = _plots(result, staging) if plots else []
         payload["plots"] = files
         write_json(staging / "fit.json", payload)
-    doubt = "" if result.identifiable and not result.notes else f" [{len(result.notes)} warning(s) in fit.json]"
-    typer.echo(f"wrote {out}: {result.summary_line()}; reduced chi-square {result.reduced_chi_square:.3g}{doubt}")
+    # every estimate the data cannot constrain has its note (thunnus.fit.results), so the notes are the doubts
+    tag = f"{len(result.notes)} note(s) in fit.json"
+    doubts = [Doubt(f"{fit_file}: {note}", tag) for note in result.notes]
+    report_outcome(f"wrote {out}: {result.summary_line()}; reduced chi-square {result.reduced_chi_square:.3g}", doubts)

@@ -290,3 +290,19 @@ metrics = ["speed_BL_per_s"]
     out = tmp_path / "line"
     assert run(["sweep", write(tmp_path, line, "line.toml"), "--out", out], capsys)[0] == 0
     assert (out / "line_heading_change_deg_vs_tail_angle_deg_k.png").stat().st_size > 5000
+
+
+def test_failed_points_are_a_warning_on_stderr_and_in_the_summary(tmp_path, capsys):
+    """A point beyond the swept travel fails without stopping the sweep; the summary and a stderr line
+    naming the sweep file say how many (one point: singular)."""
+    sweep = write(tmp_path, BASE + '[sweep]\nmethod = "grid"\n[sweep.grid]\ntail_angle_deg = { values = [5.0, 20.0] }\n'
+                  'max_tail_deflection = { values = [10.0, 30.0] }\n')
+    code, stdout, err = run(["sweep", sweep, "--out", tmp_path / "out", "--no-plots"], capsys)
+    table = pd.read_csv(tmp_path / "out" / "results.csv")
+    assert code == 0 and (table["status"] != 0).sum() == 1
+    failed = "1 point failed (status != 0, messages in results.json)"
+    assert stdout.strip().endswith(f"; WARNING: {failed}"), stdout
+    assert err == f"thunnus: warning: {sweep}: {failed}\n"
+    code, stdout, err = run(["sweep", write(tmp_path, GRID, "fine.toml"), "--out", tmp_path / "fine", "--no-plots"],
+                            capsys)
+    assert code == 0 and "WARNING" not in stdout and err == ""

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from thunnus.cli import ParamsOption, SetOption, app
+from thunnus.console import Doubt, report_outcome
 
 
 @app.command("sweep")
@@ -45,14 +46,14 @@ def sweep_command(
         typer.echo(f"{out}: already complete ({outcome.n_points} points, same plan); nothing recomputed")
         return
     resumed = f", {outcome.resumed_points} resumed from an interrupted run" if outcome.resumed_points else ""
-    failed = (f"; WARNING: {outcome.n_failed} points failed (status != 0, messages in results.json)"
-              if outcome.n_failed else "")
-    if outcome.n_leaving_tank:
-        failed += (f"; note: in {outcome.n_leaving_tank} points the robot leaves the tank of the parameter set "
-                   "(leaves_tank = 1)")
+    failed = (f"{outcome.n_failed} point{'s' if outcome.n_failed > 1 else ''} failed (status != 0, messages in "
+              "results.json)")
+    doubts = [Doubt(f"{sweep_file}: {failed}", failed)] if outcome.n_failed else []
+    tank = (f"; note: in {outcome.n_leaving_tank} points the robot leaves the tank of the parameter set "
+            "(leaves_tank = 1)" if outcome.n_leaving_tank else "")
     which = "exact metrics, compiled" if spec.metrics == "exact" else "exact and *_polyfit metrics"
-    typer.echo(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}; {which}), "
-               f"{outcome.computed_points} computed{resumed} in {outcome.seconds:.1f} s{failed}")
+    report_outcome(f"wrote {out}: {outcome.n_points} points ({spec.plan.method} over {', '.join(spec.keys)}; "
+                   f"{which}), {outcome.computed_points} computed{resumed} in {outcome.seconds:.1f} s{tank}", doubts)
 
 
 def _argv() -> list[str]:

@@ -12,13 +12,13 @@ A scenario file is simulated first; a directory is read as a run written by ``th
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
 from thunnus.cli import ModelOption, app, load_run
+from thunnus.console import Doubt, report_outcome
 from thunnus.errors import ParameterError
 
 __all__ = ["parse_number_list", "render_command"]
@@ -136,10 +136,5 @@ def render_command(
                                  codec=codec, progress=update, warnings=[warning] if warning else [])
     n = len(table["frame"])
     extra = f"; truth {truth}" if truth is not None else ""
-    if warning:
-        print(f"thunnus: warning: {out}: {warning}", file=sys.stderr)
-    print(
-        f"wrote {out}: {n} frames, {spec.width_px}x{spec.height_px} px at {spec.fps:g} frames/s{extra}"
-        + ("; WARNING: fish too small to see" if warning else ""),
-        file=sys.stdout,
-    )
+    report_outcome(f"wrote {out}: {n} frames, {spec.width_px}x{spec.height_px} px at {spec.fps:g} frames/s{extra}",
+                   [Doubt(f"{out}: {warning}", "fish too small to see")] if warning else [])

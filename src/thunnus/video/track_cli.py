@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import contextlib
 import math
-import sys
 from pathlib import Path
 from typing import Annotated, Any
 
@@ -27,12 +26,15 @@ import numpy as np
 import typer
 
 from thunnus.cli import app
+from thunnus.console import Doubt, report_outcome
 from thunnus.errors import ParameterError
 from thunnus.progress import progress_bar
 
 __all__ = ["analyze_command", "compare_command", "track_command"]
 
 _OVERLAYS = ("mp4", "png", "none")
+#: The summary line's word on a track or a run whose maneuvering metrics could not be computed.
+_NO_METRICS = "no metrics (metrics_note in metrics.json)"
 
 
 def _write_problems(path: Path, tracks: list[Any], with_animal: bool) -> None:
@@ -204,10 +206,8 @@ def track_command(
             write_overlay_strips(source, tracks, staging)
     for name, track in zip(names, tracks):
         label = "" if animals == 1 else f" {name}:"
-        if doubts.get(name):
-            print(f"thunnus: warning: {input_path}:{label} {doubts[name]}", file=sys.stderr)
-        print(f"wrote {out}:{label} {track.summary_line()}; units {calibration.units}"
-              + ("; WARNING: no metrics (metrics_note in metrics.json)" if doubts.get(name) else ""), file=sys.stdout)
+        report_outcome(f"wrote {out}:{label} {track.summary_line()}; units {calibration.units}",
+                       [Doubt(f"{input_path}:{label} {doubts[name]}", _NO_METRICS)] if doubts.get(name) else [])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -283,10 +283,8 @@ def analyze_command(
         )
         save_figure(figure_headings(series, title=title), staging / "heading.png")
     warning = metrics_warning(payload)
-    if warning:
-        print(f"thunnus: warning: {track_csv}: {warning}", file=sys.stderr)
-    print(f"wrote {out}: metrics.json, trajectory.png, heading.png"
-          + ("; WARNING: no metrics (metrics_note in metrics.json)" if warning else ""), file=sys.stdout)
+    report_outcome(f"wrote {out}: metrics.json, trajectory.png, heading.png",
+                   [Doubt(f"{track_csv}: {warning}", _NO_METRICS)] if warning else [])
 
 
 # ------------------------------------------------------------------------------------------------
@@ -471,14 +469,9 @@ def compare_command(
     from thunnus.video.tracking.summary import metrics_warning
 
     rel = metrics_table["turning_radius_BL"]["relative_error"]
-    doubts = [(f"{where}: {w}", what) for where, key, what in ((track_dir, "metrics_note", "measured"),
-                                                               (run_dir, "model_metrics_note", "model"))
-              if (w := metrics_warning(payload, key))]
-    for text, _ in doubts:
-        print(f"thunnus: warning: {text}", file=sys.stderr)
-    print(
-        f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png; window {t0:g}-{t1:g} s"
-        + (f"; turning radius error {100 * rel:+.2f} %" if rel is not None else "")
-        + "".join(f"; WARNING: no {what} metrics (comparison.json)" for _, what in doubts),
-        file=sys.stdout,
-    )
+    notes = ((track_dir, "metrics_note", "measured"), (run_dir, "model_metrics_note", "model"))
+    doubts = [Doubt(f"{where}: {w}", f"no {what} metrics (comparison.json)")
+              for where, key, what in notes if (w := metrics_warning(payload, key))]
+    error = f"; turning radius error {100 * rel:+.2f} %" if rel is not None else ""
+    report_outcome(f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png; "
+                   f"window {t0:g}-{t1:g} s{error}", doubts)
