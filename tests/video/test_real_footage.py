@@ -115,4 +115,4 @@ def test_sunfish_container_frame_rate_reported_implausible(sunfish) -> None:
     check = sunfish.info["frame_rate_check"]
     assert check["fps"] == 10.0 and check["fps_source"] == "container"
     assert not check["plausible_for_the_motion"]
-    assert "frame rate is likely wrong" in sunfish.summary_line()
+    assert any("frame rate is likely wrong" in w for w in sunfish.warnings)

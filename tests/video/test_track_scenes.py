@@ -15,6 +15,7 @@ Small frames (240 x 120 px, 280 px/m: the 0.267 m body is 75 px long; the tank f
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -141,11 +142,11 @@ def test_a_wrong_container_frame_rate_is_reported(tmp_path: Path) -> None:
     check = track.info["frame_rate_check"]
     assert check["tail_beat_hz"] == pytest.approx(0.2, rel=0.2)
     assert not check["plausible_for_the_motion"]
-    assert "frame rate is likely wrong" in track.summary_line()
+    assert any("frame rate is likely wrong" in w for w in track.warnings)
     given = track_source(open_source(path, fps=100.0))
     check = given.info["frame_rate_check"]
     assert check["tail_beat_hz"] == pytest.approx(2.0, rel=0.2) and check["plausible_for_the_motion"]
-    assert "the container says 10 frames/s; --fps 100 used" in given.summary_line()
+    assert given.warnings == ("the container says 10 frames/s; --fps 100 used",)
 
 
 def test_an_empty_tank_image_as_the_background(tmp_path: Path) -> None:
@@ -188,3 +189,23 @@ def test_a_held_tail_deflection_is_not_read_as_a_tail_beat() -> None:
     per_frame, amplitude = tail_beat_frequency(tail, np.ones(t.size, dtype=bool))
     assert per_frame is None or 0.5 <= per_frame * fps <= 30.0
     assert amplitude > np.radians(3.0)
+
+
+def test_track_says_a_doubtful_frame_rate_on_stderr_and_in_the_summary(tmp_path: Path, capsys) -> None:
+    """The same clip through ``thunnus track``: the frame-rate warning is a stderr line naming the video
+    and a WARNING on the summary line (before, it was appended to the summary without the word WARNING
+    and nothing went to stderr)."""
+    from thunnus.cli import main
+
+    spec = CameraSpec(**{**SPEC.__dict__, "fps": 100.0})
+    run = synthetic_result(1.2, speed_m_s=0.1, start_xy_m=(0.4, 0.3), tail_amplitude_m=0.03)
+    frames, _ = _scene([run], spec)
+    path = tmp_path / "slow.avi"
+    _write_avi(frames, path, 10.0)
+    assert main(["track", str(path), "--out", str(tmp_path / "out"), "--overlay", "none"]) == 0
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith(f"thunnus: warning: {path}: at 10 frames/s (container)")
+    assert "frame rate is likely wrong" in lines[0] and "likely wrong" not in out
+    assert out.strip().endswith("; WARNING: 1 tracker warning (metrics.json)"), out
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["warnings"] == [lines[0].split(": ", 3)[-1]]

@@ -193,7 +193,7 @@ def track_command(
                     "metrics": [f"metrics_{k + 1}.json" for k in range(animals)],
                     "segmentation": tracks[0].info.get("segmentation"),
                     "problems": [t.problem_summary() for t in tracks],
-                    "warnings": list(tracks[0].info.get("warnings", [])),
+                    "warnings": list(tracks[0].warnings),
                 },
             )
         _write_problems(staging / "problems.csv", tracks, animals > 1)
@@ -206,8 +206,12 @@ def track_command(
             write_overlay_strips(source, tracks, staging)
     for name, track in zip(names, tracks):
         label = "" if animals == 1 else f" {name}:"
-        report_outcome(f"wrote {out}:{label} {track.summary_line()}; units {calibration.units}",
-                       [Doubt(f"{input_path}:{label} {doubts[name]}", _NO_METRICS)] if doubts.get(name) else [])
+        n = len(track.warnings)
+        said = [Doubt(f"{input_path}:{label} {w}", f"{n} tracker warning{'s' if n > 1 else ''} (metrics.json)")
+                for w in track.warnings]
+        if doubts.get(name):
+            said.insert(0, Doubt(f"{input_path}:{label} {doubts[name]}", _NO_METRICS))
+        report_outcome(f"wrote {out}:{label} {track.summary_line()}; units {calibration.units}", said)
 
 
 # ------------------------------------------------------------------------------------------------

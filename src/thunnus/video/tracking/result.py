@@ -207,8 +207,15 @@ class Track:
         )
         return {key: self.info[key] for key in keys if key in self.info}
 
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """The tracker's doubts about the whole track (a frame rate the motion makes implausible, an
+        ``--fps`` the container contradicts), one sentence each; ``metrics.json`` lists them."""
+        return tuple(self.info.get("warnings", ()))
+
     def summary_line(self) -> str:
-        """One line: frames tracked, problem frames by kind, the segmentation, warnings."""
+        """One line: frames tracked, problem frames by kind, the segmentation (the :attr:`warnings` are
+        the command's to report, ``thunnus.console``)."""
         f = self.info
         counts = self.problem_summary()
         kinds = ", ".join(f"{n} {k.replace('_', ' ')}" for k, n in counts["by_kind"].items() if n)
@@ -225,8 +232,6 @@ class Track:
         seg = f.get("segmentation")
         if seg:
             text += f"; segmentation: {seg['method']}"
-        for warning in f.get("warnings", []):
-            text += f"; {warning}"
         return text
 
     def landmarks(self, calibration: Calibration | None = None) -> dict[str, np.ndarray]:

@@ -128,5 +128,5 @@ def track_metrics(track: Any, calibration: Any, body_length_option: float | None
         "options": track.info["options"],
         "calibration": calibration.to_dict(),
         "problems": track.problem_summary(),
-        "warnings": list(track.info.get("warnings", [])),
+        "warnings": list(track.warnings),
     }
