@@ -36,6 +36,9 @@ def test_grid_100_by_100_has_10000_distinct_points_with_both_ends():
     ({"start": 0.0, "stop": math.nan, "num": 3}, "finite"),
     ({"start": 0.0, "stop": 1.0, "num": 2.5}, "integer"),
     ({"start": 0.0, "stop": 1.0, "num": 2, "step": 1}, "unknown field"),
+    # linspace's step overflowed to inf: NumPy's overflow warnings, then a nan value on the grid
+    ({"start": -1e308, "stop": 1e308, "num": 3}, r"^k: the range from start = -1e\+308 to stop = 1e\+308 is wider "
+                                                 "than float64 holds$"),
 ])
 def test_bad_axes_name_the_key(spec, message):
     with pytest.raises(PlanError, match=message) as info:
@@ -123,6 +126,12 @@ def test_latin_hypercube_is_seeded():
     ({"distribution": "cauchy", "low": 0.0, "high": 1.0}, "unknown distribution"),
     ({"distribution": "normal", "mean": 0.0, "std": 1.0, "low": 0.0}, "has no field 'low'"),
     ({"distribution": "uniform", "low": "a", "high": 1.0}, "must be a number"),
+    # its inverse CDF overflowed: NumPy's warning on stderr before the error line (found by the sweep-file fuzz test)
+    ({"distribution": "lognormal", "median": 1.0, "sigma": 1e9},
+     r"^k: a lognormal distribution with median = 1, sigma = 1e\+09 draws values beyond float64 \(0 to inf\)"),
+    ({"distribution": "normal", "mean": 1e308, "std": 1e308}, r"\(-inf to inf\): check its spread$"),
+    ({"distribution": "uniform", "low": -1e308, "high": 1e308}, "are further apart than float64 holds$"),
+    ({"distribution": "triangular", "low": -1e308, "mode": 0.0, "high": 1e308}, "further apart than float64"),
 ])
 def test_invalid_distributions_are_refused(spec, message):
     with pytest.raises(PlanError, match=message) as info:
@@ -139,3 +148,10 @@ def test_an_axis_longer_than_the_point_limit_is_refused_before_its_values_are_ma
     with pytest.raises(PlanError, match=r"^k: num = 10000001 exceeds the limit of 10000000 points$"):
         GridAxis.from_mapping("k", {"start": 0.0, "stop": 1.0, "num": MAX_POINTS + 1})
     assert len(GridAxis.from_mapping("k", {"start": 0.0, "stop": 1.0, "num": 3}).values) == 3
+
+
+def test_the_widest_finite_distributions_are_accepted():
+    """The refusal is of overflow only: a lognormal spread of 20 and a normal near float64's limit load."""
+    assert np.all(np.isfinite(Distribution.from_mapping("k", {"distribution": "lognormal", "median": 1.0,
+                                                               "sigma": 20.0}).ppf(np.array([1e-12, 0.5]))))
+    Distribution.from_mapping("k", {"distribution": "normal", "mean": 0.0, "std": 1e306})

@@ -109,6 +109,8 @@ class GridAxis:
             raise PlanError(f"{key}: num = {num} exceeds the limit of {MAX_POINTS} points")
         if num > 1 and start == stop:
             raise PlanError(f"{key}: start = stop = {start} with num = {num} repeats one value")
+        if not math.isfinite(stop - start):  # linspace would overflow to inf and nan, with NumPy's warnings
+            raise PlanError(f"{key}: the range from start = {start} to stop = {stop} is wider than float64 holds")
         return cls(key, tuple(float(v) for v in np.linspace(start, stop, num)))
 
 
@@ -133,6 +135,10 @@ DISTRIBUTIONS: dict[str, tuple[str, ...]] = {
     "lognormal": ("median", "sigma"),
     "triangular": ("low", "mode", "high"),
 }
+
+#: Probabilities are drawn within [PROBABILITY_CLIP, 1 - PROBABILITY_CLIP], so that an unbounded
+#: distribution's draws stay finite; a distribution is refused if even these extremes overflow.
+PROBABILITY_CLIP = 1e-12
 
 # A truncated normal whose interval holds less probability than this is refused: its draws would all
 # sit at one end, which is almost certainly a typing error in the bounds.
@@ -177,6 +183,9 @@ class Distribution:
         v, key, name = self.fields, self.key, self.name
         if "low" in v and "high" in v and not v["low"] < v["high"]:
             raise PlanError(f"{key}: {name} bounds low = {v['low']} and high = {v['high']} need low < high")
+        if "low" in v and "high" in v and not math.isfinite(v["high"] - v["low"]):
+            raise PlanError(f"{key}: {name} bounds low = {v['low']} and high = {v['high']} are further apart than "
+                            "float64 holds")
         for spread in ("std", "sigma"):
             if spread in v and not v[spread] > 0:
                 raise PlanError(f"{key}: {name} {spread} = {v[spread]} must be > 0")
@@ -186,7 +195,12 @@ class Distribution:
             raise PlanError(f"{key}: lognormal median = {v['median']} must be > 0")
         if name == "triangular" and not v["low"] <= v["mode"] <= v["high"]:
             raise PlanError(f"{key}: triangular mode = {v['mode']} must lie in [low, high]")
-        if name == "truncated_normal":
+        if name != "truncated_normal":  # (its draws lie within its finite bounds)
+            extremes = self.ppf(np.array([PROBABILITY_CLIP, 1.0 - PROBABILITY_CLIP]))
+            if not np.all(np.isfinite(extremes)):
+                raise PlanError(f"{key}: a {name} distribution with {_fields(v)} draws values beyond float64 "
+                                f"({extremes[0]:.3g} to {extremes[1]:.3g}): check its spread")
+        else:
             a, b = (v["low"] - v["mean"]) / v["std"], (v["high"] - v["mean"]) / v["std"]
             mass = float(_stats().norm.cdf(b) - _stats().norm.cdf(a))
             if mass < _MIN_TRUNCATED_MASS:
@@ -211,8 +225,13 @@ class Distribution:
         return _stats().triang(c=(v["mode"] - v["low"]) / width, loc=v["low"], scale=width)
 
     def ppf(self, q: np.ndarray) -> np.ndarray:
-        """Inverse cumulative distribution at probabilities ``q`` in (0, 1)."""
-        return np.asarray(self._frozen().ppf(q), dtype=float)
+        """Inverse cumulative distribution at probabilities ``q`` in (0, 1).
+
+        A spread too wide for float64 (a lognormal ``sigma`` of 1e9) gives ``inf`` here without NumPy's
+        overflow warning; the sweep file's check refuses the point with one line naming the key.
+        """
+        with np.errstate(over="ignore", invalid="ignore"):
+            return np.asarray(self._frozen().ppf(q), dtype=float)
 
     def mean(self) -> float:
         return float(self._frozen().mean())
@@ -224,6 +243,10 @@ class Distribution:
         """Smallest and largest values the distribution can produce (may be infinite)."""
         lo, hi = self._frozen().support()
         return float(lo), float(hi)
+
+
+def _fields(values: Mapping[str, float]) -> str:
+    return ", ".join(f"{name} = {value:g}" for name, value in values.items())
 
 
 def _rng(seed: int) -> np.random.Generator:
@@ -252,7 +275,7 @@ def latin_hypercube_points(distributions: Sequence[Distribution], samples: int, 
     for dist in distributions:
         strata = rng.permutation(samples)
         q = (strata + rng.random(samples)) / samples
-        q = np.clip(q, 1e-12, 1.0 - 1e-12)  # keep unbounded distributions finite
+        q = np.clip(q, PROBABILITY_CLIP, 1.0 - PROBABILITY_CLIP)  # keep unbounded distributions finite
         out[dist.key] = dist.ppf(q)
     return out
 
@@ -265,7 +288,7 @@ def monte_carlo_points(distributions: Sequence[Distribution], samples: int, seed
     rng = _rng(seed)
     out: dict[str, np.ndarray] = {}
     for dist in distributions:
-        q = np.clip(rng.random(samples), 1e-12, 1.0 - 1e-12)
+        q = np.clip(rng.random(samples), PROBABILITY_CLIP, 1.0 - PROBABILITY_CLIP)
         out[dist.key] = dist.ppf(q)
     return out
 

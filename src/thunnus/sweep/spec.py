@@ -361,11 +361,8 @@ def _validate_points(spec: SweepSpec) -> None:
     """
     from thunnus.models import check_tail_beat
 
-    points = spec.points()
+    points = spec.points()  # finite: the axes and distributions are checked as they are read (plan.py)
     keys = spec.keys
-    if any(not np.all(np.isfinite(points[k])) for k in keys):
-        bad = next(k for k in keys if not np.all(np.isfinite(points[k])))
-        raise PlanError(f"sweep: key {bad}: the plan produced a non-finite value")
     groups = ([k for k in keys if k not in SCENARIO_FIELDS], [k for k in keys if k in SCENARIO_FIELDS])
     for group in groups:
         if not group:
