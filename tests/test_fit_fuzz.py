@@ -9,10 +9,10 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given
 from hypothesis import strategies as st
 
-from fuzz.strategies import toml_value
+from fuzz.strategies import fuzz_settings, toml_value
 from thunnus.cli import main
 from thunnus.io import read_parameters
 
@@ -118,8 +118,7 @@ def documents(draw):
     return doc
 
 
-@settings(max_examples=25, deadline=None,
-          suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
+@fuzz_settings(25)
 @given(doc=documents())
 def test_fit_files_fit_or_fail_cleanly(doc, capsys):
     with tempfile.TemporaryDirectory() as tmp:

@@ -12,6 +12,9 @@ and negative values, huge values, unknown keys, malformed text. Plausible simula
 - :func:`assignments`: ``--set KEY=VALUE`` strings.
 - :func:`track_csv_texts`: the text of a ``track.csv`` for ``thunnus analyze`` and ``compare``.
 - :func:`run_cli`: the CLI in-process with its status, standard output and standard error.
+- :func:`fuzz_settings`: the one Hypothesis profile of every fuzz test: deterministic in ``make test``
+  (``derandomize=True``, no example database, a fixed count), ``THUNNUS_FUZZ_EXAMPLES=N`` examples per
+  test (``make fuzz``), and fresh random draws with ``THUNNUS_FUZZ_RANDOM=1``.
 """
 
 from __future__ import annotations
@@ -19,10 +22,12 @@ from __future__ import annotations
 import contextlib
 import io
 import math
+import os
 import re
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+from hypothesis import HealthCheck, settings
 from hypothesis import strategies as st
 
 from thunnus.parameters import RobotParameters, default_parameters
@@ -34,6 +39,7 @@ __all__ = [
     "any_toml_value",
     "assignments",
     "bad_values",
+    "fuzz_settings",
     "parameter_tables",
     "run_cli",
     "scenario_tables",
@@ -46,6 +52,19 @@ __all__ = [
 KINDS = ("steady", "biased", "coasted", "glide", "heading", "waypoints")
 PARAMETER_NAMES = tuple(RobotParameters.model_fields)
 DEFAULTS = default_parameters().as_dict()
+
+def fuzz_settings(examples: int, **kwargs: Any) -> settings:
+    """The Hypothesis settings of a fuzz test that draws ``examples`` inputs in ``make test``.
+
+    ``THUNNUS_FUZZ_EXAMPLES=N`` draws ``N`` instead (``make fuzz``); ``THUNNUS_FUZZ_RANDOM=1`` draws
+    fresh random inputs each run instead of the fixed sequence, for a campaign that looks further.
+    """
+    count = int(os.environ.get("THUNNUS_FUZZ_EXAMPLES", examples))
+    random = os.environ.get("THUNNUS_FUZZ_RANDOM") == "1"
+    checks = [HealthCheck.too_slow, HealthCheck.filter_too_much, HealthCheck.function_scoped_fixture]
+    return settings(max_examples=max(1, count), deadline=None, derandomize=not random, database=None,
+                    suppress_health_check=checks, **kwargs)
+
 
 #: Numbers no physical field accepts, or only some: NaN, infinities, zero, negative, huge, tiny.
 BAD_NUMBERS = (math.nan, math.inf, -math.inf, 0.0, -1.0, -1e-9, 1e300, -1e300, 1e-300, 2**63, -(2**63))

@@ -14,13 +14,14 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fuzz.strategies import (
     TRACK_COLUMNS,
     TRACK_COLUMNS_WITH_UNITS,
     assignments,
+    fuzz_settings,
     parameter_tables,
     run_cli,
     scenario_tables,
@@ -29,10 +30,8 @@ from fuzz.strategies import (
 )
 
 # examples per test: few in the ordinary suite (it must stay fast), more with THUNNUS_FUZZ_EXAMPLES=300
-EXAMPLES = int(os.environ.get("THUNNUS_FUZZ_EXAMPLES", "12"))
-FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-FUZZ_SLOW = settings(FUZZ, max_examples=max(1, EXAMPLES // 3))      # commands that draw two figures each
+FUZZ = fuzz_settings(12)
+FUZZ_SLOW = settings(FUZZ, max_examples=max(1, FUZZ.max_examples // 3))  # commands that draw two figures each
 
 
 def _check(code: int, err: str, out: Path, before: set[str]) -> None:

@@ -9,9 +9,10 @@ file's points are finite, of the announced number and inside the stated bounds.
 import math
 
 import numpy as np
-from hypothesis import HealthCheck, event, given, settings
+from hypothesis import event, given
 from hypothesis import strategies as st
 
+from fuzz.strategies import fuzz_settings
 from thunnus.errors import ThunnusError
 from thunnus.sweep import load_sweep
 from thunnus.sweep.plan import DISTRIBUTIONS
@@ -124,7 +125,7 @@ def sweep_file(draw):
     return "\n".join(lines) + "\n"
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@fuzz_settings(150)
 @given(text=sweep_file())
 def test_any_sweep_file_loads_or_fails_with_one_line(tmp_path, text):
     path = tmp_path / "fuzz.toml"
