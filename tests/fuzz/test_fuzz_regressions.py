@@ -70,3 +70,14 @@ def test_comparing_an_empty_track_is_refused_with_one_line(tmp_path):
     code, _, err = run_cli(["compare", tmp_path / "run", tmp_path / "track.csv", "--out", tmp_path / "cmp"])
     line = _one_line_error(code, err)
     assert "track.csv" in line and not (tmp_path / "cmp").exists()
+
+
+def test_a_found_flag_that_is_not_0_or_1_is_refused_with_one_line(tmp_path):
+    """found = inf ended in 'OverflowError: cannot convert float infinity to integer' while analyze
+    counted the found frames (found by THUNNUS_FUZZ_RANDOM=1); 0.5, 7 and an empty field are no flags either."""
+    for value, shown in (("inf", "inf"), ("0.5", "0.5"), ("7", "7"), ("", "nan")):
+        track = tmp_path / "track.csv"
+        track.write_text(f"t,mid_x,mid_y,heading,found\n0.0,0.3,0.3,0.0,1\n0.1,0.3,0.3,0.0,{value}\n")
+        line = _one_line_error(*run_cli(["analyze", track, "--out", tmp_path / "o"])[::2])
+        assert line == f"thunnus: error: {track}: column 'found': {shown} at sample 1 (expected 0 or 1)"
+        assert not (tmp_path / "o").exists()

@@ -204,4 +204,9 @@ def track_table_from_columns(path: Path, raw: dict[str, np.ndarray], meta: dict[
     for name in ("t_s", f"mid_x_{units}", f"mid_y_{units}", "heading_rad"):
         if name not in cols:
             raise InputFileError(f"{path}: missing column {name!r} (has {', '.join(raw)})")
+    if "found" in cols:  # a flag: analyze counts it (an inf once ended in an OverflowError traceback)
+        found = np.asarray(cols["found"], dtype=float)
+        bad = np.flatnonzero((found != 0) & (found != 1))
+        if bad.size:
+            raise InputFileError(f"{path}: column 'found': {found[bad[0]]:g} at sample {bad[0]} (expected 0 or 1)")
     return TrackTable(path=path, columns=cols, units=units, metadata=meta)
