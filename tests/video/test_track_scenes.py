@@ -209,3 +209,40 @@ def test_track_says_a_doubtful_frame_rate_on_stderr_and_in_the_summary(tmp_path:
     assert "frame rate is likely wrong" in lines[0] and "likely wrong" not in out
     assert out.strip().endswith("; WARNING: 1 tracker warning (metrics.json)"), out
     assert json.loads((tmp_path / "out" / "metrics.json").read_text())["warnings"] == [lines[0].split(": ", 3)[-1]]
+
+
+def test_a_fish_leaving_the_image_makes_the_track_doubtful(tmp_path: Path, capsys) -> None:
+    """A fish swimming out through the image's right edge: its last frames are truncated (their
+    mid-body is the visible part's, and the metrics include them), which the track says in its
+    warnings, on stderr and in the summary line's WARNING. Before, only the summary's problem count
+    ("4 truncated") said so."""
+    from thunnus.cli import main
+
+    run = synthetic_result(1.5, speed_m_s=0.15, start_xy_m=(0.62, 0.3))
+    frames, _ = _scene([run])
+    track = track_source(ArraySource(frames, fps=30.0))
+    cut = int(np.count_nonzero(track.found & track.truncated))
+    assert cut >= 2 and track.truncated[-1] and not track.truncated[: len(frames) // 2].any()
+    assert track.warnings[0].startswith(f"{cut} of the {int(track.found.sum())} tracked frames are truncated")
+    path = tmp_path / "leaving.avi"
+    _write_avi(frames, path, 30.0)
+    assert main(["track", str(path), "--out", str(tmp_path / "out"), "--overlay", "none"]) == 0
+    out, err = capsys.readouterr()
+    assert "are truncated" in err and str(path) in err and "; WARNING: " in out
+
+
+def test_a_fish_wholly_in_view_has_no_truncation_warning() -> None:
+    run = synthetic_result(1.5, speed_m_s=0.1, start_xy_m=(0.35, 0.3))
+    frames, _ = _scene([run])
+    track = track_source(ArraySource(frames, fps=30.0))
+    assert not track.truncated.any() and not any("truncated" in w for w in track.warnings)
+
+
+def test_the_truncation_warning_counts_found_frames_only() -> None:
+    from thunnus.video.tracking.assemble import truncation_warning
+
+    found = np.array([True, True, False, True, False])
+    assert truncation_warning(found, np.zeros(5, bool)) is None
+    assert truncation_warning(found, np.array([False, False, True, False, True])) is None  # gaps only
+    text = truncation_warning(found, np.array([True, False, True, True, False]))
+    assert text is not None and text.startswith("2 of the 3 tracked frames are truncated")

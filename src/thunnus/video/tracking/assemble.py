@@ -39,6 +39,7 @@ __all__ = [
     "TRUNCATED_LENGTH_FRACTION",
     "FrameNotes",
     "assemble_track",
+    "truncation_warning",
 ]
 
 #: A found silhouette shorter than this fraction of the median body length is truncated.
@@ -226,3 +227,17 @@ def assemble_track(
         problems=problems,
         info=info,
     )
+
+
+def truncation_warning(found: np.ndarray, truncated: np.ndarray) -> str | None:
+    """The track's warning when some of its found frames are truncated, or None.
+
+    A cut silhouette's landmarks are those of its visible part (its mid-body is not the fish's), and
+    the metrics of ``metrics.json`` include those frames, so the whole track is doubtful in proportion.
+    """
+    cut = int(np.count_nonzero(found & truncated))
+    if not cut:
+        return None
+    return (f"{cut} of the {int(np.count_nonzero(found))} tracked frames are truncated (the silhouette touches the "
+            "image border or the mask, or is short): their landmarks are those of the visible part and the "
+            "metrics include them (frames in problems.csv)")

@@ -20,7 +20,7 @@ from thunnus.errors import ParameterError, TrackingError
 from thunnus.limits import check_work
 from thunnus.video.calibration import Calibration
 from thunnus.video.source import FrameSource, FrameStore
-from thunnus.video.tracking.assemble import FrameNotes, assemble_track, split_nearby
+from thunnus.video.tracking.assemble import FrameNotes, assemble_track, split_nearby, truncation_warning
 from thunnus.video.tracking.background import BackgroundModel, choose_background
 from thunnus.video.tracking.framerate import frame_rate_check
 from thunnus.video.tracking.options import MAX_BACKGROUND_SAMPLES, TrackerOptions
@@ -156,7 +156,8 @@ def _finish(track: Track, source: FrameSource, contrasts: list[float], seconds: 
     check = frame_rate_check(track, source.info)
     info["frame_rate_check"] = check
     warnings = list(info.get("warnings", []))
-    warnings.extend(check["warnings"])
+    cut = truncation_warning(track.found, track.truncated)  # assemble_track always sets truncated
+    warnings.extend(([cut] if cut else []) + check["warnings"])
     info["warnings"] = warnings
     return track
 
