@@ -69,19 +69,14 @@ def read_measured_trajectory(path: Path, point: str | None = None) -> MeasuredTr
         if track.units == "px":
             raise InputFileError(f"{path}: the track is in pixels; a fit needs positions in metres (track it "
                                  "with --tank-corners or --px-per-m)")
-        t, x, y, psi, found_point = track.t, track.x, track.y, track.heading, "mid"
-        columns = track.columns
+        x, y, psi, dropped = track.measured()
+        t, found_point = track.t, "mid"
     else:
         picked = _pick(columns, _CG_COLUMNS)
         if picked is None:
             raise InputFileError(f"{path}: expected columns t_s, mid_x_m, mid_y_m, heading_rad (a track.csv) or "
                                  f"t_s, x_m, y_m, psi_rad (a trajectory.csv); has {', '.join(columns)}")
-        (t, x, y, psi), found_point = picked, "cg"
-    dropped = 0
-    if "truncated" in columns:
-        bad = np.nan_to_num(columns["truncated"]) > 0
-        dropped = int(np.count_nonzero(bad & np.isfinite(x)))
-        x, y, psi = (np.where(bad, np.nan, a) for a in (x, y, psi))
+        (t, x, y, psi), found_point, dropped = picked, "cg", 0
     finite_t = t[np.isfinite(t)]
     if finite_t.size > 1 and not np.all(np.diff(finite_t) > 0):
         raise InputFileError(f"{path}: column t must be strictly increasing")

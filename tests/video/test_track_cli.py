@@ -437,3 +437,68 @@ def test_track_several_animals(tmp_path: Path, capsys: pytest.CaptureFixture[str
     metrics = json.loads((ana / "metrics.json").read_text())
     assert metrics["units"] == "px" and metrics["body_length_m"] is None and metrics["distance_m"] is None
     assert metrics["body_length_px"] == pytest.approx(0.267 * 280, rel=0.05)
+
+
+# ------------------------------------------------------------------------------------------------
+# doubts carried through: truncated frames left out, a track's and a run's warnings in compare
+# ------------------------------------------------------------------------------------------------
+def test_truncated_frames_are_left_out_of_every_measurement(clip, tmp_path: Path) -> None:
+    """Frames flagged truncated are gaps for analyze and compare, as they are for thunnus fit
+    (one function, ``without_truncated``): marking frames 10-19 truncated and moving their mid-body
+    1 m away changes nothing but the count."""
+    video, run, _ = clip
+    trk = tmp_path / "trk"
+    assert main(["track", str(video), "--out", str(trk), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
+    lines = (trk / "track.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    cut_col, x_col = header.index("truncated"), header.index("mid_x_m")
+    damaged = [lines[0]]
+    for i, line in enumerate(lines[1:]):
+        cells = line.split(",")
+        if 10 <= i < 20:
+            cells[cut_col], cells[x_col] = "1", str(float(cells[x_col]) + 1.0)
+        damaged.append(",".join(cells))
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "track.csv").write_text("\n".join(damaged) + "\n")
+    (cut / "track.json").write_text((trk / "track.json").read_text())
+    for name in ("trk", "cut"):
+        assert main(["analyze", str(tmp_path / name), "--out", str(tmp_path / f"a_{name}")]) == 0
+        assert main(["compare", str(run), str(tmp_path / name), "--out", str(tmp_path / f"c_{name}")]) == 0
+    a_trk, a_cut = (json.loads((tmp_path / f"a_{n}" / "metrics.json").read_text()) for n in ("trk", "cut"))
+    assert a_trk["truncated_frames_skipped"] == 0 and a_cut["truncated_frames_skipped"] == 10
+    assert a_cut["turning_radius_BL"] == pytest.approx(a_trk["turning_radius_BL"], rel=0.02)
+    assert a_cut["metrics_of"] == "mid-body position and heading, gaps and truncated frames skipped"
+    c_cut = json.loads((tmp_path / "c_cut" / "comparison.json").read_text())
+    assert c_cut["truncated_frames_skipped"] == 10
+    assert c_cut["position_error"]["rms_m"] < 0.01  # the moved frames would give about 0.3 m
+
+
+def test_compare_carries_the_tracks_and_the_runs_warnings(clip, tmp_path: Path, capsys) -> None:
+    video, run, _ = clip
+    trk = tmp_path / "trk"
+    assert main(["track", str(video), "--out", str(trk), "--tank-corners", CORNERS, "--overlay", "none"]) == 0
+    assert json.loads((trk / "track.json").read_text())["warnings"] == []
+    capsys.readouterr()
+    assert main(["compare", str(run), str(trk), "--out", str(tmp_path / "clean")]) == 0
+    out, err = capsys.readouterr()
+    assert "WARNING" not in out and err == ""
+    meta = json.loads((trk / "track.json").read_text())
+    (trk / "track.json").write_text(json.dumps({**meta, "warnings": ["the frame rate is likely wrong"]}))
+    doubtful_run = tmp_path / "run"
+    write_run_dir(synthetic_result(3.0, speed_m_s=0.1, turn_radius_m=0.6, start_xy_m=(0.9, 0.15)), doubtful_run)
+    (doubtful_run / "metrics.json").write_text(json.dumps({"warnings": ["the robot leaves the tank at 2 s"]}))
+    assert main(["compare", str(doubtful_run), str(trk), "--out", str(tmp_path / "cmp")]) == 0
+    out, err = capsys.readouterr()
+    assert err.splitlines() == [f"thunnus: warning: {trk}: the frame rate is likely wrong",
+                                f"thunnus: warning: {doubtful_run}: the robot leaves the tank at 2 s"]
+    assert out.strip().endswith("; WARNING: the track is doubtful (warnings in comparison.json)"
+                                "; WARNING: the run is doubtful (warnings in comparison.json)"), out
+    payload = json.loads((tmp_path / "cmp" / "comparison.json").read_text())
+    assert payload["warnings"] == {"track": ["the frame rate is likely wrong"],
+                                   "run": ["the robot leaves the tank at 2 s"]}
+    (trk / "track.json").write_text(json.dumps({**meta, "warnings": "not a list"}))
+    assert main(["compare", str(run), str(trk), "--out", str(tmp_path / "bad")]) == 2
+    assert _one_error_line(capsys) == (f"thunnus: error: {trk / 'track.json'}: warnings: expected a list of "
+                                       "sentences, got 'not a list'")
+    assert not (tmp_path / "bad").exists()

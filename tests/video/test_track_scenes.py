@@ -213,9 +213,9 @@ def test_track_says_a_doubtful_frame_rate_on_stderr_and_in_the_summary(tmp_path:
 
 def test_a_fish_leaving_the_image_makes_the_track_doubtful(tmp_path: Path, capsys) -> None:
     """A fish swimming out through the image's right edge: its last frames are truncated (their
-    mid-body is the visible part's, and the metrics include them), which the track says in its
+    mid-body is the visible part's, so the metrics leave them out), which the track says in its
     warnings, on stderr and in the summary line's WARNING. Before, only the summary's problem count
-    ("4 truncated") said so."""
+    ("4 truncated") said so, and the metrics included those frames."""
     from thunnus.cli import main
 
     run = synthetic_result(1.5, speed_m_s=0.15, start_xy_m=(0.62, 0.3))
@@ -229,6 +229,7 @@ def test_a_fish_leaving_the_image_makes_the_track_doubtful(tmp_path: Path, capsy
     assert main(["track", str(path), "--out", str(tmp_path / "out"), "--overlay", "none"]) == 0
     out, err = capsys.readouterr()
     assert "are truncated" in err and str(path) in err and "; WARNING: " in out
+    assert json.loads((tmp_path / "out" / "metrics.json").read_text())["truncated_frames_skipped"] == cut
 
 
 def test_a_fish_wholly_in_view_has_no_truncation_warning() -> None:

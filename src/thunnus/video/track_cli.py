@@ -263,10 +263,11 @@ def analyze_command(
     if table.units == "px" and lengths is not None and np.isfinite(lengths).any():
         measured = float(np.nanmedian(lengths))
     length = body_length_policy(table.units, body_length, measured)
-    t, x, y, heading = table.t, table.x, table.y, table.heading
+    t = table.t
+    x, y, heading, dropped = table.measured()
     found = table.columns.get("found")
     payload: dict[str, Any] = {
-        **metrics_payload(t, x, y, heading, length, measured),
+        **metrics_payload(t, x, y, heading, length, measured, truncated_skipped=dropped),
         "track": str(track_csv),
         "frames": int(t.size),
         "frames_found": int(np.nansum(found)) if found is not None else int(np.isfinite(x).sum()),
@@ -309,15 +310,32 @@ def _markdown(table: dict[str, dict[str, Any]], header: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _run_metrics_window(run_dir: Path) -> tuple[float, float] | None:
-    """``window_s`` of the run's ``metrics.json`` (as ``thunnus simulate`` writes it), or None."""
+def _run_metrics(run_dir: Path) -> dict[str, Any]:
+    """The run's ``metrics.json`` (as ``thunnus simulate`` writes it), or an empty dict: a run directory
+    need not have one, and compare reads nothing from it that it cannot do without."""
     import json
 
     try:
-        window = json.loads((Path(run_dir) / "metrics.json").read_text(encoding="utf-8")).get("window_s")
+        metrics = json.loads((Path(run_dir) / "metrics.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+    return metrics if isinstance(metrics, dict) else {}
+
+
+def _run_metrics_window(metrics: dict[str, Any]) -> tuple[float, float] | None:
+    """``window_s`` of a run's ``metrics.json``, or None."""
+    try:
+        window = metrics.get("window_s")
         return (float(window[0]), float(window[1])) if window else None
-    except (OSError, ValueError, TypeError, IndexError, AttributeError):
+    except (ValueError, TypeError, IndexError, KeyError):
         return None
+
+
+def _run_warnings(metrics: dict[str, Any]) -> list[str]:
+    """The doubts ``thunnus simulate`` recorded about the run (its ``warnings``: the robot leaves the
+    tank, the servo saturates); sentences only."""
+    value = metrics.get("warnings")
+    return [w for w in value if isinstance(w, str)] if isinstance(value, list) else []
 
 
 def _pair(text: str | None, option: str) -> tuple[float, float] | None:
@@ -400,7 +418,9 @@ def compare_command(
         raise ParameterError(f"--window: START must be before END, got {window!r}")
     origin_px = _pair(origin, "--origin")
     run = read_run_dir(run_dir)
+    run_metrics = _run_metrics(run_dir)
     table = read_track_table(track_dir)
+    track_warnings = table.warnings
     if table.units != "m":
         raise ParameterError(
             f"{track_dir}: the track is in pixels; compare needs a calibrated track "
@@ -419,16 +439,17 @@ def compare_command(
     elif run.metadata.get("metrics_window_s"):
         scenario_window = tuple(float(v) for v in run.metadata["metrics_window_s"][:2])
         window_source = "the scenario's metrics window"
-    elif _run_metrics_window(run_dir) is not None:
-        scenario_window, window_source = _run_metrics_window(run_dir), "the run's metrics.json window_s"
+    elif _run_metrics_window(run_metrics) is not None:
+        scenario_window, window_source = _run_metrics_window(run_metrics), "the run's metrics.json window_s"
     else:
         scenario_window, window_source = None, "the common time span"
     t_track = table.t + time_offset
+    track_x, track_y, track_heading, dropped = table.measured()
     t0, t1 = common_window(run.t, t_track, scenario_window, str(track_dir))
     alignment = align_track(
-        table.calibration_kind, t_track, table.x, table.y, run.t, mx, my, (t0, t1), origin_m
+        table.calibration_kind, t_track, track_x, track_y, run.t, mx, my, (t0, t1), origin_m
     )
-    tx, ty, th = alignment.apply(table.x, table.y, table.heading)
+    tx, ty, th = alignment.apply(track_x, track_y, track_heading)
     model, model_note = measure_window(run.t, mx, my, psi, length, (t0, t1))
     track_length = length if body_length is None else float(body_length)
     measured, note = measure_window(t_track, tx, ty, th, track_length, (t0, t1))
@@ -445,10 +466,12 @@ def compare_command(
         "body_length_m": {"model": length, "track": track_length},
         "position_error": position,
         "metrics": metrics_table,
+        "truncated_frames_skipped": dropped,
     }
     for key, text in (("metrics_note", note), ("model_metrics_note", model_note)):
         if text:
             payload[key] = text
+    payload["warnings"] = {"track": list(track_warnings), "run": _run_warnings(run_metrics)}
     rms = position["rms_m"]
     header = [
         "# Model versus measurement",
@@ -476,6 +499,9 @@ def compare_command(
     notes = ((track_dir, "metrics_note", "measured"), (run_dir, "model_metrics_note", "model"))
     doubts = [Doubt(f"{where}: {w}", f"no {what} metrics (comparison.json)")
               for where, key, what in notes if (w := metrics_warning(payload, key))]
+    # what the track and the run said of themselves holds for the comparison made from them
+    doubts += [Doubt(f"{where}: {w}", f"the {what} is doubtful (warnings in comparison.json)")
+               for where, what in ((track_dir, "track"), (run_dir, "run")) for w in payload["warnings"][what]]
     error = f"; turning radius error {100 * rel:+.2f} %" if rel is not None else ""
     report_outcome(f"wrote {out}: comparison.json, comparison.md, trajectories.png, heading.png; "
                    f"window {t0:g}-{t1:g} s{error}", doubts)

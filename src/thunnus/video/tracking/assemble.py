@@ -232,12 +232,13 @@ def assemble_track(
 def truncation_warning(found: np.ndarray, truncated: np.ndarray) -> str | None:
     """The track's warning when some of its found frames are truncated, or None.
 
-    A cut silhouette's landmarks are those of its visible part (its mid-body is not the fish's), and
-    the metrics of ``metrics.json`` include those frames, so the whole track is doubtful in proportion.
+    A cut silhouette's landmarks are those of its visible part (its mid-body is not the fish's). The
+    metrics leave those frames out (:func:`thunnus.video.tracking.table.without_truncated`), but the
+    track has lost them, and a fish that leaves the view is not measured as it leaves.
     """
     cut = int(np.count_nonzero(found & truncated))
     if not cut:
         return None
     return (f"{cut} of the {int(np.count_nonzero(found))} tracked frames are truncated (the silhouette touches the "
-            "image border or the mask, or is short): their landmarks are those of the visible part and the "
-            "metrics include them (frames in problems.csv)")
+            "image border or the mask, or is short): their landmarks are those of the visible part, so the "
+            "metrics leave them out (frames in problems.csv)")

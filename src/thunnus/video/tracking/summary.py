@@ -16,6 +16,7 @@ import numpy as np
 
 from thunnus.compare import measure_window
 from thunnus.errors import ParameterError
+from thunnus.video.tracking.table import without_truncated
 
 __all__ = ["PAPER_BODY_LENGTH_M", "BodyLength", "body_length_policy", "metrics_payload", "track_metrics"]
 
@@ -70,9 +71,12 @@ def metrics_payload(
     length: BodyLength,
     measured_length: float | None,
     window: tuple[float, float] | None = None,
+    truncated_skipped: int = 0,
 ) -> dict[str, Any]:
     """The metric part of ``metrics.json`` for a track: simulated-run keys, units honest.
 
+    ``x``, ``y``, ``heading`` have the truncated frames already as gaps
+    (:func:`thunnus.video.tracking.table.without_truncated`), ``truncated_skipped`` of them.
     ``metrics_of`` says what was measured; ``metrics_note`` (when present) why the metrics are null.
     """
     metrics, note = measure_window(t, x, y, heading, length.value, window)
@@ -92,7 +96,8 @@ def metrics_payload(
         payload["measured_body_length_px"] = measured_length
     payload["body_length_source"] = length.source
     payload["window_s"] = list(window) if window is not None else list(span)
-    payload["metrics_of"] = "mid-body position and heading, gaps skipped"
+    payload["metrics_of"] = "mid-body position and heading, gaps and truncated frames skipped"
+    payload["truncated_frames_skipped"] = int(truncated_skipped)
     if note:
         payload["metrics_note"] = note
     return payload
@@ -112,15 +117,10 @@ def track_metrics(track: Any, calibration: Any, body_length_option: float | None
     units = calibration.units
     measured = track.body_length(calibration)
     length = body_length_policy(units, body_length_option, measured)
+    (x, y, heading), dropped = without_truncated(columns, columns[f"mid_x_{units}"], columns[f"mid_y_{units}"],
+                                                 columns["heading_rad"])
     return {
-        **metrics_payload(
-            columns["t_s"],
-            columns[f"mid_x_{units}"],
-            columns[f"mid_y_{units}"],
-            columns["heading_rad"],
-            length,
-            measured,
-        ),
+        **metrics_payload(columns["t_s"], x, y, heading, length, measured, truncated_skipped=dropped),
         "tracking": track.summary(),
         "source": track.info["source"],
         "background": track.info["background"],

@@ -20,7 +20,23 @@ import numpy as np
 from thunnus.errors import InputFileError
 
 __all__ = ["TrackTable", "column_descriptions", "is_track_table", "read_track_table", "track_metadata",
-           "track_table_from_columns"]
+           "track_table_from_columns", "without_truncated"]
+
+
+def without_truncated(columns: dict[str, np.ndarray], *series: np.ndarray) -> tuple[tuple[np.ndarray, ...], int]:
+    """``series`` (positions, heading) with the truncated frames as gaps (NaN), and how many were dropped.
+
+    A cut silhouette's landmarks are those of its visible part, not the fish's (its "mid-body" is not
+    the fish's mid-body), so no measurement uses them: the metrics of ``thunnus track`` and
+    ``analyze``, ``compare`` and ``thunnus fit`` all go through this function. A table without a
+    ``truncated`` column (the previous format, a table made elsewhere) drops nothing.
+    """
+    flag = columns.get("truncated")
+    if flag is None:
+        return series, 0
+    cut = np.nan_to_num(np.asarray(flag, dtype=float)) > 0
+    dropped = int(np.count_nonzero(cut & np.isfinite(series[0]))) if series else 0
+    return tuple(np.where(cut, np.nan, np.asarray(a, dtype=float)) for a in series), dropped
 
 
 def column_descriptions(units: str) -> dict[str, str]:
@@ -69,6 +85,7 @@ def track_metadata(track: Any, calibration: Any, input_path: Path, animal: int |
         "fps": src["fps"],
         "fps_source": src["fps_source"],
         "segmentation": track.info.get("segmentation"),
+        "warnings": list(track.warnings),
         "columns": column_descriptions(calibration.units),
     }
 
@@ -115,6 +132,12 @@ class TrackTable:
     def heading(self) -> np.ndarray:
         return self.columns["heading_rad"]
 
+    def measured(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+        """Mid-body x, y and heading with the truncated frames as gaps (:func:`without_truncated`), and
+        how many frames that dropped."""
+        (x, y, heading), dropped = without_truncated(self.columns, self.x, self.y, self.heading)
+        return x, y, heading, dropped
+
     @property
     def calibration_kind(self) -> str:
         return str((self.metadata.get("calibration") or {}).get("kind", "uncalibrated"))
@@ -123,6 +146,16 @@ class TrackTable:
     def px_per_m(self) -> float | None:
         value = (self.metadata.get("calibration") or {}).get("px_per_m")
         return float(value) if value is not None else None
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        """The tracker's doubts about the whole track as ``thunnus track`` wrote them (``track.json``);
+        none for a table without them (the previous format, a table made elsewhere)."""
+        value = self.metadata.get("warnings") or []
+        if not isinstance(value, list) or not all(isinstance(w, str) for w in value):
+            raise InputFileError(f"{self.path.with_suffix('.json')}: warnings: expected a list of sentences, "
+                                 f"got {value!r:.60}")
+        return tuple(value)
 
     @property
     def tank_size_m(self) -> tuple[float, float] | None:
