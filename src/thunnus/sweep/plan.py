@@ -230,7 +230,7 @@ class Distribution:
         A spread too wide for float64 (a lognormal ``sigma`` of 1e9) gives ``inf`` here without NumPy's
         overflow warning; the sweep file's check refuses the point with one line naming the key.
         """
-        with np.errstate(over="ignore", invalid="ignore"):
+        with np.errstate(over="ignore"):
             return np.asarray(self._frozen().ppf(q), dtype=float)
 
     def mean(self) -> float:
