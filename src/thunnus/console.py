@@ -45,4 +45,4 @@ def report_outcome(summary: str, doubts: Iterable[Doubt] = ()) -> None:
     for doubt in doubts:
         warn(doubt.detail)
     tags = dict.fromkeys(doubt.tag for doubt in doubts)
-    print(summary + "".join(f"; WARNING: {tag}" for tag in tags), file=sys.stdout)
+    print(summary + "".join(f"; WARNING: {tag}" for tag in tags))
