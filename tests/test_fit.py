@@ -333,6 +333,37 @@ def test_wrapped_track_heading_and_the_named_model(truth):
     assert results[0].experiments[0].summary["rms_heading_error_rad"] < 0.02
 
 
+def test_cli_fit_on_a_doubtful_track_says_so_and_leaves_out_its_truncated_frames(tmp_path, capsys):
+    """A track.csv whose track.json carries a warning, and whose frames 20-29 are flagged truncated with
+    their mid-body moved 0.5 m away: the fit recovers Cdx as from the clean track (the truncated frames
+    are gaps, thunnus.video.tracking.table.without_truncated), and its first note repeats the track's
+    warning, on stderr and in fit.json."""
+    scenario = '[scenario]\nkind = "glide"\nduration_s = 3.0\n[initial]\nu = 0.1\n'
+    (tmp_path / "glide.toml").write_text(scenario)
+    params = default_parameters().replace(Cdx=0.2)
+    run = simulate(glide(InitialState(u=0.1), 3.0), params)
+    back = params.body_length / 2 - params.cg_from_nose
+    mx, my = model_point(run.x, run.y, run.psi, back, "mid")
+    cut = (np.arange(run.t.size) >= 20) & (np.arange(run.t.size) < 30)
+    rows = "\n".join(f"{t:.6f},{x + 0.5 * c:.9f},{y:.9f},{p:.9f},1,{int(c)}"
+                     for t, x, y, p, c in zip(run.t, mx, my, run.psi, cut))
+    track = tmp_path / "trk"
+    track.mkdir()
+    (track / "track.csv").write_text("t_s,mid_x_m,mid_y_m,heading_rad,found,truncated\n" + rows + "\n")
+    (track / "track.json").write_text(json.dumps({"table": "track.csv", "units": "m",
+                                                 "warnings": ["the frame rate is likely wrong"]}))
+    (tmp_path / "fit.toml").write_text('[fit]\nfree = ["Cdx"]\nposition_noise_m = 1e-4\nheading_noise_rad = 1e-3\n'
+                                       '[fit.bounds]\nCdx = [0.05, 0.5]\n[[experiment]]\nscenario = "glide.toml"\n'
+                                       'track = "trk"\nalignment = "none"\n')
+    assert main(["fit", str(tmp_path / "fit.toml"), "--out", str(tmp_path / "out"), "--no-plots"]) == 0
+    out, err = capsys.readouterr()
+    report = json.loads((tmp_path / "out" / "fit.json").read_text())
+    assert report["parameters"]["Cdx"]["value"] == pytest.approx(0.2, rel=1e-3)
+    assert report["notes"][0] == "the track of 'glide' is doubtful: the frame rate is likely wrong"
+    assert err.splitlines()[0] == f"thunnus: warning: {tmp_path / 'fit.toml'}: {report['notes'][0]}"
+    assert "; WARNING: " in out
+
+
 def test_cli_fits_a_simulate_output_directory(tmp_path, capsys):
     """A run written by ``thunnus simulate`` (trajectory.csv, centre of mass) is a track; fitting the
     same scenario back to it returns the values it was simulated with."""

@@ -70,19 +70,19 @@ def read_measured_trajectory(path: Path, point: str | None = None) -> MeasuredTr
             raise InputFileError(f"{path}: the track is in pixels; a fit needs positions in metres (track it "
                                  "with --tank-corners or --px-per-m)")
         x, y, psi, dropped = track.measured()
-        t, found_point = track.t, "mid"
+        t, found_point, warnings = track.t, "mid", track.warnings
     else:
         picked = _pick(columns, _CG_COLUMNS)
         if picked is None:
             raise InputFileError(f"{path}: expected columns t_s, mid_x_m, mid_y_m, heading_rad (a track.csv) or "
                                  f"t_s, x_m, y_m, psi_rad (a trajectory.csv); has {', '.join(columns)}")
-        (t, x, y, psi), found_point, dropped = picked, "cg", 0
+        (t, x, y, psi), found_point, dropped, warnings = picked, "cg", 0, ()
     finite_t = t[np.isfinite(t)]
     if finite_t.size > 1 and not np.all(np.diff(finite_t) > 0):
         raise InputFileError(f"{path}: column t must be strictly increasing")
     source = str(path) + (f" ({dropped} truncated samples left out)" if dropped else "")
     try:
-        return MeasuredTrajectory(t, x, y, psi, point=point or found_point, source=source)
+        return MeasuredTrajectory(t, x, y, psi, point=point or found_point, source=source, warnings=warnings)
     except ParameterError as exc:
         raise InputFileError(str(exc)) from None
 

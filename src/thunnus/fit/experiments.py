@@ -119,6 +119,9 @@ class MeasuredTrajectory:
         ``"mid"`` (the mid-body landmark of a ``track.csv``, half the body length from the nose).
     source : str
         Where it came from (for messages).
+    warnings : tuple of str
+        The measurement's own doubts (a track's ``warnings``: truncated frames, an implausible frame
+        rate); the fit repeats them in its notes.
     """
 
     t: np.ndarray
@@ -127,6 +130,7 @@ class MeasuredTrajectory:
     psi: np.ndarray
     point: str = "cg"
     source: str = ""
+    warnings: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         arrays = {}
@@ -141,6 +145,7 @@ class MeasuredTrajectory:
             raise ParameterError(f"{self.source or 'trajectory'}: t, x, y and psi differ in length")
         if self.point not in ("cg", "mid"):
             raise ParameterError(f"{self.source or 'trajectory'}: point = {self.point!r}: must be cg or mid")
+        object.__setattr__(self, "warnings", tuple(str(w) for w in self.warnings))
 
 
 @dataclass(frozen=True)

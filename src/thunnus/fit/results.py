@@ -259,6 +259,8 @@ def _result(problem, objective, z, z0, lower, upper, residuals, J, solution, mod
     cost = 0.5 * float(residuals @ residuals)
     dof = m - n
     chi2 = 2.0 * cost / dof if dof > 0 else math.nan
+    notes[:0] = [f"the track of {e.name!r} is doubtful: {w}" for e in problem.experiments
+                 if e.trajectory is not None for w in e.trajectory.warnings]
     stated = all(e.noise.stated for e in problem.experiments)
     rule = "stated noise" if stated else "scaled by the residual variance"
     factor = 1.0 if stated else (chi2 if dof > 0 else math.nan)
