@@ -140,7 +140,9 @@ class TrackTable:
 
     @property
     def calibration_kind(self) -> str:
-        return str((self.metadata.get("calibration") or {}).get("kind", "uncalibrated"))
+        """``tank-corners``, ``px-per-m`` or ``none`` (pixels), as :class:`~thunnus.video.calibration.Calibration`
+        names them; ``unknown`` when the metadata do not say."""
+        return str((self.metadata.get("calibration") or {}).get("kind", "unknown"))
 
     @property
     def px_per_m(self) -> float | None:
@@ -182,7 +184,7 @@ def _old_metadata(comments: list[str]) -> tuple[str, dict[str, Any]]:
                 m = re.search(r"uniform ([0-9.eE+-]+) px/m", text)
                 if m:
                     kind = {"kind": "px-per-m", "px_per_m": float(m.group(1))}
-    meta["calibration"] = kind or ({"kind": "uncalibrated"} if units == "px" else {"kind": "unknown"})
+    meta["calibration"] = kind or ({"kind": "none"} if units == "px" else {"kind": "unknown"})
     meta["units"] = units
     meta["format"] = "previous (comment header)"
     return units, meta
