@@ -70,6 +70,15 @@ def test_previous_format_defaults() -> None:
     assert _old(["units: m", "coordinates: something else"]).calibration_kind == "unknown"
 
 
+def test_previous_format_comment_values_are_split_at_the_first_colon_only() -> None:
+    _refused(lambda: _old(["units: m: metres"]),
+             "runs/track.csv: unknown units 'm: metres' in the '# units:' line (expected m or px)")
+    assert _old(["units: m", "tank_size_m:2.5,0.6"]).tank_size_m == (2.5, 0.6)  # no space after the colon
+    three = _old(["units: m", "tank_size_m: 2.5, 0.6, 9"])
+    assert three.metadata["tank_size_m"] == [2.5, 0.6]  # the first two values only
+    assert _old(["units: m", "tank_size_m: 2.5: 0.6, 1.0"]).tank_size_m is None  # '2.5: 0.6' is no number
+
+
 def test_previous_format_column_names_are_renamed() -> None:
     table = _old(["units: px"], tail_angle=np.array([0.0, 0.5]), area_px=np.array([9.0, 9.0]))
     assert table.units == "px"

@@ -439,8 +439,8 @@ def compare_command(
     elif run.metadata.get("metrics_window_s"):
         scenario_window = tuple(float(v) for v in run.metadata["metrics_window_s"][:2])
         window_source = "the scenario's metrics window"
-    elif _run_metrics_window(run_metrics) is not None:
-        scenario_window, window_source = _run_metrics_window(run_metrics), "the run's metrics.json window_s"
+    elif (run_window := _run_metrics_window(run_metrics)) is not None:
+        scenario_window, window_source = run_window, "the run's metrics.json window_s"
     else:
         scenario_window, window_source = None, "the common time span"
     t_track = table.t + time_offset
