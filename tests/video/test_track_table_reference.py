@@ -65,6 +65,7 @@ def test_previous_format_defaults() -> None:
     assert _old(["units: px"]).calibration_kind == "none"  # pixels, no coordinates line: Calibration's name
     bare = _old([])
     assert bare.units == "m" and bare.calibration_kind == "unknown" and bare.tank_size_m is None
+    assert bare.metadata["calibration"] == {"kind": "unknown"}
     assert _old(["units:   "]).units == "m"  # an empty units line is metres
     assert _old(["units: m", "tank_size_m: wide"]).tank_size_m is None  # not numbers: no tank
     assert _old(["units: m", "coordinates: something else"]).calibration_kind == "unknown"
