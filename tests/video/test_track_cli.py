@@ -425,6 +425,8 @@ def test_track_several_animals(tmp_path: Path, capsys: pytest.CaptureFixture[str
             "problems.csv", "overlay.png", "overlay_strip.png"} <= names
     summary = json.loads((out / "metrics.json").read_text())
     assert summary["tracks"] == ["track_1.csv", "track_2.csv"]
+    per_animal = [json.loads((out / f"metrics_{k}.json").read_text())["warnings"] for k in (1, 2)]
+    assert summary["warnings"] == [f"animal {k}: {w}" for k, ws in enumerate(per_animal, 1) for w in ws]
     first = read_csv_columns(out / "track_1.csv")
     second = read_csv_columns(out / "track_2.csv")
     assert np.nanmean(first["mid_x_px"]) < np.nanmean(second["mid_x_px"]) or np.nanmean(
@@ -502,3 +504,16 @@ def test_compare_carries_the_tracks_and_the_runs_warnings(clip, tmp_path: Path, 
     assert _one_error_line(capsys) == (f"thunnus: error: {trk / 'track.json'}: warnings: expected a list of "
                                        "sentences, got 'not a list'")
     assert not (tmp_path / "bad").exists()
+
+
+def test_the_combined_metrics_list_every_animals_warnings_labelled() -> None:
+    """Before, the combined metrics.json of --animals N listed the first animal's warnings only."""
+    from types import SimpleNamespace
+
+    from thunnus.video.track_cli import _animal_warnings
+
+    tracks = [SimpleNamespace(warnings=()), SimpleNamespace(warnings=("3 of the 40 tracked frames are truncated",
+                                                                      "the frame rate is likely wrong"))]
+    assert _animal_warnings(tracks) == ["animal 2: 3 of the 40 tracked frames are truncated",
+                                        "animal 2: the frame rate is likely wrong"]
+    assert _animal_warnings([SimpleNamespace(warnings=("x",))]) == ["animal 1: x"]

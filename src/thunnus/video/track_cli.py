@@ -37,6 +37,11 @@ _OVERLAYS = ("mp4", "png", "none")
 _NO_METRICS = "no metrics (metrics_note in metrics.json)"
 
 
+def _animal_warnings(tracks: list[Any]) -> list[str]:
+    """Every animal's track warnings for the combined ``metrics.json``, each labelled ``animal K: ``."""
+    return [f"animal {k}: {w}" for k, track in enumerate(tracks, 1) for w in track.warnings]
+
+
 def _write_problems(path: Path, tracks: list[Any], with_animal: bool) -> None:
     """``problems.csv``: one row per problem of a frame (``animal`` numbered from 1 with several)."""
     from thunnus.io import write_table
@@ -193,7 +198,7 @@ def track_command(
                     "metrics": [f"metrics_{k + 1}.json" for k in range(animals)],
                     "segmentation": tracks[0].info.get("segmentation"),
                     "problems": [t.problem_summary() for t in tracks],
-                    "warnings": list(tracks[0].warnings),
+                    "warnings": _animal_warnings(tracks),
                 },
             )
         _write_problems(staging / "problems.csv", tracks, animals > 1)
