@@ -34,7 +34,6 @@ import os
 import shutil
 import signal
 import stat
-import sys
 import tempfile
 import threading
 from collections.abc import Iterator, Mapping, Sequence
@@ -44,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from thunnus.console import warn
 from thunnus.errors import OutputError
 
 __all__ = [
@@ -322,7 +322,7 @@ def _remove_tree(path: Path) -> None:
         return
     shutil.rmtree(path, ignore_errors=True)
     if os.path.lexists(path):  # pragma: no cover - e.g. a file made read-only by another process
-        print(f"thunnus: warning: could not remove the temporary {path}", file=sys.stderr)
+        warn(f"could not remove the temporary {path}")
 
 
 @contextlib.contextmanager
